@@ -1,0 +1,168 @@
+//! The one error type of eom's runtime: every variant names what failed (the matrix, the entry,
+//! the coordinate, the step) so that a message reads as a sentence a user can act on.
+
+use std::fmt;
+
+/// What went wrong, as a value. Nothing in eom panics on user input; it returns one of these.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Error {
+    /// A matrix that must be square is not.
+    NotSquare {
+        /// Which matrix (`"mass"`, `"stiffness"`, …).
+        matrix: &'static str,
+        /// Its rows.
+        rows: usize,
+        /// Its columns.
+        cols: usize,
+    },
+    /// A matrix or vector has a size that disagrees with the model.
+    DimensionMismatch {
+        /// Which matrix or vector.
+        matrix: &'static str,
+        /// The size it must have, `(rows, cols)`.
+        expected: (usize, usize),
+        /// The size it has.
+        found: (usize, usize),
+    },
+    /// An entry of a matrix or vector is NaN or infinite.
+    NonFinite {
+        /// Which matrix or vector.
+        matrix: &'static str,
+        /// Row of the entry.
+        row: usize,
+        /// Column of the entry.
+        col: usize,
+        /// The value found there.
+        value: f64,
+    },
+    /// A named scalar (a parameter, a state component, a time) is NaN or infinite.
+    NonFiniteValue {
+        /// What the value is, e.g. `"parameter m"` or `"coordinate theta1"`.
+        name: String,
+        /// The value found.
+        value: f64,
+    },
+    /// A matrix that must be symmetric (or skew-symmetric) is not.
+    NotSymmetric {
+        /// Which matrix.
+        matrix: &'static str,
+        /// Row of the worst entry.
+        row: usize,
+        /// Column of the worst entry.
+        col: usize,
+        /// `A[row, col]`.
+        value: f64,
+        /// `A[col, row]` (for a skew matrix, its negative is expected).
+        transposed: f64,
+    },
+    /// A matrix that must be symmetric positive definite is not.
+    NotPositiveDefinite {
+        /// Which matrix.
+        matrix: &'static str,
+        /// The coordinate at which the Cholesky factorization met a non-positive pivot.
+        coordinate: String,
+        /// The pivot met there.
+        pivot: f64,
+    },
+    /// The declared equilibrium is not one: the generalized force does not vanish there.
+    NotAnEquilibrium {
+        /// The coordinate whose equation is not balanced.
+        coordinate: String,
+        /// The residual generalized force `f_i(q_e, 0, 0, 0)`.
+        residual: f64,
+        /// The size of the terms that make up `f_i` there (the residual is judged against it).
+        scale: f64,
+    },
+    /// The symbolic derivation failed (a literal that cannot be represented, a division by a
+    /// symbolic zero, an expression that is not in the language).
+    Derivation {
+        /// What failed, as a sentence.
+        message: String,
+    },
+    /// An iterative method stopped before it converged.
+    NoConvergence {
+        /// Which method (`"symmetric eigensolver"`, `"Newton's method"`, …).
+        method: &'static str,
+        /// The iterations it made.
+        iterations: usize,
+        /// The residual it reached.
+        residual: f64,
+    },
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::NotSquare { matrix, rows, cols } => {
+                write!(
+                    f,
+                    "the {matrix} matrix must be square, but it is {rows}×{cols}"
+                )
+            }
+            Error::DimensionMismatch {
+                matrix,
+                expected,
+                found,
+            } => write!(
+                f,
+                "the {matrix} must be {}×{} to match the model, but it is {}×{}",
+                expected.0, expected.1, found.0, found.1
+            ),
+            Error::NonFinite {
+                matrix,
+                row,
+                col,
+                value,
+            } => write!(
+                f,
+                "entry ({row}, {col}) of the {matrix} is {value}; every entry must be finite"
+            ),
+            Error::NonFiniteValue { name, value } => {
+                write!(f, "{name} is {value}; it must be finite")
+            }
+            Error::NotSymmetric {
+                matrix,
+                row,
+                col,
+                value,
+                transposed,
+            } => write!(
+                f,
+                "the {matrix} matrix is not {}: entry ({row}, {col}) is {value} but entry ({col}, {row}) is {transposed}",
+                if matrix.ends_with("gyroscopic") || matrix.ends_with("circulatory") {
+                    "skew-symmetric"
+                } else {
+                    "symmetric"
+                }
+            ),
+            Error::NotPositiveDefinite {
+                matrix,
+                coordinate,
+                pivot,
+            } => write!(
+                f,
+                "the {matrix} matrix is not positive definite: its Cholesky factorization meets the pivot {pivot} at coordinate `{coordinate}` (does the kinetic energy miss that velocity?)"
+            ),
+            Error::NotAnEquilibrium {
+                coordinate,
+                residual,
+                scale,
+            } => write!(
+                f,
+                "the declared equilibrium is not an equilibrium: the generalized force on `{coordinate}` is {residual:e} there (its terms are of size {scale:e})"
+            ),
+            Error::Derivation { message } => write!(f, "the derivation failed: {message}"),
+            Error::NoConvergence {
+                method,
+                iterations,
+                residual,
+            } => write!(
+                f,
+                "{method} did not converge in {iterations} iterations (residual {residual:e})"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for Error {}
