@@ -8,11 +8,25 @@
 
 pub mod error;
 pub mod lagrange;
+pub mod lower;
 pub mod sym;
 
 #[cfg(feature = "numeric")]
+pub mod lagrangian;
+#[cfg(feature = "numeric")]
 pub mod linear;
 
+/// Items the generated code calls; not part of the public API.
+#[cfg(feature = "numeric")]
+#[doc(hidden)]
+pub mod __private {
+    pub use crate::lagrange::runtime::{check_equilibrium, check_parameters};
+}
+
 pub use error::Error;
+#[cfg(feature = "numeric")]
+pub use lagrange::runtime::RuntimeModel;
+#[cfg(feature = "numeric")]
+pub use lagrangian::Lagrangian;
 #[cfg(feature = "numeric")]
 pub use linear::{LinearModel, LinearModelBuilder};

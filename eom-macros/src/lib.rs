@@ -1,8 +1,109 @@
-//! The `#[lagrangian]` attribute.
-use proc_macro::TokenStream;
+//! The `#[lagrangian(...)]` attribute of [eom](https://docs.rs/eom): a thin shim. It parses the
+//! struct, hands the attribute to eom-core's parser and derivation (the same code path as the
+//! runtime entry point), and turns the result into tokens — or into errors at the user's tokens,
+//! all at once, beside a stub impl so that no cascade follows.
 
-/// Derives equations of motion from energies.
+use eom_core::lagrange::emit::{emit_impl, emit_stub};
+use eom_core::lagrange::{Derivation, ModelSpec};
+use eom_core::lower::LowerError;
+use proc_macro::TokenStream;
+use quote::ToTokens;
+use syn::{Fields, Item, Type};
+
+/// Derives the equations of motion of a mechanical model from its energies; see the eom README
+/// for the keys and the expression language.
 #[proc_macro_attribute]
-pub fn lagrangian(_attr: TokenStream, item: TokenStream) -> TokenStream {
-    item
+pub fn lagrangian(attr: TokenStream, item: TokenStream) -> TokenStream {
+    expand(attr.into(), item.into()).into()
+}
+
+fn expand(
+    attr: proc_macro2::TokenStream,
+    item: proc_macro2::TokenStream,
+) -> proc_macro2::TokenStream {
+    let parsed: Item = match syn::parse2(item.clone()) {
+        Ok(i) => i,
+        Err(e) => return e.into_compile_error(),
+    };
+    let (spec, mut errors) = ModelSpec::parse(attr);
+    let krate = spec.crate_path.as_ref().map_or_else(
+        || "::eom".to_string(),
+        |p| p.to_token_stream().to_string().replace(' ', ""),
+    );
+    let mut parameters = Vec::new();
+    let ty = match &parsed {
+        Item::Struct(s) => {
+            if !s.generics.params.is_empty() {
+                errors.push(LowerError::new(&s.generics, "`#[lagrangian]` does not support generic structs: the parameters are plain `f64` fields"));
+            }
+            match &s.fields {
+                Fields::Named(named) => {
+                    for f in &named.named {
+                        let is_f64 = matches!(&f.ty, Type::Path(p) if p.qself.is_none() && p.path.is_ident("f64"));
+                        if !is_f64 {
+                            errors.push(LowerError::new(&f.ty, format!(
+                                "the field `{}` must be `f64`: every field of a `#[lagrangian]` struct is a parameter of the model",
+                                f.ident.as_ref().map(ToString::to_string).unwrap_or_default()
+                            )));
+                        }
+                        if let Some(id) = &f.ident {
+                            parameters.push(id.clone());
+                        }
+                    }
+                }
+                Fields::Unnamed(u) => errors.push(LowerError::new(u, "`#[lagrangian]` needs a struct with named `f64` fields (the parameters), not a tuple struct")),
+                Fields::Unit => {}
+            }
+            s.ident.to_string()
+        }
+        Item::Enum(e) => {
+            errors.push(LowerError::new(&e.enum_token, "`#[lagrangian]` goes on a struct with named `f64` fields (the parameters), not on an enum"));
+            return with_errors(item, &errors, None, &krate);
+        }
+        other => {
+            errors.push(LowerError::new(
+                other,
+                "`#[lagrangian]` goes on a struct with named `f64` fields (the parameters)",
+            ));
+            return with_errors(item, &errors, None, &krate);
+        }
+    };
+    if !errors.is_empty() {
+        return with_errors(item, &errors, Some(&ty), &krate);
+    }
+    let derivation = match Derivation::new(&spec, &parameters) {
+        Ok(d) => d,
+        Err(errs) => return with_errors(item, &errs, Some(&ty), &krate),
+    };
+    let code = emit_impl(&derivation, &ty, &krate);
+    match code.parse::<proc_macro2::TokenStream>() {
+        Ok(generated) => {
+            let mut out = item;
+            out.extend(generated);
+            out
+        }
+        Err(e) => syn::Error::new(
+            proc_macro2::Span::call_site(),
+            format!("eom generated invalid code (a bug in eom): {e}"),
+        )
+        .into_compile_error(),
+    }
+}
+
+fn with_errors(
+    item: proc_macro2::TokenStream,
+    errors: &[LowerError],
+    ty: Option<&str>,
+    krate: &str,
+) -> proc_macro2::TokenStream {
+    let mut out = item;
+    for e in errors {
+        out.extend(e.to_syn().into_compile_error());
+    }
+    if let Some(ty) = ty
+        && let Ok(stub) = emit_stub(ty, krate).parse::<proc_macro2::TokenStream>()
+    {
+        out.extend(stub);
+    }
+    out
 }

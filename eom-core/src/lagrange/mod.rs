@@ -1,1 +1,15 @@
-//! Lagrange derivation.
+//! From energies to equations of motion: the attribute's keys ([`spec`]), their one list
+//! ([`keyword`]), and the derivation ([`derive`]).
+
+pub mod derive;
+pub mod emit;
+pub mod keyword;
+pub mod program;
+#[cfg(feature = "numeric")]
+pub mod runtime;
+pub mod spec;
+pub mod text;
+
+pub use derive::{Derivation, ExprMatrix, LinearizedMatrices};
+pub use spec::ModelSpec;
+pub use text::SymbolicText;

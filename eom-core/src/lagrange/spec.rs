@@ -1,0 +1,236 @@
+//! The model as the user declared it: the keys of `#[lagrangian(...)]`, parsed with their spans.
+//! Parsing reports every problem at once, each at its own token, and goes on after an error.
+
+use super::keyword as kw;
+use crate::lower::LowerError;
+use proc_macro2::{Ident, TokenStream, TokenTree};
+use syn::ext::IdentExt;
+use syn::parse::{ParseStream, Parser};
+use syn::punctuated::Punctuated;
+use syn::{Expr, LitStr, Token};
+
+/// `force(F, along = x)`.
+#[derive(Debug, Clone)]
+pub struct ForceSpec {
+    /// The force F.
+    pub force: Expr,
+    /// The displacement x(q) of its point of application along its direction.
+    pub along: Expr,
+}
+
+/// `name = expr`.
+#[derive(Debug, Clone)]
+pub struct Assignment {
+    /// The coordinate named.
+    pub name: Ident,
+    /// The expression.
+    pub value: Expr,
+}
+
+/// Where to linearize.
+#[derive(Debug, Clone)]
+pub enum EquilibriumSpec {
+    /// `equilibrium(q = expr, …)`: given in closed form (unnamed coordinates are 0).
+    Given(Vec<Assignment>),
+    /// `equilibrium(solve(q = guess, …))`: found at run time by Newton's method from the guess.
+    Solve(Vec<Assignment>),
+}
+
+/// A parsed `#[lagrangian(...)]` attribute.
+#[derive(Debug, Clone, Default)]
+pub struct ModelSpec {
+    /// `coordinates(...)`, in order (None if the key is missing).
+    pub coordinates: Option<(Ident, Vec<Ident>)>,
+    /// `inputs(...)`.
+    pub inputs: Vec<Ident>,
+    /// `kinetic = …`.
+    pub kinetic: Option<Expr>,
+    /// `potential = …`.
+    pub potential: Option<Expr>,
+    /// `dissipation = …`.
+    pub dissipation: Option<Expr>,
+    /// Every `force(...)`.
+    pub forces: Vec<ForceSpec>,
+    /// Every `generalized_force(...)` entry.
+    pub generalized_forces: Vec<Assignment>,
+    /// `equilibrium(...)`.
+    pub equilibrium: Option<EquilibriumSpec>,
+    /// `crate = "path"`.
+    pub crate_path: Option<syn::Path>,
+}
+
+impl ModelSpec {
+    /// Parses the attribute's tokens, returning the spec (as much as could be read) and every
+    /// error found.
+    pub fn parse(tokens: TokenStream) -> (ModelSpec, Vec<LowerError>) {
+        let mut spec = ModelSpec::default();
+        let mut errors = Vec::new();
+        let parser = |input: ParseStream| -> syn::Result<()> {
+            let mut seen: Vec<String> = Vec::new();
+            while !input.is_empty() {
+                if let Err(e) = parse_item(input, &mut spec, &mut seen, &mut errors) {
+                    errors.push(LowerError::at(e.span(), e.to_string()));
+                    // Recover: skip to the next top-level comma.
+                    while !input.is_empty() && !input.peek(Token![,]) {
+                        input.parse::<TokenTree>()?;
+                    }
+                }
+                if input.is_empty() {
+                    break;
+                }
+                input.parse::<Token![,]>()?;
+            }
+            Ok(())
+        };
+        if let Err(e) = parser.parse2(tokens) {
+            errors.push(LowerError::at(e.span(), e.to_string()));
+        }
+        (spec, errors)
+    }
+}
+
+fn parse_item(
+    input: ParseStream,
+    spec: &mut ModelSpec,
+    seen: &mut Vec<String>,
+    errors: &mut Vec<LowerError>,
+) -> syn::Result<()> {
+    let key = Ident::parse_any(input)?;
+    let name = key.to_string();
+    if !kw::ALL.contains(&name.as_str()) {
+        // Consume the rest of the item, then report.
+        while !input.is_empty() && !input.peek(Token![,]) {
+            input.parse::<TokenTree>()?;
+        }
+        return Err(syn::Error::new(
+            key.span(),
+            format!(
+                "unknown key `{name}`; the keys are {}",
+                kw::ALL.map(|k| format!("`{k}`")).join(", ")
+            ),
+        ));
+    }
+    let repeatable = name == kw::FORCE || name == kw::GENERALIZED_FORCE;
+    if !repeatable && seen.contains(&name) {
+        errors.push(LowerError::new(
+            &key,
+            format!("duplicate key `{name}`: each key may appear once (only `force` and `generalized_force` may repeat)"),
+        ));
+    }
+    seen.push(name.clone());
+    match name.as_str() {
+        kw::COORDINATES | kw::INPUTS => {
+            let content;
+            syn::parenthesized!(content in input);
+            let names: Punctuated<Ident, Token![,]> =
+                content.parse_terminated(Ident::parse, Token![,])?;
+            let names: Vec<Ident> = names.into_iter().collect();
+            if name == kw::COORDINATES {
+                if names.is_empty() {
+                    errors.push(LowerError::new(&key, "`coordinates()` is empty: name at least one generalized coordinate, as in `coordinates(x, theta)`"));
+                }
+                spec.coordinates.get_or_insert((key, names));
+            } else {
+                spec.inputs.extend(names);
+            }
+        }
+        kw::KINETIC | kw::POTENTIAL | kw::DISSIPATION => {
+            input.parse::<Token![=]>().map_err(|e| {
+                syn::Error::new(e.span(), format!("expected `{name} = <expression>`"))
+            })?;
+            let value: Expr = input.parse()?;
+            let slot = match name.as_str() {
+                kw::KINETIC => &mut spec.kinetic,
+                kw::POTENTIAL => &mut spec.potential,
+                _ => &mut spec.dissipation,
+            };
+            slot.get_or_insert(value);
+        }
+        kw::FORCE => {
+            let content;
+            syn::parenthesized!(content in input);
+            let force: Expr = content.parse()?;
+            if content.is_empty() {
+                return Err(syn::Error::new_spanned(
+                    &force,
+                    "`force` needs the displacement of its point along the force: write `force(F, along = x)`",
+                ));
+            }
+            content.parse::<Token![,]>()?;
+            let along_key = Ident::parse_any(&content)?;
+            if along_key != kw::ALONG {
+                return Err(syn::Error::new(
+                    along_key.span(),
+                    format!(
+                        "expected `along = x` after the force, found `{along_key}`: write `force(F, along = x)`"
+                    ),
+                ));
+            }
+            content.parse::<Token![=]>()?;
+            let along: Expr = content.parse()?;
+            if !content.is_empty() {
+                content.parse::<Token![,]>()?;
+                if !content.is_empty() {
+                    return Err(content.error("`force` takes two parts: `force(F, along = x)`"));
+                }
+            }
+            spec.forces.push(ForceSpec { force, along });
+        }
+        kw::GENERALIZED_FORCE => {
+            let content;
+            syn::parenthesized!(content in input);
+            spec.generalized_forces.extend(parse_assignments(&content)?);
+        }
+        kw::EQUILIBRIUM => {
+            let content;
+            syn::parenthesized!(content in input);
+            let fork = content.fork();
+            let is_solve = Ident::parse_any(&fork).is_ok_and(|i| i == kw::SOLVE)
+                && fork.peek(syn::token::Paren);
+            if is_solve {
+                Ident::parse_any(&content)?;
+                let inner;
+                syn::parenthesized!(inner in content);
+                let guesses = parse_assignments(&inner)?;
+                spec.equilibrium
+                    .get_or_insert(EquilibriumSpec::Solve(guesses));
+            } else {
+                let given = parse_assignments(&content)?;
+                spec.equilibrium
+                    .get_or_insert(EquilibriumSpec::Given(given));
+            }
+        }
+        kw::CRATE => {
+            input.parse::<Token![=]>()?;
+            let path: LitStr = input.parse()?;
+            let parsed: syn::Path = path.parse().map_err(|_| {
+                syn::Error::new(
+                    path.span(),
+                    "`crate = \"…\"` takes a path such as `\"::eom\"`",
+                )
+            })?;
+            spec.crate_path.get_or_insert(parsed);
+        }
+        _ => {}
+    }
+    Ok(())
+}
+
+fn parse_assignments(content: ParseStream) -> syn::Result<Vec<Assignment>> {
+    let mut out = Vec::new();
+    while !content.is_empty() {
+        let name: Ident = content.parse()?;
+        content
+            .parse::<Token![=]>()
+            .map_err(|e| syn::Error::new(e.span(), format!("expected `{name} = <expression>`")))?;
+        let value: Expr = content.parse()?;
+        out.push(Assignment { name, value });
+        if content.is_empty() {
+            break;
+        }
+        content.parse::<Token![,]>()?;
+    }
+    Ok(out)
+}
+
+use syn::parse::Parse;

@@ -1,0 +1,732 @@
+//! The arena: hash-consed canonical expressions. Every constructor returns the canonical form
+//! (flattened, ordered, like terms and powers collected, constants and trigonometry at multiples
+//! of π/2 folded), so two expressions equal in that form share one [`ExprId`].
+
+use super::node::{ExprId, Func, Node, SymbolId};
+use super::rational::Rational;
+use rustc_hash::FxHashMap;
+
+/// Owner of every expression node and symbol.
+#[derive(Debug, Clone)]
+pub struct Arena {
+    nodes: Vec<Node>,
+    index: FxHashMap<Node, ExprId>,
+    symbols: Vec<String>,
+    symbol_index: FxHashMap<String, SymbolId>,
+    symbol_exprs: Vec<ExprId>,
+    problems: Vec<String>,
+    pub(crate) diff_cache: FxHashMap<(ExprId, SymbolId), ExprId>,
+    zero: ExprId,
+    one: ExprId,
+    minus_one: ExprId,
+    pi: ExprId,
+    undefined: ExprId,
+}
+
+impl Default for Arena {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Arena {
+    /// An empty arena (holding only 0, 1, −1, π and the undefined value).
+    pub fn new() -> Self {
+        let mut arena = Arena {
+            nodes: Vec::new(),
+            index: FxHashMap::default(),
+            symbols: Vec::new(),
+            symbol_index: FxHashMap::default(),
+            symbol_exprs: Vec::new(),
+            problems: Vec::new(),
+            diff_cache: FxHashMap::default(),
+            zero: ExprId(0),
+            one: ExprId(0),
+            minus_one: ExprId(0),
+            pi: ExprId(0),
+            undefined: ExprId(0),
+        };
+        arena.zero = arena.intern(Node::Number(Rational::ZERO));
+        arena.one = arena.intern(Node::Number(Rational::ONE));
+        arena.minus_one = arena.intern(Node::Number(Rational::MINUS_ONE));
+        arena.pi = arena.intern(Node::Pi);
+        arena.undefined = arena.intern(Node::Undefined);
+        arena
+    }
+
+    fn intern(&mut self, node: Node) -> ExprId {
+        if let Some(&id) = self.index.get(&node) {
+            return id;
+        }
+        let id = ExprId(self.nodes.len() as u32);
+        self.nodes.push(node.clone());
+        self.index.insert(node, id);
+        id
+    }
+
+    /// The node behind an id.
+    pub fn node(&self, e: ExprId) -> &Node {
+        &self.nodes[e.index()]
+    }
+    /// How many nodes the arena holds.
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+    /// True when the arena holds only its five built-in constants.
+    pub fn is_empty(&self) -> bool {
+        self.nodes.len() <= 5
+    }
+    /// The name of a symbol.
+    pub fn symbol_name(&self, s: SymbolId) -> &str {
+        &self.symbols[s.index()]
+    }
+    /// Every symbol, in creation order.
+    pub fn symbols(&self) -> impl Iterator<Item = SymbolId> + '_ {
+        (0..self.symbols.len() as u32).map(SymbolId)
+    }
+    /// Why expressions became undefined (division by zero, coefficient overflow), in order.
+    pub fn problems(&self) -> &[String] {
+        &self.problems
+    }
+
+    /// `0`.
+    pub fn zero(&self) -> ExprId {
+        self.zero
+    }
+    /// `1`.
+    pub fn one(&self) -> ExprId {
+        self.one
+    }
+    /// `−1`.
+    pub fn minus_one(&self) -> ExprId {
+        self.minus_one
+    }
+    /// `π`.
+    pub fn pi(&self) -> ExprId {
+        self.pi
+    }
+    /// The undefined value.
+    pub fn undefined(&self) -> ExprId {
+        self.undefined
+    }
+    /// True for the undefined value.
+    pub fn is_undefined(&self, e: ExprId) -> bool {
+        e == self.undefined
+    }
+
+    /// Records why a value is undefined and returns it.
+    pub fn undefined_because(&mut self, reason: impl Into<String>) -> ExprId {
+        let reason = reason.into();
+        if !self.problems.contains(&reason) {
+            self.problems.push(reason);
+        }
+        self.undefined
+    }
+
+    /// The symbol named `name` (created on first use), as an expression.
+    pub fn symbol(&mut self, name: &str) -> ExprId {
+        if let Some(&s) = self.symbol_index.get(name) {
+            return self.symbol_exprs[s.index()];
+        }
+        let s = SymbolId(self.symbols.len() as u32);
+        self.symbols.push(name.to_string());
+        self.symbol_index.insert(name.to_string(), s);
+        let e = self.intern(Node::Symbol(s));
+        self.symbol_exprs.push(e);
+        e
+    }
+    /// The symbol id of `name`, if it exists.
+    pub fn find_symbol(&self, name: &str) -> Option<SymbolId> {
+        self.symbol_index.get(name).copied()
+    }
+    /// The expression of a symbol.
+    pub fn symbol_expr(&self, s: SymbolId) -> ExprId {
+        self.symbol_exprs[s.index()]
+    }
+    /// The symbol id of a symbol expression.
+    pub fn as_symbol(&self, e: ExprId) -> Option<SymbolId> {
+        match self.node(e) {
+            Node::Symbol(s) => Some(*s),
+            _ => None,
+        }
+    }
+
+    /// The exact number `r`.
+    pub fn number(&mut self, r: Rational) -> ExprId {
+        self.intern(Node::Number(r))
+    }
+    /// The integer `n`.
+    pub fn integer(&mut self, n: i128) -> ExprId {
+        self.number(Rational::integer(n))
+    }
+    /// `num/den`; undefined for `den = 0`.
+    pub fn fraction(&mut self, num: i128, den: i128) -> ExprId {
+        match Rational::new(num, den) {
+            Some(r) => self.number(r),
+            None => self.undefined_because("division by zero in a number"),
+        }
+    }
+    /// The number behind `e`, if it is one.
+    pub fn as_number(&self, e: ExprId) -> Option<Rational> {
+        match self.node(e) {
+            Node::Number(r) => Some(*r),
+            _ => None,
+        }
+    }
+    /// True when `e` is the number zero.
+    pub fn is_zero(&self, e: ExprId) -> bool {
+        e == self.zero
+    }
+
+    fn overflow(&mut self) -> ExprId {
+        self.undefined_because("an exact coefficient overflowed 128 bits")
+    }
+
+    /// `a + b`.
+    pub fn add2(&mut self, a: ExprId, b: ExprId) -> ExprId {
+        self.add(&[a, b])
+    }
+    /// `a − b`.
+    pub fn sub(&mut self, a: ExprId, b: ExprId) -> ExprId {
+        let nb = self.neg(b);
+        self.add(&[a, nb])
+    }
+    /// `a · b`.
+    pub fn mul2(&mut self, a: ExprId, b: ExprId) -> ExprId {
+        self.mul(&[a, b])
+    }
+    /// `a / b`; undefined when `b` is the number zero.
+    pub fn div(&mut self, a: ExprId, b: ExprId) -> ExprId {
+        let inv = self.pow(b, self.minus_one);
+        self.mul(&[a, inv])
+    }
+    /// `−a`.
+    pub fn neg(&mut self, a: ExprId) -> ExprId {
+        self.scale(a, Rational::MINUS_ONE)
+    }
+
+    /// `c · e`, distributing over a sum.
+    pub fn scale(&mut self, e: ExprId, c: Rational) -> ExprId {
+        if c.is_one() {
+            return e;
+        }
+        if c.is_zero() && e != self.undefined {
+            return self.zero;
+        }
+        match self.node(e).clone() {
+            Node::Undefined => e,
+            Node::Number(r) => match r.checked_mul(c) {
+                Some(v) => self.number(v),
+                None => self.overflow(),
+            },
+            Node::Mul { coeff, factors } => match coeff.checked_mul(c) {
+                Some(k) if k.is_one() && factors.len() == 1 => factors[0],
+                Some(k) => self.intern(Node::Mul { coeff: k, factors }),
+                None => self.overflow(),
+            },
+            Node::Add { constant, terms } => {
+                let Some(constant) = constant.checked_mul(c) else {
+                    return self.overflow();
+                };
+                let mut scaled = Vec::with_capacity(terms.len());
+                for &(t, k) in terms.iter() {
+                    match k.checked_mul(c) {
+                        Some(v) => scaled.push((t, v)),
+                        None => return self.overflow(),
+                    }
+                }
+                self.intern(Node::Add {
+                    constant,
+                    terms: scaled.into_boxed_slice(),
+                })
+            }
+            _ => self.intern(Node::Mul {
+                coeff: c,
+                factors: Box::new([e]),
+            }),
+        }
+    }
+
+    /// Splits `e` into `(coefficient, monomial)` with the monomial's coefficient 1 (`None` for a
+    /// number).
+    fn split_coefficient(&mut self, e: ExprId) -> (Rational, Option<ExprId>) {
+        match self.node(e) {
+            Node::Number(r) => (*r, None),
+            Node::Mul { coeff, factors } => {
+                let coeff = *coeff;
+                if factors.len() == 1 {
+                    (coeff, Some(factors[0]))
+                } else {
+                    let factors = factors.clone();
+                    (
+                        coeff,
+                        Some(self.intern(Node::Mul {
+                            coeff: Rational::ONE,
+                            factors,
+                        })),
+                    )
+                }
+            }
+            _ => (Rational::ONE, Some(e)),
+        }
+    }
+
+    /// `Σ terms`, canonical: nested sums flattened, like terms collected, constants folded.
+    pub fn add(&mut self, terms: &[ExprId]) -> ExprId {
+        let mut constant = Rational::ZERO;
+        let mut collected: Vec<(ExprId, Rational)> = Vec::with_capacity(terms.len());
+        for &t in terms {
+            match self.node(t) {
+                Node::Undefined => return self.undefined,
+                Node::Add {
+                    constant: k,
+                    terms: inner,
+                } => {
+                    let k = *k;
+                    collected.extend(inner.iter().copied());
+                    match constant.checked_add(k) {
+                        Some(v) => constant = v,
+                        None => return self.overflow(),
+                    }
+                }
+                _ => {
+                    let (c, m) = self.split_coefficient(t);
+                    match m {
+                        None => match constant.checked_add(c) {
+                            Some(v) => constant = v,
+                            None => return self.overflow(),
+                        },
+                        Some(m) => collected.push((m, c)),
+                    }
+                }
+            }
+        }
+        collected.sort_unstable_by_key(|&(t, _)| t);
+        let mut merged: Vec<(ExprId, Rational)> = Vec::with_capacity(collected.len());
+        for (t, c) in collected {
+            match merged.last_mut() {
+                Some((last, k)) if *last == t => match k.checked_add(c) {
+                    Some(v) => *k = v,
+                    None => return self.overflow(),
+                },
+                _ => merged.push((t, c)),
+            }
+        }
+        merged.retain(|&(_, c)| !c.is_zero());
+        match merged.len() {
+            0 => self.number(constant),
+            1 if constant.is_zero() => {
+                let (t, c) = merged[0];
+                self.scale(t, c)
+            }
+            _ => self.intern(Node::Add {
+                constant,
+                terms: merged.into_boxed_slice(),
+            }),
+        }
+    }
+
+    /// `Π factors`, canonical: nested products flattened, powers of one base collected, numbers
+    /// folded into the coefficient, a number times a sum distributed.
+    pub fn mul(&mut self, factors: &[ExprId]) -> ExprId {
+        let mut coeff = Rational::ONE;
+        let mut powers: Vec<(ExprId, ExprId)> = Vec::with_capacity(factors.len());
+        for &f in factors {
+            match self.node(f) {
+                Node::Undefined => return self.undefined,
+                Node::Number(r) => match coeff.checked_mul(*r) {
+                    Some(v) => coeff = v,
+                    None => return self.overflow(),
+                },
+                Node::Mul { coeff: k, factors } => {
+                    let (k, inner) = (*k, factors.clone());
+                    match coeff.checked_mul(k) {
+                        Some(v) => coeff = v,
+                        None => return self.overflow(),
+                    }
+                    for g in inner.iter() {
+                        powers.push(self.base_exponent(*g));
+                    }
+                }
+                _ => powers.push(self.base_exponent(f)),
+            }
+        }
+        if coeff.is_zero() {
+            return self.zero;
+        }
+        powers.sort_unstable_by_key(|&(b, _)| b);
+        let mut merged: Vec<(ExprId, ExprId)> = Vec::with_capacity(powers.len());
+        for (b, e) in powers {
+            match merged.last_mut() {
+                Some((last, acc)) if *last == b => {
+                    let (a, e) = (*acc, e);
+                    let sum = self.add(&[a, e]);
+                    if let Some((_, acc)) = merged.last_mut() {
+                        *acc = sum;
+                    }
+                }
+                _ => merged.push((b, e)),
+            }
+        }
+        let mut out: Vec<ExprId> = Vec::with_capacity(merged.len());
+        let mut redo = false;
+        for (b, e) in merged {
+            let p = if e == self.one { b } else { self.pow(b, e) };
+            match self.node(p) {
+                Node::Undefined => return self.undefined,
+                Node::Number(r) => match coeff.checked_mul(*r) {
+                    Some(v) => coeff = v,
+                    None => return self.overflow(),
+                },
+                Node::Mul { .. } => {
+                    redo = true;
+                    out.push(p);
+                }
+                _ => out.push(p),
+            }
+        }
+        if coeff.is_zero() {
+            return self.zero;
+        }
+        if redo {
+            let c = self.number(coeff);
+            out.push(c);
+            return self.mul(&out);
+        }
+        out.sort_unstable();
+        match out.len() {
+            0 => self.number(coeff),
+            1 => {
+                let f = out[0];
+                if coeff.is_one() {
+                    f
+                } else {
+                    self.scale(f, coeff)
+                }
+            }
+            _ => self.intern(Node::Mul {
+                coeff,
+                factors: out.into_boxed_slice(),
+            }),
+        }
+    }
+
+    fn base_exponent(&self, f: ExprId) -> (ExprId, ExprId) {
+        match self.node(f) {
+            Node::Pow(b, e) if self.as_number(*e).is_some() => (*b, *e),
+            _ => (f, self.one),
+        }
+    }
+
+    /// `base ^ exponent`, canonical: `x^0 = 1`, `x^1 = x`, exact rational powers of numbers
+    /// (`4^(1/2) = 2`), `(x^a)^n = x^(a·n)` and `(x·y)^n = x^n·y^n` for integer `n`;
+    /// `0^(negative)` is undefined (division by zero).
+    pub fn pow(&mut self, base: ExprId, exponent: ExprId) -> ExprId {
+        if base == self.undefined || exponent == self.undefined {
+            return self.undefined;
+        }
+        let Some(r) = self.as_number(exponent) else {
+            if base == self.one {
+                return self.one;
+            }
+            return self.intern(Node::Pow(base, exponent));
+        };
+        if r.is_zero() {
+            return self.one;
+        }
+        if r.is_one() {
+            return base;
+        }
+        match self.node(base).clone() {
+            Node::Number(x) => {
+                if x.is_zero() {
+                    return if r.is_negative() {
+                        self.undefined_because("division by zero")
+                    } else {
+                        self.zero
+                    };
+                }
+                if x.is_one() {
+                    return self.one;
+                }
+                if r.is_integer() {
+                    return match x.checked_pow(r.numer()) {
+                        Some(v) => self.number(v),
+                        None => self.overflow(),
+                    };
+                }
+                if let Some(root) = x.exact_root(r.denom())
+                    && let Some(v) = root.checked_pow(r.numer())
+                {
+                    return self.number(v);
+                }
+                self.intern(Node::Pow(base, exponent))
+            }
+            Node::Pow(b, e) if r.is_integer() => match self.as_number(e) {
+                Some(a) => match a.checked_mul(r) {
+                    Some(v) => {
+                        let ex = self.number(v);
+                        self.pow(b, ex)
+                    }
+                    None => self.overflow(),
+                },
+                None => {
+                    let ex = self.mul(&[e, exponent]);
+                    self.pow(b, ex)
+                }
+            },
+            Node::Mul { coeff, factors } if r.is_integer() => {
+                let mut parts = Vec::with_capacity(factors.len() + 1);
+                match coeff.checked_pow(r.numer()) {
+                    Some(v) => parts.push(self.number(v)),
+                    None => return self.overflow(),
+                }
+                for &f in factors.iter() {
+                    parts.push(self.pow(f, exponent));
+                }
+                self.mul(&parts)
+            }
+            _ => self.intern(Node::Pow(base, exponent)),
+        }
+    }
+
+    /// `x^n` for an integer `n`.
+    pub fn powi(&mut self, base: ExprId, n: i128) -> ExprId {
+        let e = self.integer(n);
+        self.pow(base, e)
+    }
+    /// `√x = x^(1/2)`.
+    pub fn sqrt(&mut self, x: ExprId) -> ExprId {
+        let half = self.fraction(1, 2);
+        self.pow(x, half)
+    }
+
+    /// True when the canonical form of `e` reads with a leading minus: a negative number, a
+    /// product with a negative coefficient, or a sum whose first term (in id order) has one.
+    pub fn is_negative_form(&self, e: ExprId) -> bool {
+        match self.node(e) {
+            Node::Number(r) => r.is_negative(),
+            Node::Mul { coeff, .. } => coeff.is_negative(),
+            Node::Add { terms, .. } => terms.first().is_some_and(|(_, c)| c.is_negative()),
+            _ => false,
+        }
+    }
+
+    /// `(r, rest)` with `e = r·π + rest`, when `e` has a π term.
+    fn split_pi(&mut self, e: ExprId) -> Option<(Rational, ExprId)> {
+        let pi = self.pi;
+        match self.node(e).clone() {
+            Node::Pi => Some((Rational::ONE, self.zero)),
+            Node::Mul { coeff, factors } if factors.len() == 1 && factors[0] == pi => {
+                Some((coeff, self.zero))
+            }
+            Node::Add { constant, terms } => {
+                let (_, r) = *terms.iter().find(|(t, _)| *t == pi)?;
+                let mut rest: Vec<ExprId> = Vec::with_capacity(terms.len());
+                rest.push(self.number(constant));
+                for &(t, c) in terms.iter().filter(|(t, _)| *t != pi) {
+                    rest.push(self.scale(t, c));
+                }
+                Some((r, self.add(&rest)))
+            }
+            _ => None,
+        }
+    }
+
+    /// `f(x)`, canonical: constants folded (`sin 0 = 0`, `cos 0 = 1`, `exp 0 = 1`, `ln 1 = 0`,
+    /// `acos 1 = 0`, …), sine, cosine and tangent of `x + kπ/2` reduced to functions of `x`, odd
+    /// functions of a negative argument negated and even ones made positive. `ln 0` and `tan` at
+    /// an odd multiple of π/2 are undefined.
+    pub fn func(&mut self, f: Func, x: ExprId) -> ExprId {
+        if x == self.undefined {
+            return x;
+        }
+        if let Some(r) = self.as_number(x) {
+            if r.is_zero() {
+                return match f {
+                    Func::Cos | Func::Cosh | Func::Exp => self.one,
+                    Func::Acos => {
+                        let half = self.fraction(1, 2);
+                        let pi = self.pi;
+                        self.mul(&[half, pi])
+                    }
+                    Func::Ln => self.undefined_because("logarithm of zero"),
+                    _ => self.zero,
+                };
+            }
+            if f == Func::Abs {
+                let a = if r.is_negative() {
+                    r.checked_neg()
+                } else {
+                    Some(r)
+                };
+                return match a {
+                    Some(v) => self.number(v),
+                    None => self.overflow(),
+                };
+            }
+            if r.is_one() {
+                match f {
+                    Func::Ln | Func::Acos => return self.zero,
+                    Func::Asin => {
+                        let half = self.fraction(1, 2);
+                        let pi = self.pi;
+                        return self.mul(&[half, pi]);
+                    }
+                    _ => {}
+                }
+            }
+        }
+        if matches!(f, Func::Sin | Func::Cos | Func::Tan)
+            && let Some((r, rest)) = self.split_pi(x)
+            && let Some(twice) = r.checked_mul(Rational::integer(2))
+            && twice.is_integer()
+        {
+            let k = twice.numer().rem_euclid(4);
+            return match (f, k) {
+                (Func::Sin, 0) | (Func::Cos, 3) => self.func(Func::Sin, rest),
+                (Func::Sin, 2) | (Func::Cos, 1) => {
+                    let s = self.func(Func::Sin, rest);
+                    self.neg(s)
+                }
+                (Func::Sin, 1) | (Func::Cos, 0) => self.func(Func::Cos, rest),
+                (Func::Sin, _) | (Func::Cos, _) => {
+                    let c = self.func(Func::Cos, rest);
+                    self.neg(c)
+                }
+                (_, 0) | (_, 2) => self.func(Func::Tan, rest),
+                _ => {
+                    // tan(x + π/2) = −1/tan(x); undefined at x = 0.
+                    let t = self.func(Func::Tan, rest);
+                    let inv = self.pow(t, self.minus_one);
+                    self.neg(inv)
+                }
+            };
+        }
+        if self.is_negative_form(x) && (f.is_odd() || f.is_even()) {
+            let pos = self.neg(x);
+            let v = self.func(f, pos);
+            return if f.is_odd() { self.neg(v) } else { v };
+        }
+        if f == Func::Exp
+            && let Node::Func(Func::Ln, inner) = *self.node(x)
+        {
+            return inner;
+        }
+        self.intern(Node::Func(f, x))
+    }
+
+    /// Children of a node, in order.
+    pub fn children(&self, e: ExprId) -> Vec<ExprId> {
+        match self.node(e) {
+            Node::Add { terms, .. } => terms.iter().map(|(t, _)| *t).collect(),
+            Node::Mul { factors, .. } => factors.to_vec(),
+            Node::Pow(b, x) => vec![*b, *x],
+            Node::Func(_, a) => vec![*a],
+            _ => Vec::new(),
+        }
+    }
+
+    /// True when `e` contains the symbol `s`.
+    pub fn depends_on(&self, e: ExprId, s: SymbolId) -> bool {
+        let target = self.symbol_exprs[s.index()];
+        if e < target {
+            return false;
+        }
+        let mut stack = vec![e];
+        let mut seen = rustc_hash::FxHashSet::default();
+        while let Some(x) = stack.pop() {
+            if x == target {
+                return true;
+            }
+            if x < target || !seen.insert(x) {
+                continue;
+            }
+            stack.extend(self.children(x));
+        }
+        false
+    }
+
+    /// Distributes products over sums and expands positive integer powers of sums (up to the
+    /// 8th), collecting like terms: the polynomial normal form used to present the linearized
+    /// matrices.
+    pub fn expand(&mut self, e: ExprId) -> ExprId {
+        let mut memo = FxHashMap::default();
+        self.expand_memo(e, &mut memo)
+    }
+
+    fn expand_memo(&mut self, e: ExprId, memo: &mut FxHashMap<ExprId, ExprId>) -> ExprId {
+        if let Some(&v) = memo.get(&e) {
+            return v;
+        }
+        let out = match self.node(e).clone() {
+            Node::Add { constant, terms } => {
+                let mut parts = vec![self.number(constant)];
+                for &(t, c) in terms.iter() {
+                    let x = self.expand_memo(t, memo);
+                    parts.push(self.scale(x, c));
+                }
+                self.add(&parts)
+            }
+            Node::Mul { coeff, factors } => {
+                let mut acc = self.number(coeff);
+                for &f in factors.iter() {
+                    let x = self.expand_memo(f, memo);
+                    acc = self.distribute(acc, x);
+                }
+                acc
+            }
+            Node::Pow(b, x) => {
+                let b = self.expand_memo(b, memo);
+                match self.as_number(x) {
+                    Some(r) if r.is_integer() && r.numer() > 1 && r.numer() <= 8 => {
+                        let mut acc = b;
+                        for _ in 1..r.numer() {
+                            acc = self.distribute(acc, b);
+                        }
+                        acc
+                    }
+                    _ => self.pow(b, x),
+                }
+            }
+            Node::Func(f, a) => {
+                let a = self.expand_memo(a, memo);
+                self.func(f, a)
+            }
+            _ => e,
+        };
+        memo.insert(e, out);
+        out
+    }
+
+    /// `a · b` with both distributed over their sums.
+    fn distribute(&mut self, a: ExprId, b: ExprId) -> ExprId {
+        let sum_parts = |arena: &mut Arena, x: ExprId| -> Vec<ExprId> {
+            match arena.node(x).clone() {
+                Node::Add { constant, terms } => {
+                    let mut v = Vec::with_capacity(terms.len() + 1);
+                    if !constant.is_zero() {
+                        v.push(arena.number(constant));
+                    }
+                    for &(t, c) in terms.iter() {
+                        v.push(arena.scale(t, c));
+                    }
+                    v
+                }
+                _ => vec![x],
+            }
+        };
+        let pa = sum_parts(self, a);
+        let pb = sum_parts(self, b);
+        if pa.len() == 1 && pb.len() == 1 {
+            return self.mul(&[a, b]);
+        }
+        let mut products = Vec::with_capacity(pa.len() * pb.len());
+        for &x in &pa {
+            for &y in &pb {
+                products.push(self.mul(&[x, y]));
+            }
+        }
+        self.add(&products)
+    }
+}

@@ -1,0 +1,134 @@
+//! Differentiation `∂e/∂x`, memoized per arena: a node is differentiated once per symbol, and
+//! branches free of the symbol are pruned to 0 before any product rule is built.
+
+use super::arena::Arena;
+use super::node::{ExprId, Func, Node, SymbolId};
+use super::rational::Rational;
+
+impl Arena {
+    /// `∂e/∂x` in canonical form.
+    pub fn diff(&mut self, e: ExprId, x: SymbolId) -> ExprId {
+        if let Some(&d) = self.diff_cache.get(&(e, x)) {
+            return d;
+        }
+        // A node built before the symbol existed cannot contain it (children precede parents).
+        if e < self.symbol_expr(x) {
+            return self.zero();
+        }
+        let d = match self.node(e).clone() {
+            Node::Number(_) | Node::Pi => self.zero(),
+            Node::Undefined => e,
+            Node::Symbol(s) => {
+                if s == x {
+                    self.one()
+                } else {
+                    self.zero()
+                }
+            }
+            Node::Add { terms, .. } => {
+                let mut parts = Vec::with_capacity(terms.len());
+                for &(t, c) in terms.iter() {
+                    let dt = self.diff(t, x);
+                    if !self.is_zero(dt) {
+                        parts.push(self.scale(dt, c));
+                    }
+                }
+                self.add(&parts)
+            }
+            Node::Mul { coeff, factors } => {
+                let mut parts = Vec::with_capacity(factors.len());
+                for i in 0..factors.len() {
+                    let df = self.diff(factors[i], x);
+                    if self.is_zero(df) {
+                        continue;
+                    }
+                    let mut product = Vec::with_capacity(factors.len() + 1);
+                    product.push(self.number(coeff));
+                    product.extend(
+                        factors
+                            .iter()
+                            .enumerate()
+                            .filter(|&(j, _)| j != i)
+                            .map(|(_, f)| *f),
+                    );
+                    product.push(df);
+                    parts.push(self.mul(&product));
+                }
+                self.add(&parts)
+            }
+            Node::Pow(b, n) => {
+                let db = self.diff(b, x);
+                match self.as_number(n) {
+                    Some(r) => {
+                        // d(b^r) = r b^(r−1) db
+                        let lowered = match r.checked_add(Rational::MINUS_ONE) {
+                            Some(v) => self.number(v),
+                            None => return self.undefined_because("an exact exponent overflowed"),
+                        };
+                        let p = self.pow(b, lowered);
+                        let rr = self.number(r);
+                        self.mul(&[rr, p, db])
+                    }
+                    None => {
+                        // d(b^n) = b^n (dn ln b + n db / b)
+                        let dn = self.diff(n, x);
+                        let lnb = self.func(Func::Ln, b);
+                        let t1 = self.mul(&[dn, lnb]);
+                        let t2 = self.mul(&[n, db]);
+                        let t2 = self.div(t2, b);
+                        let s = self.add(&[t1, t2]);
+                        self.mul(&[e, s])
+                    }
+                }
+            }
+            Node::Func(f, a) => {
+                let da = self.diff(a, x);
+                let outer = self.func_derivative(f, a);
+                self.mul(&[outer, da])
+            }
+        };
+        self.diff_cache.insert((e, x), d);
+        d
+    }
+
+    /// `f'(a)` for each elementary function.
+    fn func_derivative(&mut self, f: Func, a: ExprId) -> ExprId {
+        let one = self.one();
+        match f {
+            Func::Sin => self.func(Func::Cos, a),
+            Func::Cos => {
+                let s = self.func(Func::Sin, a);
+                self.neg(s)
+            }
+            Func::Tan => {
+                // 1 + tan²
+                let t = self.func(Func::Tan, a);
+                let t2 = self.powi(t, 2);
+                self.add(&[one, t2])
+            }
+            Func::Asin | Func::Acos => {
+                // ±1/√(1 − a²)
+                let a2 = self.powi(a, 2);
+                let d = self.sub(one, a2);
+                let minus_half = self.fraction(-1, 2);
+                let r = self.pow(d, minus_half);
+                if f == Func::Asin { r } else { self.neg(r) }
+            }
+            Func::Atan => {
+                let a2 = self.powi(a, 2);
+                let d = self.add(&[one, a2]);
+                self.pow(d, self.minus_one())
+            }
+            Func::Sinh => self.func(Func::Cosh, a),
+            Func::Cosh => self.func(Func::Sinh, a),
+            Func::Tanh => {
+                let t = self.func(Func::Tanh, a);
+                let t2 = self.powi(t, 2);
+                self.sub(one, t2)
+            }
+            Func::Exp => self.func(Func::Exp, a),
+            Func::Ln => self.pow(a, self.minus_one()),
+            Func::Abs => self.undefined_because("the derivative of abs is not defined here"),
+        }
+    }
+}

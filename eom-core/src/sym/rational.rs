@@ -1,0 +1,247 @@
+//! Exact rational numbers `p/q` with `i128` parts, in lowest terms with `q > 0`.
+//!
+//! Every operation is checked: an overflow returns `None`, and the arena turns that into an
+//! undefined expression with a reason (never a wrong number, never a panic).
+
+use std::cmp::Ordering;
+use std::fmt;
+
+/// An exact rational `num/den`, `den > 0`, `gcd(num, den) = 1`.
+#[derive(Copy, Clone, PartialEq, Eq, Hash, Debug)]
+pub struct Rational {
+    num: i128,
+    den: i128,
+}
+
+fn gcd(mut a: i128, mut b: i128) -> i128 {
+    a = a.abs();
+    b = b.abs();
+    while b != 0 {
+        let r = a % b;
+        a = b;
+        b = r;
+    }
+    a
+}
+
+impl Rational {
+    /// Zero.
+    pub const ZERO: Rational = Rational { num: 0, den: 1 };
+    /// One.
+    pub const ONE: Rational = Rational { num: 1, den: 1 };
+    /// Minus one.
+    pub const MINUS_ONE: Rational = Rational { num: -1, den: 1 };
+
+    /// `num/den` in lowest terms; `None` if `den = 0` or on overflow.
+    pub fn new(num: i128, den: i128) -> Option<Rational> {
+        if den == 0 {
+            return None;
+        }
+        let g = gcd(num, den);
+        let (mut num, mut den) = if g > 1 {
+            (num / g, den / g)
+        } else {
+            (num, den)
+        };
+        if den < 0 {
+            num = num.checked_neg()?;
+            den = den.checked_neg()?;
+        }
+        Some(Rational { num, den })
+    }
+
+    /// The integer `n`.
+    pub const fn integer(n: i128) -> Rational {
+        Rational { num: n, den: 1 }
+    }
+
+    /// Numerator.
+    pub fn numer(self) -> i128 {
+        self.num
+    }
+    /// Denominator (positive).
+    pub fn denom(self) -> i128 {
+        self.den
+    }
+    /// True for an integer.
+    pub fn is_integer(self) -> bool {
+        self.den == 1
+    }
+    /// True for zero.
+    pub fn is_zero(self) -> bool {
+        self.num == 0
+    }
+    /// True for one.
+    pub fn is_one(self) -> bool {
+        self.num == 1 && self.den == 1
+    }
+    /// True when negative.
+    pub fn is_negative(self) -> bool {
+        self.num < 0
+    }
+
+    /// `self + other`.
+    pub fn checked_add(self, other: Rational) -> Option<Rational> {
+        if self.den == other.den {
+            return Rational::new(self.num.checked_add(other.num)?, self.den);
+        }
+        let g = gcd(self.den, other.den);
+        let a = self.num.checked_mul(other.den / g)?;
+        let b = other.num.checked_mul(self.den / g)?;
+        Rational::new(a.checked_add(b)?, (self.den / g).checked_mul(other.den)?)
+    }
+    /// `self · other`.
+    pub fn checked_mul(self, other: Rational) -> Option<Rational> {
+        let g1 = gcd(self.num, other.den).max(1);
+        let g2 = gcd(other.num, self.den).max(1);
+        Rational::new(
+            (self.num / g1).checked_mul(other.num / g2)?,
+            (self.den / g2).checked_mul(other.den / g1)?,
+        )
+    }
+    /// `−self`.
+    pub fn checked_neg(self) -> Option<Rational> {
+        Some(Rational {
+            num: self.num.checked_neg()?,
+            den: self.den,
+        })
+    }
+    /// `1/self`; `None` for zero.
+    pub fn checked_recip(self) -> Option<Rational> {
+        Rational::new(self.den, self.num)
+    }
+    /// `self^n` for an integer `n` (`None` for `0^(negative)` or overflow).
+    pub fn checked_pow(self, n: i128) -> Option<Rational> {
+        let base = if n < 0 { self.checked_recip()? } else { self };
+        let mut e = n.unsigned_abs();
+        let mut acc = Rational::ONE;
+        let mut b = base;
+        while e > 0 {
+            if e & 1 == 1 {
+                acc = acc.checked_mul(b)?;
+            }
+            e >>= 1;
+            if e > 0 {
+                b = b.checked_mul(b)?;
+            }
+        }
+        Some(acc)
+    }
+    /// The exact `q`-th root of `self` when it is rational (`q ≥ 2`), e.g. `(4/9)^(1/2) = 2/3`.
+    pub fn exact_root(self, q: i128) -> Option<Rational> {
+        if self.num < 0 || q < 2 || q > 64 {
+            return None;
+        }
+        let root = |v: i128| -> Option<i128> {
+            let approx = (v as f64).powf(1.0 / q as f64).round() as i128;
+            (approx.saturating_sub(1)..=approx.saturating_add(1)).find(|&r| {
+                r >= 0 && Rational::integer(r).checked_pow(q) == Some(Rational::integer(v))
+            })
+        };
+        Rational::new(root(self.num)?, root(self.den)?)
+    }
+    /// The nearest `f64`.
+    pub fn to_f64(self) -> f64 {
+        self.num as f64 / self.den as f64
+    }
+
+    /// The exact value of a decimal literal's digits (`"9.81"`, `"1e-3"`, `"2.5E+2"`), `None` if
+    /// it does not fit in `i128` parts.
+    pub fn from_decimal(text: &str) -> Option<Rational> {
+        let text = text.replace('_', "");
+        let (mantissa, exponent) = match text.find(['e', 'E']) {
+            Some(i) => (&text[..i], text[i + 1..].parse::<i32>().ok()?),
+            None => (text.as_str(), 0),
+        };
+        let (int_part, frac_part) = match mantissa.find('.') {
+            Some(i) => (&mantissa[..i], &mantissa[i + 1..]),
+            None => (mantissa, ""),
+        };
+        if int_part.is_empty() && frac_part.is_empty() {
+            return None;
+        }
+        let mut num: i128 = 0;
+        for c in int_part.chars().chain(frac_part.chars()) {
+            let d = c.to_digit(10)? as i128;
+            num = num.checked_mul(10)?.checked_add(d)?;
+        }
+        let scale = exponent.checked_sub(i32::try_from(frac_part.len()).ok()?)?;
+        let ten = Rational::integer(10).checked_pow(scale.unsigned_abs() as i128)?;
+        let value = Rational::integer(num);
+        if scale >= 0 {
+            value.checked_mul(ten)
+        } else {
+            value.checked_mul(ten.checked_recip()?)
+        }
+    }
+}
+
+impl PartialOrd for Rational {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Rational {
+    fn cmp(&self, other: &Self) -> Ordering {
+        // Compare a/b with c/d (b, d > 0) as a·d with c·b, falling back to f64 on overflow.
+        match (
+            self.num.checked_mul(other.den),
+            other.num.checked_mul(self.den),
+        ) {
+            (Some(l), Some(r)) => l.cmp(&r),
+            _ => self.to_f64().total_cmp(&other.to_f64()),
+        }
+    }
+}
+
+impl fmt::Display for Rational {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.den == 1 {
+            write!(f, "{}", self.num)
+        } else {
+            write!(f, "{}/{}", self.num, self.den)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn q(n: i128, d: i128) -> Rational {
+        Rational::new(n, d).unwrap_or(Rational::ZERO)
+    }
+
+    #[test]
+    fn arithmetic_is_exact() {
+        assert_eq!(q(1, 2).checked_add(q(1, 3)), Some(q(5, 6)));
+        assert_eq!(q(2, 3).checked_mul(q(9, 4)), Some(q(3, 2)));
+        assert_eq!(q(-2, 4), q(1, -2));
+        assert_eq!(q(2, 3).checked_pow(-2), Some(q(9, 4)));
+        assert_eq!(Rational::ZERO.checked_pow(-1), None);
+        assert_eq!(q(4, 9).exact_root(2), Some(q(2, 3)));
+        assert_eq!(q(2, 1).exact_root(2), None);
+    }
+
+    #[test]
+    fn decimal_literals_are_exact() {
+        assert_eq!(Rational::from_decimal("9.81"), Some(q(981, 100)));
+        assert_eq!(Rational::from_decimal("0.5"), Some(q(1, 2)));
+        assert_eq!(Rational::from_decimal("2.5e2"), Some(q(250, 1)));
+        assert_eq!(Rational::from_decimal("1e-3"), Some(q(1, 1000)));
+        assert_eq!(
+            Rational::from_decimal("6.674e-11"),
+            Some(q(6674, 100_000_000_000_000))
+        );
+        assert_eq!(Rational::from_decimal("1e300"), None);
+    }
+
+    #[test]
+    fn overflow_is_none() {
+        let big = Rational::integer(i128::MAX);
+        assert_eq!(big.checked_add(Rational::ONE), None);
+        assert_eq!(big.checked_mul(Rational::integer(2)), None);
+        assert_eq!(Rational::integer(i128::MIN).checked_neg(), None);
+    }
+}

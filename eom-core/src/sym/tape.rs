@@ -1,0 +1,328 @@
+//! A tape: the nodes reachable from a set of roots, in evaluation order, with every shared
+//! subexpression computed once. The same tape is evaluated at run time ([`Tape::eval`]) and
+//! printed as Rust ([`Tape::emit_rust`]), operation for operation, so the code the macro generates
+//! and the runtime entry point compute the same numbers.
+
+use super::arena::Arena;
+use super::node::{ExprId, Func, Node};
+use rustc_hash::FxHashMap;
+use std::fmt::Write;
+
+/// Where an operand comes from.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub enum Operand {
+    /// A constant.
+    Const(f64),
+    /// A symbol's value (by symbol index).
+    Symbol(usize),
+    /// The result of an earlier operation (by slot).
+    Slot(usize),
+}
+
+/// One operation of the tape.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Op {
+    /// `constant ± Σ c_k · x_k`, left to right (`c = ±1` adds or subtracts `x`).
+    Add(f64, Vec<(f64, Operand)>),
+    /// `coefficient · Π x_k`, left to right (coefficient 1 omitted, −1 a negation).
+    Mul(f64, Vec<Operand>),
+    /// `x^n`, integer `n` (`powi`).
+    Powi(Operand, i32),
+    /// `1 / x`.
+    Recip(Operand),
+    /// `√x`.
+    Sqrt(Operand),
+    /// `1 / √x`.
+    RecipSqrt(Operand),
+    /// `x^y` (`powf`).
+    Powf(Operand, Operand),
+    /// `f(x)`.
+    Func(Func, Operand),
+}
+
+/// The compiled form of a set of expressions.
+#[derive(Clone, Debug)]
+pub struct Tape {
+    ops: Vec<Op>,
+    roots: Vec<Operand>,
+}
+
+impl Tape {
+    /// Compiles `roots` (in order) from `arena`.
+    pub fn new(arena: &Arena, roots: &[ExprId]) -> Tape {
+        // Reachable nodes, then sorted by id: children have smaller ids, so that is an order of
+        // evaluation.
+        let mut seen = rustc_hash::FxHashSet::default();
+        let mut stack: Vec<ExprId> = roots.to_vec();
+        let mut reachable = Vec::new();
+        while let Some(e) = stack.pop() {
+            if !seen.insert(e) {
+                continue;
+            }
+            reachable.push(e);
+            stack.extend(arena.children(e));
+        }
+        reachable.sort_unstable();
+        let mut slot_of: FxHashMap<ExprId, Operand> = FxHashMap::default();
+        let mut ops = Vec::new();
+        for e in reachable {
+            let operand = |x: &ExprId, slot_of: &FxHashMap<ExprId, Operand>| -> Operand {
+                slot_of.get(x).copied().unwrap_or(Operand::Const(f64::NAN))
+            };
+            let op = match arena.node(e) {
+                Node::Number(r) => {
+                    slot_of.insert(e, Operand::Const(r.to_f64()));
+                    continue;
+                }
+                Node::Pi => {
+                    slot_of.insert(e, Operand::Const(std::f64::consts::PI));
+                    continue;
+                }
+                Node::Undefined => {
+                    slot_of.insert(e, Operand::Const(f64::NAN));
+                    continue;
+                }
+                Node::Symbol(s) => {
+                    slot_of.insert(e, Operand::Symbol(s.index()));
+                    continue;
+                }
+                Node::Add { constant, terms } => Op::Add(
+                    constant.to_f64(),
+                    terms
+                        .iter()
+                        .map(|(t, c)| (c.to_f64(), operand(t, &slot_of)))
+                        .collect(),
+                ),
+                Node::Mul { coeff, factors } => Op::Mul(
+                    coeff.to_f64(),
+                    factors.iter().map(|f| operand(f, &slot_of)).collect(),
+                ),
+                Node::Pow(b, x) => {
+                    let base = operand(b, &slot_of);
+                    match arena.as_number(*x) {
+                        Some(r) if r.is_integer() && r.numer() == -1 => Op::Recip(base),
+                        Some(r) if r.is_integer() && i32::try_from(r.numer()).is_ok() => {
+                            Op::Powi(base, r.numer() as i32)
+                        }
+                        Some(r) if r.numer() == 1 && r.denom() == 2 => Op::Sqrt(base),
+                        Some(r) if r.numer() == -1 && r.denom() == 2 => Op::RecipSqrt(base),
+                        _ => Op::Powf(base, operand(x, &slot_of)),
+                    }
+                }
+                Node::Func(f, a) => Op::Func(*f, operand(a, &slot_of)),
+            };
+            slot_of.insert(e, Operand::Slot(ops.len()));
+            ops.push(op);
+        }
+        let roots = roots
+            .iter()
+            .map(|r| slot_of.get(r).copied().unwrap_or(Operand::Const(f64::NAN)))
+            .collect();
+        Tape { ops, roots }
+    }
+
+    /// Number of operations (shared subexpressions count once).
+    pub fn len(&self) -> usize {
+        self.ops.len()
+    }
+    /// True when no operation is needed (every root is a constant or a symbol).
+    pub fn is_empty(&self) -> bool {
+        self.ops.is_empty()
+    }
+    /// Number of roots.
+    pub fn roots(&self) -> usize {
+        self.roots.len()
+    }
+
+    /// Evaluates every root with `symbols[i]` the value of symbol `i`; `scratch` is reused
+    /// between calls. Writes `out[k]` for root `k`.
+    pub fn eval(&self, symbols: &[f64], scratch: &mut Vec<f64>, out: &mut [f64]) {
+        scratch.clear();
+        scratch.reserve(self.ops.len());
+        let get = |o: Operand, scratch: &[f64]| -> f64 {
+            match o {
+                Operand::Const(c) => c,
+                Operand::Symbol(s) => symbols.get(s).copied().unwrap_or(f64::NAN),
+                Operand::Slot(k) => scratch.get(k).copied().unwrap_or(f64::NAN),
+            }
+        };
+        for op in &self.ops {
+            let v = match op {
+                Op::Add(constant, terms) => {
+                    let mut iter = terms.iter();
+                    let mut acc = if *constant == 0.0 {
+                        match iter.next() {
+                            Some(&(c, x)) => scaled(c, get(x, scratch)),
+                            None => 0.0,
+                        }
+                    } else {
+                        *constant
+                    };
+                    for &(c, x) in iter {
+                        let x = get(x, scratch);
+                        if c == 1.0 {
+                            acc += x;
+                        } else if c == -1.0 {
+                            acc -= x;
+                        } else if c < 0.0 {
+                            acc -= (-c) * x;
+                        } else {
+                            acc += c * x;
+                        }
+                    }
+                    acc
+                }
+                Op::Mul(coeff, factors) => {
+                    let mut iter = factors.iter();
+                    let mut acc = match iter.next() {
+                        Some(&x) => get(x, scratch),
+                        None => 1.0,
+                    };
+                    for &x in iter {
+                        acc *= get(x, scratch);
+                    }
+                    scaled(*coeff, acc)
+                }
+                Op::Powi(x, n) => get(*x, scratch).powi(*n),
+                Op::Recip(x) => 1.0 / get(*x, scratch),
+                Op::Sqrt(x) => get(*x, scratch).sqrt(),
+                Op::RecipSqrt(x) => 1.0 / get(*x, scratch).sqrt(),
+                Op::Powf(x, y) => get(*x, scratch).powf(get(*y, scratch)),
+                Op::Func(f, x) => f.apply(get(*x, scratch)),
+            };
+            scratch.push(v);
+        }
+        for (o, r) in out.iter_mut().zip(&self.roots) {
+            *o = get(*r, scratch);
+        }
+    }
+
+    /// Evaluates into a new vector (convenience for tests and one-off use).
+    pub fn eval_vec(&self, symbols: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; self.roots.len()];
+        self.eval(symbols, &mut Vec::new(), &mut out);
+        out
+    }
+
+    /// Prints the tape as Rust statements `let {prefix}{k}: f64 = …;`, naming symbol `i` by
+    /// `symbol(i)`, and returns them with the Rust expression of each root. Each operation is
+    /// the same as in [`Tape::eval`].
+    pub fn emit_rust(
+        &self,
+        prefix: &str,
+        symbol: &dyn Fn(usize) -> String,
+    ) -> (String, Vec<String>) {
+        let name = |o: Operand| -> String {
+            match o {
+                Operand::Const(c) => float_literal(c),
+                Operand::Symbol(s) => symbol(s),
+                Operand::Slot(k) => format!("{prefix}{k}"),
+            }
+        };
+        let mut code = String::new();
+        for (k, op) in self.ops.iter().enumerate() {
+            let rhs = match op {
+                Op::Add(constant, terms) => {
+                    let mut s = String::new();
+                    let mut iter = terms.iter();
+                    if *constant == 0.0 {
+                        if let Some(&(c, x)) = iter.next() {
+                            s.push_str(&scaled_text(c, &name(x)));
+                        }
+                    } else {
+                        s.push_str(&float_literal(*constant));
+                    }
+                    for &(c, x) in iter {
+                        let x = name(x);
+                        if c == 1.0 {
+                            let _ = write!(s, " + {x}");
+                        } else if c == -1.0 {
+                            let _ = write!(s, " - {x}");
+                        } else if c < 0.0 {
+                            let _ = write!(s, " - {} * {x}", float_literal(-c));
+                        } else {
+                            let _ = write!(s, " + {} * {x}", float_literal(c));
+                        }
+                    }
+                    s
+                }
+                Op::Mul(coeff, factors) => {
+                    let product = factors
+                        .iter()
+                        .map(|&x| name(x))
+                        .collect::<Vec<_>>()
+                        .join(" * ");
+                    if factors.len() > 1 && *coeff != 1.0 {
+                        scaled_text(*coeff, &format!("({product})"))
+                    } else {
+                        scaled_text(*coeff, &product)
+                    }
+                }
+                Op::Powi(x, n) => format!("{}.powi({n})", paren(&name(*x))),
+                Op::Recip(x) => format!("1.0 / {}", paren(&name(*x))),
+                Op::Sqrt(x) => format!("{}.sqrt()", paren(&name(*x))),
+                Op::RecipSqrt(x) => format!("1.0 / {}.sqrt()", paren(&name(*x))),
+                Op::Powf(x, y) => format!("{}.powf({})", paren(&name(*x)), name(*y)),
+                Op::Func(f, x) => format!("{}.{}()", paren(&name(*x)), f.name()),
+            };
+            let _ = writeln!(code, "let {prefix}{k}: f64 = {rhs};");
+        }
+        let roots = self.roots.iter().map(|&r| name(r)).collect();
+        (code, roots)
+    }
+}
+
+/// `c · x` as evaluated by the tape: `x`, `−x` or a product.
+fn scaled(c: f64, x: f64) -> f64 {
+    if c == 1.0 {
+        x
+    } else if c == -1.0 {
+        -x
+    } else {
+        c * x
+    }
+}
+
+fn scaled_text(c: f64, x: &str) -> String {
+    if c == 1.0 {
+        x.to_string()
+    } else if c == -1.0 {
+        format!("-{}", paren(x))
+    } else {
+        format!("{} * {}", float_literal(c), paren(x))
+    }
+}
+
+/// Parenthesizes anything but a plain name or a non-negative literal.
+fn paren(x: &str) -> String {
+    if x.chars()
+        .all(|c| c.is_alphanumeric() || c == '_' || c == '.' || c == '[' || c == ']')
+        && !x.starts_with('-')
+    {
+        x.to_string()
+    } else {
+        format!("({x})")
+    }
+}
+
+/// A Rust `f64` literal that reads back as exactly `c`.
+pub fn float_literal(c: f64) -> String {
+    if c.is_nan() {
+        "f64::NAN".to_string()
+    } else if c.is_infinite() {
+        if c > 0.0 {
+            "f64::INFINITY"
+        } else {
+            "f64::NEG_INFINITY"
+        }
+        .to_string()
+    } else {
+        let s = format!("{c:?}");
+        let s = if s.contains(['.', 'e', 'E']) {
+            s
+        } else {
+            format!("{s}.0")
+        };
+        if c < 0.0 { format!("({s})") } else { s }
+    }
+}
