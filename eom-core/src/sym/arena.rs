@@ -502,12 +502,16 @@ impl Arena {
     }
 
     /// True when the canonical form of `e` reads with a leading minus: a negative number, a
-    /// product with a negative coefficient, or a sum whose first term (in id order) has one.
+    /// product with a negative coefficient, or a sum whose first term (in the structural order of printing) has one, so
+    /// the choice does not depend on the order of construction.
     pub fn is_negative_form(&self, e: ExprId) -> bool {
         match self.node(e) {
             Node::Number(r) => r.is_negative(),
             Node::Mul { coeff, .. } => coeff.is_negative(),
-            Node::Add { terms, .. } => terms.first().is_some_and(|(_, c)| c.is_negative()),
+            Node::Add { terms, .. } => terms
+                .iter()
+                .min_by(|p, q| self.structural_cmp(p.0, q.0))
+                .is_some_and(|(_, c)| c.is_negative()),
             _ => false,
         }
     }

@@ -1,0 +1,216 @@
+//! Property tests of the engine over random expressions: derivatives against central finite
+//! differences, canonical construction idempotent, evaluation of the canonical form against a
+//! direct interpretation of the source, deterministic printing.
+
+use eom_core::lower::{Name, NameKind, Scope, lower};
+use eom_core::sym::{Arena, ExprId, Substitution, Tape};
+use proptest::prelude::*;
+use rustc_hash::FxHashMap;
+use syn::{BinOp, Expr, Lit, UnOp};
+
+const VARS: [&str; 3] = ["x", "y", "z"];
+
+/// Random expressions over x, y, z that are smooth and finite on [-1, 1]³.
+fn expression() -> impl Strategy<Value = String> {
+    let leaf = prop_oneof![
+        prop::sample::select(VARS.to_vec()).prop_map(str::to_string),
+        (1u32..9).prop_map(|n| format!("{n}.0")),
+        (1u32..9).prop_map(|n| format!("0.{n}")),
+        Just("PI".to_string()),
+    ];
+    leaf.prop_recursive(5, 40, 3, |inner| {
+        prop_oneof![
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| format!("({a} + {b})")),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| format!("({a} - {b})")),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| format!("({a} * {b})")),
+            (inner.clone(), inner.clone())
+                .prop_map(|(a, b)| format!("({a} / (1.5 + ({b}).sin()))")),
+            inner.clone().prop_map(|a| format!("(-{a})")),
+            inner.clone().prop_map(|a| format!("({a}).sin()")),
+            inner.clone().prop_map(|a| format!("({a}).cos()")),
+            inner.clone().prop_map(|a| format!("(({a}).sin()).exp()")),
+            inner
+                .clone()
+                .prop_map(|a| format!("(({a}).powi(2) + 1.0).sqrt()")),
+            inner
+                .clone()
+                .prop_map(|a| format!("(({a}).powi(2) + 1.0).ln()")),
+            inner.clone().prop_map(|a| format!("(({a}).cos()).atan()")),
+            (inner.clone(), 0i32..4).prop_map(|(a, n)| format!("({a}).powi({n})")),
+            inner.prop_map(|a| format!("(({a}).powi(2) + 0.5).powf(0.3)")),
+        ]
+    })
+}
+
+struct Parsed {
+    arena: Arena,
+    expr: ExprId,
+    source: Expr,
+}
+
+fn parse(text: &str) -> Parsed {
+    let mut arena = Arena::new();
+    let mut names = FxHashMap::default();
+    for v in VARS {
+        let e = arena.symbol(v);
+        names.insert(
+            v.to_string(),
+            Name {
+                expr: e,
+                kind: NameKind::Parameter,
+            },
+        );
+    }
+    let scope = Scope {
+        names: &names,
+        what: "a test",
+        velocities: false,
+        inputs: false,
+        time: false,
+        coordinates: true,
+    };
+    let source: Expr = syn::parse_str(text).unwrap_or_else(|e| panic!("{text}: {e}"));
+    let mut errors = Vec::new();
+    let expr = lower(&mut arena, &source, &scope, &mut errors);
+    assert!(
+        errors.is_empty(),
+        "{text}: {}",
+        errors
+            .iter()
+            .map(|e| e.message.clone())
+            .collect::<Vec<_>>()
+            .join("; ")
+    );
+    Parsed {
+        arena,
+        expr,
+        source,
+    }
+}
+
+/// Interprets the source directly in f64, as Rust would.
+fn interpret(e: &Expr, at: &[f64; 3]) -> f64 {
+    match e {
+        Expr::Paren(p) => interpret(&p.expr, at),
+        Expr::Lit(l) => match &l.lit {
+            Lit::Float(f) => f.base10_parse().unwrap_or(f64::NAN),
+            Lit::Int(i) => i.base10_parse().unwrap_or(f64::NAN),
+            _ => f64::NAN,
+        },
+        Expr::Path(p) => {
+            let name = p.path.segments[0].ident.to_string();
+            match name.as_str() {
+                "PI" => std::f64::consts::PI,
+                _ => VARS
+                    .iter()
+                    .position(|v| *v == name)
+                    .map_or(f64::NAN, |i| at[i]),
+            }
+        }
+        Expr::Unary(u) if matches!(u.op, UnOp::Neg(_)) => -interpret(&u.expr, at),
+        Expr::Binary(b) => {
+            let (l, r) = (interpret(&b.left, at), interpret(&b.right, at));
+            match b.op {
+                BinOp::Add(_) => l + r,
+                BinOp::Sub(_) => l - r,
+                BinOp::Mul(_) => l * r,
+                BinOp::Div(_) => l / r,
+                _ => f64::NAN,
+            }
+        }
+        Expr::MethodCall(m) => {
+            let x = interpret(&m.receiver, at);
+            let arg = m.args.first();
+            match m.method.to_string().as_str() {
+                "sin" => x.sin(),
+                "cos" => x.cos(),
+                "exp" => x.exp(),
+                "sqrt" => x.sqrt(),
+                "ln" => x.ln(),
+                "atan" => x.atan(),
+                "powi" => x.powi(arg.map_or(f64::NAN, |a| interpret(a, at)) as i32),
+                "powf" => x.powf(arg.map_or(f64::NAN, |a| interpret(a, at))),
+                _ => f64::NAN,
+            }
+        }
+        _ => f64::NAN,
+    }
+}
+
+fn evaluate(arena: &Arena, e: ExprId, at: &[f64; 3]) -> f64 {
+    let tape = Tape::new(arena, &[e]);
+    let mut values = vec![f64::NAN; arena.symbols().count()];
+    for (i, v) in VARS.iter().enumerate() {
+        if let Some(s) = arena.find_symbol(v) {
+            values[s.index()] = at[i];
+        }
+    }
+    tape.eval_vec(&values)[0]
+}
+
+fn point() -> impl Strategy<Value = [f64; 3]> {
+    [-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0]
+}
+
+fn near(a: f64, b: f64, rel: f64, abs: f64) -> bool {
+    (a - b).abs() <= abs + rel * a.abs().max(b.abs())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(400))]
+
+    #[test]
+    fn canonical_form_evaluates_like_the_source(text in expression(), at in point()) {
+        let p = parse(&text);
+        let direct = interpret(&p.source, &at);
+        let canonical = evaluate(&p.arena, p.expr, &at);
+        prop_assume!(direct.is_finite() && direct.abs() < 1e6);
+        prop_assert!(near(direct, canonical, 1e-9, 1e-9), "{text}: source {direct}, canonical {canonical} ({})", p.arena.to_text(p.expr));
+    }
+
+    #[test]
+    fn derivative_matches_central_differences(text in expression(), at in point(), var in 0usize..3) {
+        let mut p = parse(&text);
+        let Some(s) = p.arena.find_symbol(VARS[var]) else { return Ok(()) };
+        let d = p.arena.diff(p.expr, s);
+        let exact = evaluate(&p.arena, d, &at);
+        let h = 1e-5;
+        let (mut hi, mut lo) = (at, at);
+        hi[var] += h;
+        lo[var] -= h;
+        let f_hi = evaluate(&p.arena, p.expr, &hi);
+        let f_lo = evaluate(&p.arena, p.expr, &lo);
+        let fd = (f_hi - f_lo) / (2.0 * h);
+        prop_assume!(exact.is_finite() && fd.is_finite() && exact.abs() < 1e4 && f_hi.abs() < 1e4);
+        prop_assert!(near(exact, fd, 1e-5, 1e-5), "{text}: d/d{} exact {exact}, central difference {fd}", VARS[var]);
+    }
+
+    #[test]
+    fn canonical_construction_is_idempotent(text in expression()) {
+        let mut p = parse(&text);
+        // Rebuilding every node through the constructors (an empty substitution) returns the
+        // same node: the canonical form is a fixed point.
+        let again = p.arena.substitute(p.expr, &Substitution::default());
+        prop_assert_eq!(again, p.expr);
+        let expanded = p.arena.expand(p.expr);
+        let twice = p.arena.expand(expanded);
+        prop_assert_eq!(expanded, twice);
+    }
+
+    #[test]
+    fn expansion_preserves_value(text in expression(), at in point()) {
+        let mut p = parse(&text);
+        let expanded = p.arena.expand(p.expr);
+        let a = evaluate(&p.arena, p.expr, &at);
+        let b = evaluate(&p.arena, expanded, &at);
+        prop_assume!(a.is_finite() && a.abs() < 1e6);
+        prop_assert!(near(a, b, 1e-9, 1e-9), "{text}: {a} vs expanded {b}");
+    }
+
+    #[test]
+    fn printing_is_deterministic(text in expression()) {
+        let first = { let p = parse(&text); p.arena.to_text(p.expr) };
+        let second = { let p = parse(&text); p.arena.to_text(p.expr) };
+        prop_assert_eq!(first, second);
+    }
+}
