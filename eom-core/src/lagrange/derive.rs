@@ -10,6 +10,9 @@
 //! `M δq̈ + (C + G) δq̇ + (K + H) δq = B δu` with `C + G = −∂f/∂q̇`, `K + H = −∂f/∂q`,
 //! `B = ∂f/∂u`; C, K the symmetric and G, H the skew parts.
 
+// Matrix code indexes rows and columns by coordinate: clearer than iterator chains.
+#![allow(clippy::needless_range_loop)]
+
 use super::keyword as kw;
 use super::spec::{EquilibriumSpec, ModelSpec};
 use crate::lower::{LowerError, Name, NameKind, Scope, lower};

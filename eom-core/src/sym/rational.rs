@@ -129,7 +129,7 @@ impl Rational {
     }
     /// The exact `q`-th root of `self` when it is rational (`q ≥ 2`), e.g. `(4/9)^(1/2) = 2/3`.
     pub fn exact_root(self, q: i128) -> Option<Rational> {
-        if self.num < 0 || q < 2 || q > 64 {
+        if self.num < 0 || !(2..=64).contains(&q) {
             return None;
         }
         let root = |v: i128| -> Option<i128> {

@@ -3,6 +3,10 @@
 //! printed as Rust ([`Tape::emit_rust`]), operation for operation, so the code the macro generates
 //! and the runtime entry point compute the same numbers.
 
+// Coefficients are compared exactly with ±1 on purpose: they are exact rationals converted to f64,
+// and the tape must make the same choice as the emitted code.
+#![allow(clippy::float_cmp)]
+
 use super::arena::Arena;
 use super::node::{ExprId, Func, Node};
 use rustc_hash::FxHashMap;
