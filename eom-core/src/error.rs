@@ -89,6 +89,41 @@ pub enum Error {
         /// The residual it reached.
         residual: f64,
     },
+    /// A matrix that must be inverted is singular (to the stated relative tolerance).
+    SingularMatrix {
+        /// Which matrix.
+        matrix: &'static str,
+        /// The smallest pivot (or singular value) relative to the largest.
+        relative_pivot: f64,
+    },
+    /// A vector that must be nonzero (a trial vector, an influence vector) is zero.
+    ZeroVector {
+        /// Which vector.
+        vector: &'static str,
+    },
+    /// A scalar argument is outside the range where the computation is defined.
+    InvalidArgument {
+        /// Which argument.
+        argument: &'static str,
+        /// The value given.
+        value: f64,
+        /// What it must satisfy, as a phrase (`"positive"`, `"different from ω₁"`).
+        requirement: &'static str,
+    },
+    /// The state matrix has no complete set of eigenvectors (a Jordan block), or is so close to
+    /// one that its eigenvectors cannot be trusted: undamped rigid-body modes and critically
+    /// damped modes do this.
+    DefectiveStateMatrix {
+        /// Real part of the eigenvalue where it happens.
+        real: f64,
+        /// Imaginary part of that eigenvalue.
+        imag: f64,
+        /// The condition number `‖x‖ ‖y‖ / |yᵀx|` of that eigenvalue (infinite when exactly
+        /// defective).
+        condition: f64,
+        /// The number of rigid-body modes of the model (zero eigenvalues of `K + H`).
+        rigid_body_modes: usize,
+    },
 }
 
 impl fmt::Display for Error {
@@ -161,6 +196,40 @@ impl fmt::Display for Error {
                 f,
                 "{method} did not converge in {iterations} iterations (residual {residual:e})"
             ),
+            Error::SingularMatrix {
+                matrix,
+                relative_pivot,
+            } => write!(
+                f,
+                "the {matrix} matrix is singular: its smallest pivot is {relative_pivot:e} times its largest (does the model have rigid-body modes?)"
+            ),
+            Error::ZeroVector { vector } => write!(f, "the {vector} is zero; it must not be"),
+            Error::InvalidArgument {
+                argument,
+                value,
+                requirement,
+            } => write!(f, "{argument} is {value}, but it must be {requirement}"),
+            Error::DefectiveStateMatrix {
+                real,
+                imag,
+                condition,
+                rigid_body_modes,
+            } => {
+                write!(
+                    f,
+                    "the state matrix is defective at the eigenvalue {real:e} {} {:e}i (eigenvector condition number {condition:e}), so it has no complete set of complex modes",
+                    if *imag < 0.0 { "-" } else { "+" },
+                    imag.abs()
+                )?;
+                if *rigid_body_modes > 0 {
+                    write!(
+                        f,
+                        "; the model has {rigid_body_modes} rigid-body mode(s) that no damper resists: remove them with `LinearModel::rigid_body_reduction` first"
+                    )
+                } else {
+                    write!(f, "; a critically damped mode does this")
+                }
+            }
         }
     }
 }

@@ -11,8 +11,18 @@ pub mod lagrange;
 pub mod sym;
 
 #[cfg(feature = "numeric")]
+mod backend;
+#[cfg(feature = "numeric")]
 pub mod linear;
+#[cfg(feature = "numeric")]
+pub mod modal;
+#[cfg(feature = "numeric")]
+pub mod rigid_body;
 
 pub use error::Error;
 #[cfg(feature = "numeric")]
 pub use linear::{LinearModel, LinearModelBuilder};
+#[cfg(feature = "numeric")]
+pub use modal::Modes;
+#[cfg(feature = "numeric")]
+pub use rigid_body::RigidBodyReduction;
