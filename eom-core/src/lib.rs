@@ -13,12 +13,22 @@ pub mod sym;
 #[cfg(feature = "numeric")]
 mod backend;
 #[cfg(feature = "numeric")]
+pub mod complex_modes;
+#[cfg(feature = "numeric")]
+pub mod damping;
+#[cfg(feature = "numeric")]
 pub mod linear;
 #[cfg(feature = "numeric")]
 pub mod modal;
 #[cfg(feature = "numeric")]
 pub mod rigid_body;
+#[cfg(feature = "numeric")]
+pub mod state_space;
 
+#[cfg(feature = "numeric")]
+pub use complex_modes::ComplexModes;
+#[cfg(feature = "numeric")]
+pub use damping::{ModalDamping, RayleighDamping};
 pub use error::Error;
 #[cfg(feature = "numeric")]
 pub use linear::{LinearModel, LinearModelBuilder};
@@ -26,3 +36,5 @@ pub use linear::{LinearModel, LinearModelBuilder};
 pub use modal::Modes;
 #[cfg(feature = "numeric")]
 pub use rigid_body::RigidBodyReduction;
+#[cfg(feature = "numeric")]
+pub use state_space::{Output, StateSpace};
