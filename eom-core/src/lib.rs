@@ -12,9 +12,21 @@ pub mod lower;
 pub mod sym;
 
 #[cfg(feature = "numeric")]
+mod backend;
+#[cfg(feature = "numeric")]
+pub mod complex_modes;
+#[cfg(feature = "numeric")]
+pub mod damping;
+#[cfg(feature = "numeric")]
 pub mod lagrangian;
 #[cfg(feature = "numeric")]
 pub mod linear;
+#[cfg(feature = "numeric")]
+pub mod modal;
+#[cfg(feature = "numeric")]
+pub mod rigid_body;
+#[cfg(feature = "numeric")]
+pub mod state_space;
 
 /// Items the generated code calls; not part of the public API.
 #[cfg(feature = "numeric")]
@@ -23,6 +35,10 @@ pub mod __private {
     pub use crate::lagrange::runtime::{check_equilibrium, check_parameters};
 }
 
+#[cfg(feature = "numeric")]
+pub use complex_modes::ComplexModes;
+#[cfg(feature = "numeric")]
+pub use damping::{ModalDamping, RayleighDamping};
 pub use error::Error;
 #[cfg(feature = "numeric")]
 pub use lagrange::runtime::RuntimeModel;
@@ -30,3 +46,9 @@ pub use lagrange::runtime::RuntimeModel;
 pub use lagrangian::Lagrangian;
 #[cfg(feature = "numeric")]
 pub use linear::{LinearModel, LinearModelBuilder};
+#[cfg(feature = "numeric")]
+pub use modal::Modes;
+#[cfg(feature = "numeric")]
+pub use rigid_body::RigidBodyReduction;
+#[cfg(feature = "numeric")]
+pub use state_space::{Output, StateSpace};
