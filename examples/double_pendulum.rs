@@ -30,24 +30,27 @@ pub struct DoublePendulum {
 
 fn main() -> Result<(), eom::Error> {
     println!("Derived at compile time:\n{}", DoublePendulum::symbolic());
-    let pendulum = DoublePendulum { m: 1.0, l1: 1.0, l2: 1.0, g: 9.81 };
+    let pendulum = DoublePendulum {
+        m: 1.0,
+        l1: 1.0,
+        l2: 1.0,
+        g: 9.81,
+    };
     let linear = pendulum.linearize()?;
     println!("At m = 1 kg, l1 = l2 = 1 m, g = 9.81 m/s²:");
     println!("M = {:.7}", linear.mass());
     println!("K = {:.7}", linear.stiffness());
     println!("B = {:.7}", linear.input_matrix());
-    // Natural frequencies from det(K − ω² M) = 0, a 2×2 quadratic in ω².
-    let (m, k) = (linear.mass(), linear.stiffness());
-    let a = m.determinant();
-    let b = -(k[(0, 0)] * m[(1, 1)] + k[(1, 1)] * m[(0, 0)] - k[(0, 1)] * m[(1, 0)] - k[(1, 0)] * m[(0, 1)]);
-    let c = k.determinant();
-    let root = (b * b - 4.0 * a * c).sqrt();
-    for (i, w2) in [(-b - root) / (2.0 * a), (-b + root) / (2.0 * a)].into_iter().enumerate() {
-        let w = w2.sqrt();
+    let modes = linear.modes()?;
+    let (w, hz) = (modes.natural_frequencies(), modes.natural_frequencies_hz());
+    for i in 0..modes.len() {
         println!(
-            "mode {}: ω² = {w2:.7} (rad/s)², ω = {w:.7} rad/s, f = {:.7} Hz",
+            "mode {}: ω² = {:.7} (rad/s)², ω = {:.7} rad/s, f = {:.7} Hz, shape (mass-normalized) = {:.7}",
             i + 1,
-            w / (2.0 * std::f64::consts::PI)
+            modes.eigenvalues()[i],
+            w[i],
+            hz[i],
+            modes.mode_shapes().column(i).transpose()
         );
     }
     Ok(())

@@ -150,7 +150,8 @@ def sympy_run(system, values):
     LM.form_lagranges_equations()
     qdd = [qi.diff(me.dynamicsymbols._t) for qi in qd]
     op = {**{x: 0 for x in q}, **{x: 0 for x in qd}, **{x: 0 for x in qdd}}
-    Mfull, A, _B = LM.linearize(q_ind=q, qd_ind=qd, A_and_B=False, op_point=op)
+    # returns (M, A, B, r): M [dq; dqd]' = A [dq; dqd] + B r
+    Mfull, A = LM.linearize(q_ind=q, qd_ind=qd, A_and_B=False, op_point=op)[:2]
     elapsed = time.perf_counter() - t0
 
     def num():
@@ -215,46 +216,60 @@ def symengine_run(system, values):
 
 
 def _child(backend, system, values, repeats, conn):
-    fn = sympy_run if backend == "sympy" else symengine_run
-    num = None
-    for r in range(repeats):
-        elapsed, num = fn(system, values)
-        conn.send(("run", elapsed))
-        if elapsed > ONE_RUN_ABOVE_S:
-            break
+    import traceback
+
+    try:
+        fn = sympy_run if backend == "sympy" else symengine_run
+        num = None
+        for _ in range(repeats):
+            elapsed, num = fn(system, values)
+            conn.send(("run", elapsed))
+            if elapsed > ONE_RUN_ABOVE_S:
+                break
+    except Exception:
+        conn.send(("error", traceback.format_exc()))
+        conn.send(("done", None))
+        return
     try:
         conn.send(("matrices", num()))
-    except Exception as e:  # reported, not fatal to the timing
-        conn.send(("error", repr(e)))
+    except Exception:  # reported, not fatal to the timing
+        conn.send(("error", "numeric check: " + traceback.format_exc()))
     conn.send(("done", None))
 
 
 def run_case(backend, system, values, repeats, max_seconds):
-    """Median time (s), matrices, status; status is 'ok' or 'timeout'."""
+    """Median time (s), run times, matrices, status ('ok', 'timeout' or 'error')."""
     ctx = mp.get_context("fork")
     parent, child = ctx.Pipe()
     proc = ctx.Process(target=_child, args=(backend, system, values, repeats, child))
     proc.start()
     times, matrices, status = [], None, "ok"
+    deadline = time.monotonic() + max_seconds
     while True:
-        # Evaluating the matrices numerically can take a while for the big cases.
-        wait = max_seconds if not times or len(times) < repeats else max(max_seconds, 600)
-        if not parent.poll(wait):
-            status = "timeout"
+        if parent.poll(0.05):
+            kind, payload = parent.recv()
+            if kind == "run":
+                times.append(payload)
+                # the next run gets max_seconds; the numeric check after the last run gets more
+                last = len(times) >= repeats or payload > ONE_RUN_ABOVE_S
+                deadline = time.monotonic() + (max(max_seconds, 600) if last else max_seconds)
+            elif kind == "matrices":
+                matrices = payload
+            elif kind == "error":
+                print(f"  {backend} {system['name']}: {payload}", file=sys.stderr)
+                if not times:
+                    status = "error"
+            elif kind == "done":
+                break
+        elif not proc.is_alive():
+            status = "error" if not times else status
+            break
+        elif time.monotonic() > deadline:
+            if not times:
+                status = "timeout"
             proc.kill()
             break
-        kind, payload = parent.recv()
-        if kind == "run":
-            times.append(payload)
-        elif kind == "matrices":
-            matrices = payload
-        elif kind == "error":
-            print(f"  {backend} {system['name']}: numeric check failed: {payload}", file=sys.stderr)
-        elif kind == "done":
-            break
     proc.join()
-    if status == "timeout" and times:
-        status = "ok"  # at least one full run finished; the numeric check timed out
     med = statistics.median(times) if times else None
     return med, times, matrices, status
 
@@ -270,6 +285,7 @@ def run_rust(args, only):
     print("$ " + " ".join(cmd) + f"   (CARGO_TARGET_DIR={os.environ.get('CARGO_TARGET_DIR', '')})",
           file=sys.stderr)
     out = subprocess.run(cmd, cwd=REPO, check=True, stdout=subprocess.PIPE, text=True).stdout
+    # (the table is printed by this script; --quiet keeps cargo's progress off stdout)
     data = json.loads(out)
     return {c["name"]: c for c in data["cases"]}
 
@@ -310,25 +326,35 @@ def main():
     import symengine
 
     cases = systems(only)
+    rust_all = None
     if args.rust_json:
         with open(args.rust_json) as fh:
-            rust = {c["name"]: c for c in json.load(fh)["cases"]}
+            rust_all = {c["name"]: c for c in json.load(fh)["cases"]}
     else:
-        rust = run_rust(args, [c["name"] for c in cases])
+        # build once; each case is then timed right before the Python backends run it, so that
+        # the three see the same machine load
+        subprocess.run([args.cargo, "build", "--release", "--quiet", "--example", "derivation_timing"],
+                       cwd=REPO, check=True)
 
+    rust = {}
     results = {}
+    loads = {}
     ok = True
-    for backend, skip, limit in (("symengine", args.skip_symengine, args.symengine_max_seconds),
-                                 ("sympy", args.skip_sympy, args.sympy_max_seconds)):
-        if skip:
-            continue
-        exceeded = set()  # families whose smaller case exceeded the limit
-        for c in cases:
+    exceeded = {"symengine": set(), "sympy": set()}  # families whose smaller case was cut
+    for c in cases:
+        r = rust_all[c["name"]] if rust_all else run_rust(args, [c["name"]])[c["name"]]
+        rust[c["name"]] = r
+        if r["text"] != c["text"]:
+            raise SystemExit(f"{c['name']}: the Rust and Python texts differ")
+        print(f"eom       {c['name']:12} median {fmt_time(r['total_median_s']):>10} "
+              f"(derive {fmt_time(r['derive_median_s'])}, linearize "
+              f"{fmt_time(r['linearize_median_s'])}, {r['runs']} runs)", file=sys.stderr)
+        for backend, skip, limit in (("symengine", args.skip_symengine, args.symengine_max_seconds),
+                                     ("sympy", args.skip_sympy, args.sympy_max_seconds)):
+            if skip:
+                continue
             key = (backend, c["name"])
-            r = rust[c["name"]]
-            if r["text"] != c["text"]:
-                raise SystemExit(f"{c['name']}: the Rust and Python texts differ")
-            if c["family"] in exceeded:
+            if c["family"] in exceeded[backend]:
                 results[key] = dict(status="skipped", median=None, times=[])
                 print(f"{backend:9} {c['name']:12} skipped (> {limit:g} s)", file=sys.stderr)
                 continue
@@ -339,11 +365,12 @@ def main():
                 if check > args.tolerance:
                     ok = False
             if status == "timeout":
-                exceeded.add(c["family"])
+                exceeded[backend].add(c["family"])
             results[key] = dict(status=status, median=med, times=times, check=check)
             print(f"{backend:9} {c['name']:12} {status:8} median {fmt_time(med):>10} "
                   f"runs {[round(t, 4) for t in times]}  max rel diff vs eom (M, C, K): "
                   f"{'-' if check is None else f'{check:.1e}'}", file=sys.stderr)
+        loads[c["name"]] = os.getloadavg()[0]
 
     print()
     print(f"eom (release) vs SymPy {sympy.__version__} vs SymEngine {symengine.__version__} "
@@ -353,7 +380,7 @@ def main():
            "| SymPy/eom | SymEngine/eom | M, C, K agree |")
     print(hdr)
     print("|" + "---|" * 7)
-    all_sympy, all_se = True, True
+    all_sympy, all_se = None, None
     for c in cases:
         r = rust[c["name"]]
         e = r["total_median_s"]
@@ -373,6 +400,11 @@ def main():
                 ratio = res["median"] / e
                 ratios.append((f"{ratio:,.0f}×" if ratio >= 10 else f"{ratio:.1f}×", ratio >= target))
             else:
+                if res["status"] == "error":
+                    cells.append("error")
+                    ratios.append(("-", False))
+                    ok = False
+                    continue
                 word = "timed out" if res["status"] == "timeout" else "skipped"
                 cells.append(f"{word} (> {limit:g} s)")
                 ratio = limit / e
@@ -383,15 +415,20 @@ def main():
         # columns: system | eom | SymEngine | SymPy | SymPy/eom | SymEngine/eom
         for text, met in (sp_ratio, se_ratio):
             cells.append(text + ("" if met is None else (" ✓" if met else " ✗")))
-        if sp_ratio[1] is False:
-            all_sympy = False
-        if se_ratio[1] is False:
-            all_se = False
+        if sp_ratio[1] is not None:
+            all_sympy = sp_ratio[1] and all_sympy is not False
+        if se_ratio[1] is not None:
+            all_se = se_ratio[1] and all_se is not False
         cells.append(", ".join(agree) if agree else "-")
         print("| " + " | ".join(cells) + " |")
     print()
-    print(f"targets: >= 1000× SymPy on every size: {'met' if all_sympy else 'NOT met'}; "
-          f">= 10× SymEngine on every size: {'met' if all_se else 'NOT met'}")
+    def verdict(v):
+        return "not measured" if v is None else ("met" if v else "NOT met")
+
+    print(f"targets: >= 1000× SymPy on every size: {verdict(all_sympy)}; "
+          f">= 10× SymEngine on every size: {verdict(all_se)}")
+    print("1-min load average after each case: "
+          + ", ".join(f"{k} {v:.1f}" for k, v in loads.items()) + f" (cores: {os.cpu_count()})")
     print(f"numeric agreement (max relative difference <= {args.tolerance:g}): "
           f"{'yes' if ok else 'NO'}")
     return 0 if ok else 1
