@@ -290,6 +290,17 @@ def run_rust(args, only):
     return {c["name"]: c for c in data["cases"]}
 
 
+def combine(acc, met):
+    """Folds per-case verdicts (None: not run, True, False, '?': undetermined)."""
+    if met is None:
+        return acc
+    if acc is False or met is False:
+        return False
+    if acc == "?" or met == "?":
+        return "?"
+    return True
+
+
 def max_rel_diff(a, b):
     """max |a - b| / max(1, max |b|) over all entries."""
     scale = max([1.0] + [abs(x) for row in b for x in row])
@@ -408,22 +419,23 @@ def main():
                 word = "timed out" if res["status"] == "timeout" else "skipped"
                 cells.append(f"{word} (> {limit:g} s)")
                 ratio = limit / e
-                ratios.append((f"> {ratio:,.0f}×", ratio >= target))
+                # a lower bound: it proves the target when above it, and says nothing otherwise
+                ratios.append((f"> {ratio:,.0f}×", True if ratio >= target else "?"))
             if res.get("check") is not None:
                 agree.append(f"{backend} {res['check']:.0e}")
         se_ratio, sp_ratio = ratios
         # columns: system | eom | SymEngine | SymPy | SymPy/eom | SymEngine/eom
         for text, met in (sp_ratio, se_ratio):
-            cells.append(text + ("" if met is None else (" ✓" if met else " ✗")))
-        if sp_ratio[1] is not None:
-            all_sympy = sp_ratio[1] and all_sympy is not False
-        if se_ratio[1] is not None:
-            all_se = se_ratio[1] and all_se is not False
+            mark = {None: "", True: " ✓", False: " ✗", "?": " ?"}[met]
+            cells.append(text + mark)
+        all_sympy = combine(all_sympy, sp_ratio[1])
+        all_se = combine(all_se, se_ratio[1])
         cells.append(", ".join(agree) if agree else "-")
         print("| " + " | ".join(cells) + " |")
     print()
     def verdict(v):
-        return "not measured" if v is None else ("met" if v else "NOT met")
+        return {None: "not measured", True: "met", False: "NOT met",
+                "?": "undetermined (a case was cut at the time limit)"}[v]
 
     print(f"targets: >= 1000× SymPy on every size: {verdict(all_sympy)}; "
           f">= 10× SymEngine on every size: {verdict(all_se)}")

@@ -124,6 +124,14 @@ pub enum Error {
         /// The number of rigid-body modes of the model (zero eigenvalues of `K + H`).
         rigid_body_modes: usize,
     },
+    /// The mass matrix M(q) is singular at a configuration (the kinetic energy loses a
+    /// velocity there), so `M(q) q̈ = f` has no unique solution.
+    SingularMassMatrix {
+        /// The coordinate whose pivot vanished in the factorization.
+        coordinate: String,
+        /// The configuration q where it happened.
+        configuration: Vec<f64>,
+    },
 }
 
 impl fmt::Display for Error {
@@ -230,6 +238,13 @@ impl fmt::Display for Error {
                     write!(f, "; a critically damped mode does this")
                 }
             }
+            Error::SingularMassMatrix {
+                coordinate,
+                configuration,
+            } => write!(
+                f,
+                "the mass matrix is singular at q = {configuration:?}: no acceleration can be found for `{coordinate}` (does the kinetic energy lose that velocity there?)"
+            ),
         }
     }
 }

@@ -24,6 +24,8 @@ pub mod linear;
 #[cfg(feature = "numeric")]
 pub mod modal;
 #[cfg(feature = "numeric")]
+pub mod nonlinear;
+#[cfg(feature = "numeric")]
 pub mod rigid_body;
 #[cfg(feature = "numeric")]
 pub mod state_space;
@@ -33,6 +35,9 @@ pub mod state_space;
 #[doc(hidden)]
 pub mod __private {
     pub use crate::lagrange::runtime::{check_equilibrium, check_parameters};
+    pub use crate::nonlinear::{
+        assemble_operating_point, check_time, check_vector, newton_equilibrium, solve_mass,
+    };
 }
 
 #[cfg(feature = "numeric")]
@@ -48,6 +53,8 @@ pub use lagrangian::Lagrangian;
 pub use linear::{LinearModel, LinearModelBuilder};
 #[cfg(feature = "numeric")]
 pub use modal::Modes;
+#[cfg(feature = "numeric")]
+pub use nonlinear::OperatingPoint;
 #[cfg(feature = "numeric")]
 pub use rigid_body::RigidBodyReduction;
 #[cfg(feature = "numeric")]

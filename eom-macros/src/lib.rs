@@ -71,11 +71,11 @@ fn expand(
     if !errors.is_empty() {
         return with_errors(item, &errors, Some(&ty), &krate);
     }
-    let derivation = match Derivation::new(&spec, &parameters) {
+    let mut derivation = match Derivation::new(&spec, &parameters) {
         Ok(d) => d,
         Err(errs) => return with_errors(item, &errs, Some(&ty), &krate),
     };
-    let code = emit_impl(&derivation, &ty, &krate);
+    let code = emit_impl(&mut derivation, &ty, &krate);
     match code.parse::<proc_macro2::TokenStream>() {
         Ok(generated) => {
             let mut out = item;

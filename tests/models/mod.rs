@@ -110,3 +110,50 @@ model!(
 pub fn runtime<M: Lagrangian>(attribute: &str) -> eom::RuntimeModel {
     eom::RuntimeModel::new(attribute, M::PARAMETERS).unwrap_or_else(|e| panic!("{e}"))
 }
+
+// An elastic pendulum: a mass on a spring of rest length l0, coordinates r (length) and theta.
+model!(
+    ElasticPendulum,
+    ELASTIC_PENDULUM,
+    [m, k, l0, g],
+    coordinates(r, theta),
+    kinetic = m / 2.0 * (dot(r).powi(2) + r.powi(2) * dot(theta).powi(2)),
+    potential = k / 2.0 * (r - l0).powi(2) - m * g * r * theta.cos(),
+    equilibrium(solve(r = 0.1 * l0, theta = 0.3)),
+);
+
+// A cart (mass mc) with a pendulum of point mass mp on a massless rod l, linearized upright.
+model!(
+    CartPole,
+    CART_POLE,
+    [mc, mp, l, g],
+    coordinates(x, theta),
+    inputs(f),
+    kinetic = (mc + mp) / 2.0 * dot(x).powi(2)
+        + mp * l * dot(x) * dot(theta) * theta.cos()
+        + mp / 2.0 * l.powi(2) * dot(theta).powi(2),
+    potential = -mp * g * l * theta.cos(),
+    force(f, along = x),
+    equilibrium(theta = PI),
+);
+
+// A kinetic energy that loses a velocity at theta = π/2: M(q) is singular there.
+model!(
+    DegenerateMass,
+    DEGENERATE_MASS,
+    [m, j, k],
+    coordinates(x, theta),
+    kinetic = m / 2.0 * (dot(x) * theta.cos()).powi(2) + j / 2.0 * dot(theta).powi(2),
+    potential = k / 2.0 * (x.powi(2) + theta.powi(2)),
+);
+
+// A constant force and no spring: no equilibrium exists, Newton cannot converge.
+model!(
+    NoEquilibrium,
+    NO_EQUILIBRIUM,
+    [m, g],
+    coordinates(x),
+    kinetic = m / 2.0 * dot(x).powi(2),
+    potential = m * g * x,
+    equilibrium(solve(x = 1.0)),
+);

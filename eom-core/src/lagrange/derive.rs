@@ -386,39 +386,63 @@ impl Derivation {
         self.forcing = forcing;
     }
 
-    /// The substitution `q → q_e, q̇ → 0, u → 0, t → 0`.
-    fn operating_point(&self, qe: &[ExprId]) -> Substitution {
+    /// The substitution `q → q_e, q̇ → 0, t → 0`, and `u → 0` unless `keep_inputs`.
+    fn operating_point_with(&self, qe: &[ExprId], keep_inputs: bool) -> Substitution {
         let mut map = Substitution::default();
         for (&q, &v) in self.q.iter().zip(qe) {
-            map.insert(self.sym(q), v);
+            if q != v {
+                map.insert(self.sym(q), v);
+            }
         }
         let zero = self.arena.zero();
-        for &v in self
-            .dq
-            .iter()
-            .chain(&self.u)
-            .chain(std::iter::once(&self.t))
-        {
+        for &v in self.dq.iter().chain(std::iter::once(&self.t)) {
             map.insert(self.sym(v), zero);
+        }
+        if !keep_inputs {
+            for &v in &self.u {
+                map.insert(self.sym(v), zero);
+            }
         }
         map
     }
 
+    /// The substitution `q → q_e, q̇ → 0, u → 0, t → 0`.
+    fn operating_point(&self, qe: &[ExprId]) -> Substitution {
+        self.operating_point_with(qe, false)
+    }
+
     /// The linearized matrices at `q_e` (expressions in the parameters), expanded.
     pub fn linearize_at_symbolic(&mut self, qe: &[ExprId]) -> LinearizedMatrices {
+        self.linearize_with(qe, false, true)
+    }
+
+    /// The matrices at any operating point `(q, q̇ = 0, u, t = 0)`: expressions in q, u and the
+    /// parameters (not expanded: they are evaluated, not read). The residual is `f(q, 0, u, 0)`.
+    pub fn linearize_at_operating_point(&mut self) -> LinearizedMatrices {
+        let q = self.q.clone();
+        self.linearize_with(&q, true, false)
+    }
+
+    fn linearize_with(
+        &mut self,
+        qe: &[ExprId],
+        keep_inputs: bool,
+        expand: bool,
+    ) -> LinearizedMatrices {
         let n = self.q.len();
         let r = self.u.len();
-        let at = self.operating_point(qe);
-        // Velocities, inputs and time to zero first: ∂f/∂q and ∂f/∂u at q̇ = 0 only need f there.
-        let mut rest = Substitution::default();
+        let at = self.operating_point_with(qe, keep_inputs);
         let zero = self.arena.zero();
-        for &v in self
-            .dq
-            .iter()
-            .chain(&self.u)
-            .chain(std::iter::once(&self.t))
-        {
+        // Velocities and time to zero first: ∂f/∂q and ∂f/∂u at q̇ = 0 only need f there; the
+        // inputs too for ∂f/∂q when they are set to 0 anyway.
+        let mut rest = Substitution::default();
+        for &v in self.dq.iter().chain(std::iter::once(&self.t)) {
             rest.insert(self.sym(v), zero);
+        }
+        if !keep_inputs {
+            for &v in &self.u {
+                rest.insert(self.sym(v), zero);
+            }
         }
         let mut at_rest_velocity = Substitution::default();
         for &v in self.dq.iter().chain(std::iter::once(&self.t)) {
@@ -454,7 +478,7 @@ impl Derivation {
                     let other = if skew { a.neg(m[j][i]) } else { m[j][i] };
                     let s = a.add2(m[i][j], other);
                     let s = a.scale(s, half.checked_mul(sign).unwrap_or(half));
-                    out[i][j] = a.expand(s);
+                    out[i][j] = if expand { a.expand(s) } else { s };
                 }
             }
             out
@@ -466,7 +490,11 @@ impl Derivation {
         let circulatory = parts(&jq, minus, true, a);
         let input = ju
             .iter()
-            .map(|row| row.iter().map(|&e| a.expand(e)).collect())
+            .map(|row| {
+                row.iter()
+                    .map(|&e| if expand { a.expand(e) } else { e })
+                    .collect()
+            })
             .collect();
         let mass = self
             .mass_matrix
@@ -476,7 +504,7 @@ impl Derivation {
                 row.iter()
                     .map(|&e| {
                         let s = a.substitute(e, &at);
-                        a.expand(s)
+                        if expand { a.expand(s) } else { s }
                     })
                     .collect()
             })
@@ -485,7 +513,7 @@ impl Derivation {
             .iter()
             .map(|&e| {
                 let s = a.substitute(e, &at);
-                a.expand(s)
+                if expand { a.expand(s) } else { s }
             })
             .collect();
         let residual_scale = residual.iter().map(|&e| magnitude(a, e)).collect();

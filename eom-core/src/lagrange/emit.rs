@@ -1,9 +1,10 @@
 //! Rust code for the `#[lagrangian]` impl, as text (the macro parses it into tokens).
-//! Straight-line arithmetic from the [`LinearizationProgram`], shared subexpressions bound once,
-//! zero entries skipped; every runtime item named through the user's path to the crate.
+//! Straight-line arithmetic from the compiled tapes, shared subexpressions bound once, zero
+//! entries skipped; every runtime item named through the user's path to the crate; no
+//! allocation beyond the returned values.
 
 use super::derive::Derivation;
-use super::program::{LinearizationProgram, MatrixKind};
+use super::program::{LinearizationProgram, MatrixKind, NonlinearProgram, Variable, variables};
 use super::text::{SymbolicText, TextMatrix};
 use crate::sym::Tape;
 use std::fmt::Write;
@@ -14,164 +15,300 @@ fn string_list(items: &[String]) -> String {
 }
 
 fn text_matrix(m: &TextMatrix) -> String {
-    let rows: Vec<String> = m
-        .iter()
-        .map(|row| {
-            let cells: Vec<String> = row.iter().map(|s| format!("{s:?}.to_string()")).collect();
-            format!("vec![{}]", cells.join(", "))
-        })
-        .collect();
-    format!("vec![{}]", rows.join(", "))
+    let rows: Vec<String> = m.iter().map(|row| text_vector(row)).collect();
+    format!("::std::vec![{}]", rows.join(", "))
 }
 
 fn text_vector(v: &[String]) -> String {
-    let cells: Vec<String> = v.iter().map(|s| format!("{s:?}.to_string()")).collect();
-    format!("vec![{}]", cells.join(", "))
+    let cells: Vec<String> = v
+        .iter()
+        .map(|s| format!("::std::string::String::from({s:?})"))
+        .collect();
+    format!("::std::vec![{}]", cells.join(", "))
 }
 
-/// Statements binding `__p{k}` to the fields and checking they are finite.
-fn read_parameters(d: &Derivation, krate: &str) -> String {
-    let mut s = String::new();
-    for (k, p) in d.parameters.iter().enumerate() {
-        let _ = writeln!(s, "let __p{k}: f64 = self.{p};");
+struct Emitter<'a> {
+    vars: Vec<Option<Variable>>,
+    d: &'a Derivation,
+    out: String,
+}
+
+impl Emitter<'_> {
+    fn line(&mut self, s: &str) {
+        self.out.push_str(s);
+        self.out.push('\n');
     }
-    let names = string_list(&d.parameters);
-    let values: Vec<String> = (0..d.parameters.len()).map(|k| format!("__p{k}")).collect();
-    let _ = writeln!(
-        s,
-        "{krate}::__private::check_parameters({names}, &[{}])?;",
-        values.join(", ")
-    );
-    s
+
+    /// Prints `tape` with every symbol as its bound local; returns the root expressions.
+    fn tape(&mut self, tape: &Tape, prefix: &str) -> Vec<String> {
+        let vars = &self.vars;
+        let (code, roots) = tape.emit_rust(prefix, &|s| match vars.get(s).copied().flatten() {
+            Some(v) => v.rust_name(),
+            None => "f64::NAN".to_string(),
+        });
+        self.out.push_str(&code);
+        roots
+    }
+
+    fn read_parameters(&mut self) {
+        for (k, p) in self.d.parameters.iter().enumerate() {
+            let _ = writeln!(self.out, "let __p{k}: f64 = self.{p};");
+        }
+        let values: Vec<String> = (0..self.d.parameters.len())
+            .map(|k| format!("__p{k}"))
+            .collect();
+        let _ = writeln!(
+            self.out,
+            "__eom::__private::check_parameters(Self::PARAMETERS, &[{}])?;",
+            values.join(", ")
+        );
+    }
+
+    /// Checks and binds `q`, `dq`, `u`, `t` as asked.
+    fn read_state(&mut self, q: bool, dq: bool, u: bool, t: bool) {
+        let n = self.d.coordinates.len();
+        let r = self.d.inputs.len();
+        if t {
+            self.line("__eom::__private::check_time(t)?; let __time: f64 = t;");
+        }
+        for (flag, what, names, slice, prefix, count) in [
+            (q, "coordinate", "Self::COORDINATES", "q", "__q", n),
+            (dq, "velocity", "Self::COORDINATES", "dq", "__v", n),
+            (u, "input", "Self::INPUTS", "u", "__u", r),
+        ] {
+            if !flag {
+                continue;
+            }
+            let _ = writeln!(
+                self.out,
+                "__eom::__private::check_vector({what:?}, {names}, {slice})?;"
+            );
+            for i in 0..count {
+                let _ = writeln!(self.out, "let {prefix}{i}: f64 = {slice}[{i}];");
+            }
+        }
+    }
+
+    fn symmetric_fill(
+        &mut self,
+        target: &str,
+        roots: &[String],
+        n: usize,
+        index: &dyn Fn(usize, usize) -> String,
+    ) {
+        let mut k = 0;
+        for i in 0..n {
+            for j in i..n {
+                let v = &roots[k];
+                k += 1;
+                if v == "0.0" {
+                    continue;
+                }
+                let _ = writeln!(self.out, "{target}[{}] = {v};", index(i, j));
+                if i != j {
+                    let _ = writeln!(
+                        self.out,
+                        "{target}[{}] = {target}[{}];",
+                        index(j, i),
+                        index(i, j)
+                    );
+                }
+            }
+        }
+    }
+
+    fn assemble_linear(&mut self, program: &LinearizationProgram, roots: &[String]) {
+        let n = program.dof;
+        let r = program.inputs;
+        for kind in MatrixKind::ALL {
+            let (rows, cols) = if kind == MatrixKind::Input {
+                (n, r)
+            } else {
+                (n, n)
+            };
+            let _ = writeln!(
+                self.out,
+                "let mut __{kind:?}: __eom::nalgebra::DMatrix<f64> = __eom::nalgebra::DMatrix::zeros({rows}, {cols});"
+            );
+        }
+        for (&(kind, i, j), value) in program.entries.iter().zip(&roots[2 * n..]) {
+            let _ = writeln!(self.out, "__{kind:?}[({i}, {j})] = {value};");
+        }
+        self.line("let __model = __eom::LinearModel::builder(__Mass, __Stiffness).damping(__Damping).gyroscopic(__Gyroscopic).circulatory(__Circulatory).input_matrix(__Input).coordinates(Self::COORDINATES.iter().copied()).inputs(Self::INPUTS.iter().copied()).build()?;");
+    }
 }
 
 /// The whole impl block for `ty`, using `krate` (e.g. `::eom`) for runtime items.
-pub fn emit_impl(d: &Derivation, ty: &str, krate: &str) -> String {
+pub fn emit_impl(d: &mut Derivation, ty: &str, krate: &str) -> String {
+    let nonlinear = NonlinearProgram::new(d);
+    let d: &Derivation = d;
     let text = SymbolicText::of(d);
     let n = d.coordinates.len();
     let r = d.inputs.len();
-    let mut out = String::new();
-    let _ = writeln!(out, "const _: () = {{");
-    let _ = writeln!(out, "use {krate} as __eom;");
-    let _ = writeln!(out, "#[automatically_derived]");
+    let mut e = Emitter {
+        vars: variables(d),
+        d,
+        out: String::new(),
+    };
     let _ = writeln!(
-        out,
-        "#[allow(unused, clippy::all, clippy::pedantic, clippy::nursery)]"
+        e.out,
+        "const _: () = {{\nuse {krate} as __eom;\n#[automatically_derived]\n#[allow(unused, clippy::all, clippy::pedantic, clippy::nursery)]\nimpl __eom::Lagrangian for {ty} {{"
     );
-    let _ = writeln!(out, "impl __eom::Lagrangian for {ty} {{");
     let _ = writeln!(
-        out,
+        e.out,
         "const COORDINATES: &'static [&'static str] = {};",
         string_list(&d.coordinates)
     );
     let _ = writeln!(
-        out,
+        e.out,
         "const INPUTS: &'static [&'static str] = {};",
         string_list(&d.inputs)
     );
     let _ = writeln!(
-        out,
+        e.out,
         "const PARAMETERS: &'static [&'static str] = {};",
         string_list(&d.parameters)
     );
-    let _ = writeln!(out, "const DOF: usize = {n};");
+    let _ = writeln!(e.out, "const DOF: usize = {n};");
     let fields: Vec<String> = d.parameters.iter().map(|p| format!("self.{p}")).collect();
     let _ = writeln!(
-        out,
+        e.out,
         "fn parameter_values(&self) -> ::std::vec::Vec<f64> {{ ::std::vec![{}] }}",
         fields.join(", ")
     );
 
     // equilibrium()
-    let _ = writeln!(
-        out,
-        "fn equilibrium(&self) -> ::core::result::Result<__eom::nalgebra::DVector<f64>, __eom::Error> {{"
-    );
-    match &d.equilibrium {
-        Some(qe) => {
-            out.push_str(&read_parameters(d, "__eom"));
-            let tape = Tape::new(&d.arena, qe);
-            let symbols: Vec<usize> = d
-                .parameters
-                .iter()
-                .map(|p| d.arena.find_symbol(p).map_or(usize::MAX, |s| s.index()))
-                .collect();
-            let (code, roots) =
-                tape.emit_rust("__e", &|s| match symbols.iter().position(|&x| x == s) {
-                    Some(k) => format!("__p{k}"),
-                    None => "f64::NAN".to_string(),
-                });
-            out.push_str(&code);
-            let _ = writeln!(
-                out,
-                "::core::result::Result::Ok(__eom::nalgebra::DVector::from_vec(::std::vec![{}]))",
-                roots.join(", ")
-            );
-        }
-        None => {
-            let _ = writeln!(
-                out,
-                "::core::result::Result::Err(__eom::Error::Derivation {{ message: ::std::string::String::from(\"equilibrium(solve(...)) is not available yet\") }})"
-            );
-        }
+    e.line("fn equilibrium(&self) -> ::core::result::Result<__eom::nalgebra::DVector<f64>, __eom::Error> {");
+    e.read_parameters();
+    if let Some(tape) = &nonlinear.equilibrium {
+        let roots = e.tape(tape, "__e");
+        let _ = writeln!(
+            e.out,
+            "::core::result::Result::Ok(__eom::nalgebra::DVector::from_vec(::std::vec![{}]))",
+            roots.join(", ")
+        );
+    } else if let Some(tape) = &nonlinear.equilibrium_guess {
+        let roots = e.tape(tape, "__e");
+        let _ = writeln!(e.out, "let __guess: [f64; {n}] = [{}];", roots.join(", "));
+        let _ = writeln!(e.out, "let __no_input = [0.0f64; {r}];");
+        e.line("__eom::__private::newton_equilibrium(&__guess, |__q| self.linearize_at(__q, &__no_input))");
     }
-    let _ = writeln!(out, "}}");
+    e.line("}");
+
+    // linearize_at()
+    e.line("fn linearize_at(&self, q: &[f64], u: &[f64]) -> ::core::result::Result<__eom::OperatingPoint, __eom::Error> {");
+    e.read_parameters();
+    e.read_state(true, false, true, false);
+    let roots = e.tape(&nonlinear.operating_point.tape, "__t");
+    e.assemble_linear(&nonlinear.operating_point, &roots);
+    let _ = writeln!(
+        e.out,
+        "::core::result::Result::Ok(__eom::OperatingPoint {{ configuration: __eom::nalgebra::DVector::from_column_slice(q), inputs: __eom::nalgebra::DVector::from_column_slice(u), model: __model, residual: __eom::nalgebra::DVector::from_vec(::std::vec![{}]), residual_scale: __eom::nalgebra::DVector::from_vec(::std::vec![{}]) }})",
+        roots[..n].join(", "),
+        roots[n..2 * n].join(", ")
+    );
+    e.line("}");
 
     // linearize()
-    let _ = writeln!(
-        out,
-        "fn linearize(&self) -> ::core::result::Result<__eom::LinearModel, __eom::Error> {{"
-    );
+    e.line("fn linearize(&self) -> ::core::result::Result<__eom::LinearModel, __eom::Error> {");
     match LinearizationProgram::new(d) {
         Some(program) => {
-            out.push_str(&read_parameters(d, "__eom"));
-            let (code, roots) = program.emit();
-            out.push_str(&code);
-            let residual: Vec<&str> = roots[..n].iter().map(String::as_str).collect();
-            let scale: Vec<&str> = roots[n..2 * n].iter().map(String::as_str).collect();
+            e.read_parameters();
+            let roots = e.tape(&program.tape, "__t");
             let _ = writeln!(
-                out,
+                e.out,
                 "__eom::__private::check_equilibrium(Self::COORDINATES, &[{}], &[{}])?;",
-                residual.join(", "),
-                scale.join(", ")
+                roots[..n].join(", "),
+                roots[n..2 * n].join(", ")
             );
-            for kind in MatrixKind::ALL {
-                let (rows, cols) = if kind == MatrixKind::Input {
-                    (n, r)
-                } else {
-                    (n, n)
-                };
-                let _ = writeln!(
-                    out,
-                    "let mut __{kind:?}: __eom::nalgebra::DMatrix<f64> = __eom::nalgebra::DMatrix::zeros({rows}, {cols});"
-                );
-            }
-            for (&(kind, i, j), value) in program.entries.iter().zip(&roots[2 * n..]) {
-                let _ = writeln!(out, "__{kind:?}[({i}, {j})] = {value};");
-            }
-            let _ = writeln!(
-                out,
-                "__eom::LinearModel::builder(__Mass, __Stiffness).damping(__Damping).gyroscopic(__Gyroscopic).circulatory(__Circulatory).input_matrix(__Input).coordinates(Self::COORDINATES.iter().copied()).inputs(Self::INPUTS.iter().copied()).build()"
-            );
+            e.assemble_linear(&program, &roots);
+            e.line("::core::result::Result::Ok(__model)");
         }
         None => {
-            let _ = writeln!(out, "let __q = self.equilibrium()?;");
             let _ = writeln!(
-                out,
-                "::core::result::Result::Err(__eom::Error::Derivation {{ message: ::std::string::String::from(\"equilibrium(solve(...)) is not available yet\") }})"
+                e.out,
+                "let __q = self.equilibrium()?;\nlet __point = self.linearize_at(__q.as_slice(), &[0.0f64; {r}])?;"
             );
+            e.line("__eom::__private::check_equilibrium(Self::COORDINATES, __point.residual.as_slice(), __point.residual_scale.as_slice())?;");
+            e.line("::core::result::Result::Ok(__point.model)");
         }
     }
-    let _ = writeln!(out, "}}");
+    e.line("}");
+
+    // mass_matrix_at()
+    e.line("fn mass_matrix_at(&self, q: &[f64]) -> ::core::result::Result<__eom::nalgebra::DMatrix<f64>, __eom::Error> {");
+    e.read_parameters();
+    e.read_state(true, false, false, false);
+    let roots = e.tape(&nonlinear.mass, "__t");
+    let _ = writeln!(
+        e.out,
+        "let mut __m: __eom::nalgebra::DMatrix<f64> = __eom::nalgebra::DMatrix::zeros({n}, {n});"
+    );
+    e.symmetric_fill("__m", &roots, n, &|i, j| format!("({i}, {j})"));
+    e.line("::core::result::Result::Ok(__m)");
+    e.line("}");
+
+    // forcing_at()
+    e.line("fn forcing_at(&self, t: f64, q: &[f64], dq: &[f64], u: &[f64]) -> ::core::result::Result<__eom::nalgebra::DVector<f64>, __eom::Error> {");
+    e.read_parameters();
+    e.read_state(true, true, true, true);
+    let roots = e.tape(&nonlinear.forcing, "__t");
+    let _ = writeln!(
+        e.out,
+        "::core::result::Result::Ok(__eom::nalgebra::DVector::from_vec(::std::vec![{}]))",
+        roots.join(", ")
+    );
+    e.line("}");
+
+    // generalized_forces()
+    e.line("fn generalized_forces(&self, t: f64, q: &[f64], dq: &[f64], u: &[f64]) -> ::core::result::Result<__eom::nalgebra::DVector<f64>, __eom::Error> {");
+    e.read_parameters();
+    e.read_state(true, true, true, true);
+    let roots = e.tape(&nonlinear.generalized_forces, "__t");
+    let _ = writeln!(
+        e.out,
+        "::core::result::Result::Ok(__eom::nalgebra::DVector::from_vec(::std::vec![{}]))",
+        roots.join(", ")
+    );
+    e.line("}");
+
+    // accelerations()
+    e.line("fn accelerations(&self, t: f64, q: &[f64], dq: &[f64], u: &[f64]) -> ::core::result::Result<__eom::nalgebra::DVector<f64>, __eom::Error> {");
+    e.read_parameters();
+    e.read_state(true, true, true, true);
+    let roots = e.tape(&nonlinear.accelerations, "__t");
+    let upper = n * (n + 1) / 2;
+    let _ = writeln!(e.out, "let mut __mass = [0.0f64; {}];", n * n);
+    e.symmetric_fill("__mass", &roots[..upper], n, &|i, j| {
+        format!("{}", i * n + j)
+    });
+    let _ = writeln!(
+        e.out,
+        "let mut __rhs: [f64; {n}] = [{}];",
+        roots[upper..].join(", ")
+    );
+    let _ = writeln!(e.out, "let mut __diagonal = [0.0f64; {n}];");
+    e.line("__eom::__private::solve_mass(&mut __mass, &mut __rhs, &mut __diagonal, Self::COORDINATES, q)?;");
+    e.line("::core::result::Result::Ok(__eom::nalgebra::DVector::from_column_slice(&__rhs))");
+    e.line("}");
+
+    // energy()
+    e.line(
+        "fn energy(&self, q: &[f64], dq: &[f64]) -> ::core::result::Result<f64, __eom::Error> {",
+    );
+    e.read_parameters();
+    e.read_state(true, true, false, false);
+    let roots = e.tape(&nonlinear.energy, "__t");
+    let _ = writeln!(e.out, "::core::result::Result::Ok({})", roots[0]);
+    e.line("}");
 
     // symbolic()
-    let _ = writeln!(out, "fn symbolic() -> __eom::lagrange::SymbolicText {{");
-    let _ = writeln!(out, "__eom::lagrange::SymbolicText {{");
-    let _ = writeln!(out, "coordinates: {},", text_vector(&text.coordinates));
-    let _ = writeln!(out, "inputs: {},", text_vector(&text.inputs));
-    let _ = writeln!(out, "mass_matrix: {},", text_matrix(&text.mass_matrix));
-    let _ = writeln!(out, "forcing: {},", text_vector(&text.forcing));
-    let _ = writeln!(out, "equilibrium: {},", text_vector(&text.equilibrium));
+    e.line("fn symbolic() -> __eom::lagrange::SymbolicText {\n__eom::lagrange::SymbolicText {");
+    let _ = writeln!(e.out, "coordinates: {},", text_vector(&text.coordinates));
+    let _ = writeln!(e.out, "inputs: {},", text_vector(&text.inputs));
+    let _ = writeln!(e.out, "mass_matrix: {},", text_matrix(&text.mass_matrix));
+    let _ = writeln!(e.out, "forcing: {},", text_vector(&text.forcing));
+    let _ = writeln!(e.out, "equilibrium: {},", text_vector(&text.equilibrium));
     for (field, m) in [
         ("mass", &text.mass),
         ("damping", &text.damping),
@@ -180,17 +317,15 @@ pub fn emit_impl(d: &Derivation, ty: &str, krate: &str) -> String {
         ("circulatory", &text.circulatory),
         ("input", &text.input),
     ] {
-        let _ = writeln!(out, "{field}: {},", text_matrix(m));
+        let _ = writeln!(e.out, "{field}: {},", text_matrix(m));
     }
-    let _ = writeln!(out, "}}");
-    let _ = writeln!(out, "}}");
-    let _ = writeln!(out, "}}");
-    let _ = writeln!(out, "}};");
-    out
+    e.line("}\n}\n}\n};");
+    e.out
 }
 
 /// The stub impl emitted beside `compile_error!`, so that one mistake gives one error.
 pub fn emit_stub(ty: &str, krate: &str) -> String {
+    let unreachable = "{ ::core::unreachable!() }";
     format!(
         "const _: () = {{
 use {krate} as __eom;
@@ -201,10 +336,16 @@ const COORDINATES: &'static [&'static str] = &[];
 const INPUTS: &'static [&'static str] = &[];
 const PARAMETERS: &'static [&'static str] = &[];
 const DOF: usize = 0;
-fn parameter_values(&self) -> ::std::vec::Vec<f64> {{ ::core::unreachable!() }}
-fn equilibrium(&self) -> ::core::result::Result<__eom::nalgebra::DVector<f64>, __eom::Error> {{ ::core::unreachable!() }}
-fn linearize(&self) -> ::core::result::Result<__eom::LinearModel, __eom::Error> {{ ::core::unreachable!() }}
-fn symbolic() -> __eom::lagrange::SymbolicText {{ ::core::unreachable!() }}
+fn parameter_values(&self) -> ::std::vec::Vec<f64> {unreachable}
+fn equilibrium(&self) -> ::core::result::Result<__eom::nalgebra::DVector<f64>, __eom::Error> {unreachable}
+fn linearize(&self) -> ::core::result::Result<__eom::LinearModel, __eom::Error> {unreachable}
+fn linearize_at(&self, q: &[f64], u: &[f64]) -> ::core::result::Result<__eom::OperatingPoint, __eom::Error> {unreachable}
+fn mass_matrix_at(&self, q: &[f64]) -> ::core::result::Result<__eom::nalgebra::DMatrix<f64>, __eom::Error> {unreachable}
+fn forcing_at(&self, t: f64, q: &[f64], dq: &[f64], u: &[f64]) -> ::core::result::Result<__eom::nalgebra::DVector<f64>, __eom::Error> {unreachable}
+fn generalized_forces(&self, t: f64, q: &[f64], dq: &[f64], u: &[f64]) -> ::core::result::Result<__eom::nalgebra::DVector<f64>, __eom::Error> {unreachable}
+fn accelerations(&self, t: f64, q: &[f64], dq: &[f64], u: &[f64]) -> ::core::result::Result<__eom::nalgebra::DVector<f64>, __eom::Error> {unreachable}
+fn energy(&self, q: &[f64], dq: &[f64]) -> ::core::result::Result<f64, __eom::Error> {unreachable}
+fn symbolic() -> __eom::lagrange::SymbolicText {unreachable}
 }}
 }};"
     )

@@ -13,11 +13,16 @@
 //! ```
 
 use super::derive::Derivation;
-use super::program::{LinearizationProgram, MatrixKind};
+use super::program::{
+    LinearizationProgram, MatrixKind, NonlinearProgram, symbol_values, variables,
+};
 use super::spec::ModelSpec;
 use super::text::SymbolicText;
+use crate::nonlinear::{
+    OperatingPoint, assemble_operating_point, check_time, check_vector, solve_mass,
+};
 use crate::{Error, LinearModel};
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 
 /// Relative tolerance of the equilibrium check: `|f_i(q_e)| ≤ EQUILIBRIUM_TOLERANCE · s_i`, with
 /// `s_i` the size of the terms of `f_i` there (a bound taking |sin|, |cos| ≤ 1).
@@ -84,12 +89,7 @@ impl RuntimeModel {
         }
         let names: Vec<&str> = d.parameters.iter().map(String::as_str).collect();
         check_parameters(&names, parameters)?;
-        let mut symbols = vec![f64::NAN; d.arena.symbols().count()];
-        for (&s, &v) in program.parameter_symbols.iter().zip(parameters) {
-            if let Some(slot) = symbols.get_mut(s) {
-                *slot = v;
-            }
-        }
+        let symbols = symbol_values(&variables(d), parameters, 0.0, &[], &[], &[]);
         let values = program.tape.eval_vec(&symbols);
         let n = program.dof;
         let coordinates: Vec<&str> = d.coordinates.iter().map(String::as_str).collect();
@@ -116,6 +116,102 @@ impl RuntimeModel {
             .coordinates(d.coordinates.iter().cloned())
             .inputs(d.inputs.iter().cloned())
             .build()
+    }
+}
+
+impl RuntimeModel {
+    /// Compiles the nonlinear functions (M(q), f, accelerations, energy, operating points) for
+    /// parameter values, checked finite.
+    pub fn nonlinear(&self, parameters: &[f64]) -> Result<NonlinearRuntime, Error> {
+        let d = &self.derivation;
+        if parameters.len() != d.parameters.len() {
+            return Err(Error::DimensionMismatch {
+                matrix: "parameter vector",
+                expected: (d.parameters.len(), 1),
+                found: (parameters.len(), 1),
+            });
+        }
+        let names: Vec<&str> = d.parameters.iter().map(String::as_str).collect();
+        check_parameters(&names, parameters)?;
+        let mut derivation = d.clone();
+        let program = NonlinearProgram::new(&mut derivation);
+        Ok(NonlinearRuntime {
+            variables: variables(&derivation),
+            coordinates: derivation.coordinates.clone(),
+            inputs: derivation.inputs.clone(),
+            parameters: parameters.to_vec(),
+            program,
+        })
+    }
+}
+
+/// The nonlinear functions of a [`RuntimeModel`] at fixed parameter values, evaluated from the
+/// same tapes the macro prints.
+#[derive(Debug, Clone)]
+pub struct NonlinearRuntime {
+    variables: Vec<Option<super::program::Variable>>,
+    coordinates: Vec<String>,
+    inputs: Vec<String>,
+    parameters: Vec<f64>,
+    program: NonlinearProgram,
+}
+
+impl NonlinearRuntime {
+    fn names(&self) -> (Vec<&str>, Vec<&str>) {
+        (
+            self.coordinates.iter().map(String::as_str).collect(),
+            self.inputs.iter().map(String::as_str).collect(),
+        )
+    }
+
+    /// The accelerations solving `M(q) q̈ = f(q, q̇, u, t)`.
+    pub fn accelerations(
+        &self,
+        t: f64,
+        q: &[f64],
+        dq: &[f64],
+        u: &[f64],
+    ) -> Result<DVector<f64>, Error> {
+        let (c, i) = self.names();
+        check_time(t)?;
+        check_vector("coordinate", &c, q)?;
+        check_vector("velocity", &c, dq)?;
+        check_vector("input", &i, u)?;
+        let n = c.len();
+        let symbols = symbol_values(&self.variables, &self.parameters, t, q, dq, u);
+        let values = self.program.accelerations.eval_vec(&symbols);
+        let upper = n * (n + 1) / 2;
+        let mut mass = vec![0.0; n * n];
+        let mut k = 0;
+        for a in 0..n {
+            for b in a..n {
+                mass[a * n + b] = values[k];
+                mass[b * n + a] = values[k];
+                k += 1;
+            }
+        }
+        let mut rhs = values[upper..].to_vec();
+        solve_mass(&mut mass, &mut rhs, &mut vec![0.0; n], &c, q)?;
+        Ok(DVector::from_vec(rhs))
+    }
+
+    /// `T + V` with the inputs at zero.
+    pub fn energy(&self, q: &[f64], dq: &[f64]) -> Result<f64, Error> {
+        let (c, _) = self.names();
+        check_vector("coordinate", &c, q)?;
+        check_vector("velocity", &c, dq)?;
+        let symbols = symbol_values(&self.variables, &self.parameters, 0.0, q, dq, &[]);
+        Ok(self.program.energy.eval_vec(&symbols)[0])
+    }
+
+    /// The model linearized at `(q, 0, u)` with the residual force there.
+    pub fn linearize_at(&self, q: &[f64], u: &[f64]) -> Result<OperatingPoint, Error> {
+        let (c, i) = self.names();
+        check_vector("coordinate", &c, q)?;
+        check_vector("input", &i, u)?;
+        let symbols = symbol_values(&self.variables, &self.parameters, 0.0, q, &[], u);
+        let values = self.program.operating_point.tape.eval_vec(&symbols);
+        assemble_operating_point(&values, &self.program.operating_point.entries, &c, &i, q, u)
     }
 }
 
