@@ -89,6 +89,40 @@ pub enum Error {
         /// The residual it reached.
         residual: f64,
     },
+    /// An adaptive integrator needed a step smaller than the spacing of floating-point numbers
+    /// near `t` (the problem is stiff there, or its right-hand side is discontinuous).
+    StepSizeUnderflow {
+        /// Time at which the step failed.
+        t: f64,
+        /// The step size that was too small.
+        h: f64,
+    },
+    /// An integrator used up its step budget before reaching the end of the interval.
+    StepBudgetExhausted {
+        /// Time reached.
+        t: f64,
+        /// Steps taken (accepted and rejected).
+        steps: usize,
+    },
+    /// The state became NaN or infinite during a time integration.
+    NonFiniteState {
+        /// Time at which it was detected.
+        t: f64,
+        /// Index of the first non-finite state component.
+        component: usize,
+    },
+    /// A time grid or time interval is unusable (not finite, not ordered, outside the span, or a
+    /// non-positive step).
+    InvalidTimeGrid {
+        /// What is wrong with it, as a phrase.
+        reason: String,
+    },
+    /// A method that needs proportional (classical) damping was given a model whose damping
+    /// does not decouple in the undamped modes.
+    NotProportionallyDamped {
+        /// The largest off-diagonal entry of `Uᵀ C U`, relative to its largest diagonal entry.
+        coupling: f64,
+    },
 }
 
 impl fmt::Display for Error {
@@ -160,6 +194,23 @@ impl fmt::Display for Error {
             } => write!(
                 f,
                 "{method} did not converge in {iterations} iterations (residual {residual:e})"
+            ),
+            Error::StepSizeUnderflow { t, h } => write!(
+                f,
+                "the integrator needed a step of {h:e} at t = {t}, below the resolution of floating-point time there; the problem may be stiff or discontinuous"
+            ),
+            Error::StepBudgetExhausted { t, steps } => write!(
+                f,
+                "the integrator used its budget of {steps} steps and stopped at t = {t}; raise the budget or loosen the tolerances"
+            ),
+            Error::NonFiniteState { t, component } => write!(
+                f,
+                "state component {component} became NaN or infinite at t = {t}"
+            ),
+            Error::InvalidTimeGrid { reason } => write!(f, "the time grid is unusable: {reason}"),
+            Error::NotProportionallyDamped { coupling } => write!(
+                f,
+                "the damping is not proportional: it couples the undamped modes (relative coupling {coupling:e}); use the state-space methods instead"
             ),
         }
     }

@@ -11,8 +11,18 @@ pub mod lagrange;
 pub mod sym;
 
 #[cfg(feature = "numeric")]
+pub mod frf;
+#[cfg(feature = "numeric")]
 pub mod linear;
+#[cfg(feature = "numeric")]
+pub mod response;
 
 pub use error::Error;
 #[cfg(feature = "numeric")]
+pub use frf::{FrequencyResponse, FrfKind, frf_direct, frf_modal, harmonic_response};
+#[cfg(feature = "numeric")]
 pub use linear::{LinearModel, LinearModelBuilder};
+#[cfg(feature = "numeric")]
+pub use response::{
+    DormandPrince, Hold, Load, ModalSuperposition, Newmark, NewmarkScheme, TimeResponse,
+};

@@ -1,0 +1,460 @@
+//! Closed-form modal superposition for undamped and proportionally damped models.
+//!
+//! With the mass-normalized undamped modes `K U = M U Ω²`, `Uᵀ M U = I`, and damping that the
+//! modes decouple (`Uᵀ C U = diag(c_r)`, G = H = 0), the principal coordinates `q = U η` obey
+//!
+//! ```text
+//! η̈_r + c_r η̇_r + ω_r² η_r = u_rᵀ Q(t),   η(0) = Uᵀ M q(0),  η̇(0) = Uᵀ M q̇(0)
+//! ```
+//!
+//! with `c_r = 2 ζ_r ω_r`. Each is solved in closed form — rigid-body (ω_r = 0: polynomial in t,
+//! or exponential if damped), under-, critically and over-damped modes alike, by
+//!
+//! ```text
+//! η_h(t) = e^{−σt} ( η₀ C(t) + (η̇₀ + σ η₀) S(t) ),   σ = c/2,  d = σ² − ω²,
+//! C = cos(√−d t) | cosh(√d t),   S = sin(√−d t)/√−d | sinh(√d t)/√d   (S = t when d = 0),
+//! ```
+//!
+//! evaluated without cancellation near critical damping, plus a particular solution for each
+//! step, ramp or harmonic load (resonant undamped harmonic forcing gives the secular
+//! `t sin ωt` term).
+
+use super::linear_ode::check_len;
+use super::types::{ModalContributions, TimeResponse};
+use crate::{Error, LinearModel};
+use nalgebra::{Complex, DMatrix, DVector};
+
+/// Relative tolerance under which `ω²` counts as a rigid-body mode: `ω_r² ≤ 1e-9 · max ω²`.
+pub const RIGID_BODY_TOLERANCE: f64 = 1e-9;
+/// Relative tolerance of the proportional-damping test: off-diagonal entries of `Uᵀ C U` must
+/// be below `1e-8 ·` its largest entry.
+pub const PROPORTIONAL_TOLERANCE: f64 = 1e-8;
+
+/// The time dependence of a load.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LoadShape {
+    /// `Q(t) = F H(t − t_s)`.
+    Step,
+    /// `Q(t) = F (t − t_s) H(t − t_s)`.
+    Ramp,
+    /// `Q(t) = F cos(Ω (t − t_s) + φ) H(t − t_s)`.
+    Harmonic {
+        /// Ω, rad/s.
+        frequency: f64,
+        /// φ, rad.
+        phase: f64,
+    },
+}
+
+/// A generalized force `Q(t) = F f(t − t_s)` in physical coordinates, F of length n, switched on
+/// at `t_s` (0 unless set by [`starting_at`](Self::starting_at)).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Load {
+    /// The force vector F (one entry per coordinate).
+    pub force: Vec<f64>,
+    /// Its time dependence.
+    pub shape: LoadShape,
+    /// The time `t_s` at which it starts.
+    pub start: f64,
+}
+
+impl Load {
+    /// A step `F H(t)`.
+    pub fn step(force: impl Into<Vec<f64>>) -> Self {
+        Load {
+            force: force.into(),
+            shape: LoadShape::Step,
+            start: 0.0,
+        }
+    }
+    /// A ramp `F t H(t)`.
+    pub fn ramp(slope: impl Into<Vec<f64>>) -> Self {
+        Load {
+            force: slope.into(),
+            shape: LoadShape::Ramp,
+            start: 0.0,
+        }
+    }
+    /// A harmonic force `F cos(Ω t + φ) H(t)`.
+    pub fn harmonic(amplitude: impl Into<Vec<f64>>, frequency: f64, phase: f64) -> Self {
+        Load {
+            force: amplitude.into(),
+            shape: LoadShape::Harmonic { frequency, phase },
+            start: 0.0,
+        }
+    }
+    /// The same load switched on at `t_s` instead of 0 (its time argument becomes `t − t_s`).
+    pub fn starting_at(mut self, start: f64) -> Self {
+        self.start = start;
+        self
+    }
+}
+
+/// Undamped modes and modal damping of a proportionally damped model, ready for closed-form
+/// responses.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModalSuperposition {
+    coordinates: Vec<String>,
+    mass: DMatrix<f64>,
+    shapes: DMatrix<f64>,
+    natural_frequencies: Vec<f64>,
+    modal_damping: Vec<f64>,
+}
+
+impl ModalSuperposition {
+    /// Computes the mass-normalized modes of `model` (ascending ω; a rigid-body mode has ω = 0;
+    /// signs: the first entry above 1e-8 of the largest is positive, as in Hatch's eq. 9.2) and checks that its damping is
+    /// proportional.
+    ///
+    /// # Errors
+    /// [`Error::NotProportionallyDamped`] when `Uᵀ C U` is not diagonal or G, H are nonzero;
+    /// [`Error::NotPositiveDefinite`] when M cannot be factored.
+    pub fn new(model: &LinearModel) -> Result<Self, Error> {
+        let n = model.dof();
+        let (omega2, shapes) = undamped_modes(model)?;
+        let skew = model
+            .gyroscopic()
+            .iter()
+            .chain(model.circulatory().iter())
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        let scale = model
+            .stiffness()
+            .amax()
+            .max(model.damping().amax())
+            .max(f64::MIN_POSITIVE);
+        if skew > PROPORTIONAL_TOLERANCE * scale {
+            return Err(Error::NotProportionallyDamped {
+                coupling: skew / scale,
+            });
+        }
+        let modal_c = shapes.transpose() * model.damping() * &shapes;
+        let cmax = modal_c.amax();
+        let mut coupling = 0.0f64;
+        for i in 0..n {
+            for j in 0..n {
+                if i != j {
+                    coupling = coupling.max(modal_c[(i, j)].abs());
+                }
+            }
+        }
+        if cmax > 0.0 && coupling > PROPORTIONAL_TOLERANCE * cmax {
+            return Err(Error::NotProportionallyDamped {
+                coupling: coupling / cmax,
+            });
+        }
+        Ok(ModalSuperposition {
+            coordinates: model.coordinates().to_vec(),
+            mass: model.mass().clone(),
+            natural_frequencies: omega2.iter().map(|w2| w2.sqrt()).collect(),
+            modal_damping: (0..n).map(|r| modal_c[(r, r)]).collect(),
+            shapes,
+        })
+    }
+
+    /// Coordinate names.
+    pub fn coordinates(&self) -> &[String] {
+        &self.coordinates
+    }
+    /// Natural frequencies ω_r, rad/s, ascending (0 for rigid-body modes).
+    pub fn natural_frequencies(&self) -> &[f64] {
+        &self.natural_frequencies
+    }
+    /// Mass-normalized mode shapes, one per column (`Uᵀ M U = I`).
+    pub fn mode_shapes(&self) -> &DMatrix<f64> {
+        &self.shapes
+    }
+    /// Modal damping coefficients `c_r = u_rᵀ C u_r = 2 ζ_r ω_r`.
+    pub fn modal_damping(&self) -> &[f64] {
+        &self.modal_damping
+    }
+    /// Damping ratios `ζ_r = c_r / (2 ω_r)` (infinite for a damped rigid-body mode, 0 for an
+    /// undamped one).
+    pub fn damping_ratios(&self) -> Vec<f64> {
+        self.natural_frequencies
+            .iter()
+            .zip(&self.modal_damping)
+            .map(|(w, c)| {
+                if *w > 0.0 {
+                    c / (2.0 * w)
+                } else if *c == 0.0 {
+                    0.0
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .collect()
+    }
+
+    /// The response to `q(0) = q0`, `q̇(0) = dq0` and the sum of `loads`, at `times` (each ≥ 0),
+    /// in physical and principal coordinates, with each mode's contribution `u_r η_r(t)`.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] for vectors of the wrong length,
+    /// [`Error::InvalidTimeGrid`] for negative or non-finite times,
+    /// [`Error::NonFiniteValue`] for a non-finite load parameter.
+    pub fn response(
+        &self,
+        q0: &[f64],
+        dq0: &[f64],
+        loads: &[Load],
+        times: &[f64],
+    ) -> Result<TimeResponse, Error> {
+        let n = self.shapes.nrows();
+        check_len("initial displacement", q0, n)?;
+        check_len("initial velocity", dq0, n)?;
+        for load in loads {
+            check_len("load vector", &load.force, n)?;
+            let mut params = vec![("load start time", load.start)];
+            if let LoadShape::Harmonic { frequency, phase } = load.shape {
+                params.push(("load frequency", frequency));
+                params.push(("load phase", phase));
+            }
+            for (name, v) in params {
+                if !v.is_finite() {
+                    return Err(Error::NonFiniteValue {
+                        name: name.into(),
+                        value: v,
+                    });
+                }
+            }
+        }
+        for (i, t) in times.iter().enumerate() {
+            if !t.is_finite() || *t < 0.0 {
+                return Err(Error::InvalidTimeGrid {
+                    reason: format!(
+                        "time {i} is {t}; closed-form times must be finite and non-negative"
+                    ),
+                });
+            }
+        }
+        let ut_m = self.shapes.transpose() * &self.mass;
+        let eta0 = &ut_m * DVector::from_column_slice(q0);
+        let deta0 = &ut_m * DVector::from_column_slice(dq0);
+        let modal_loads: Vec<DVector<f64>> = loads
+            .iter()
+            .map(|l| self.shapes.transpose() * DVector::from_column_slice(&l.force))
+            .collect();
+
+        let modes = n;
+        let mut principal = vec![vec![0.0; modes]; times.len()];
+        let mut principal_velocities = vec![vec![0.0; modes]; times.len()];
+        for r in 0..modes {
+            let k = self.natural_frequencies[r].powi(2);
+            let c = self.modal_damping[r];
+            for (ti, &t) in times.iter().enumerate() {
+                let (mut x, mut v) = free_response(k, c, eta0[r], deta0[r], t);
+                for (load, f) in loads.iter().zip(&modal_loads) {
+                    let tau = t - load.start;
+                    if tau < 0.0 {
+                        continue;
+                    }
+                    let (xl, vl) = forced_response(k, c, f[r], load.shape, tau);
+                    x += xl;
+                    v += vl;
+                }
+                principal[ti][r] = x;
+                principal_velocities[ti][r] = v;
+            }
+        }
+        let mut displacements = vec![vec![0.0; n]; times.len()];
+        let mut velocities = vec![vec![0.0; n]; times.len()];
+        let mut per_mode = vec![vec![vec![0.0; n]; times.len()]; modes];
+        for ti in 0..times.len() {
+            for r in 0..modes {
+                for i in 0..n {
+                    let u = self.shapes[(i, r)];
+                    let contribution = u * principal[ti][r];
+                    per_mode[r][ti][i] = contribution;
+                    displacements[ti][i] += contribution;
+                    velocities[ti][i] += u * principal_velocities[ti][r];
+                }
+            }
+        }
+        Ok(TimeResponse {
+            coordinates: self.coordinates.clone(),
+            times: times.to_vec(),
+            displacements,
+            velocities,
+            modal: Some(ModalContributions {
+                natural_frequencies: self.natural_frequencies.clone(),
+                principal,
+                principal_velocities,
+                per_mode,
+            }),
+        })
+    }
+}
+
+/// `(C(t) e^{−σt}, S(t) e^{−σt})` of the module docs, for `d = σ² − k`, without overflow or
+/// cancellation.
+fn propagators(sigma: f64, d: f64, t: f64) -> (f64, f64) {
+    let small = d.abs() * t * t;
+    if small < 1e-6 {
+        // Series in d t²: C = 1 + d t²/2 + d² t⁴/24, S = t (1 + d t²/6 + d² t⁴/120).
+        let e = (-sigma * t).exp();
+        let c = 1.0 + small.copysign(d) / 2.0 + small * small / 24.0;
+        let s = t * (1.0 + small.copysign(d) / 6.0 + small * small / 120.0);
+        (c * e, s * e)
+    } else if d < 0.0 {
+        let wd = (-d).sqrt();
+        let e = (-sigma * t).exp();
+        let (sn, cs) = (wd * t).sin_cos();
+        (cs * e, sn / wd * e)
+    } else {
+        let mu = d.sqrt();
+        // Exponents σ ∓ μ of the two real roots; slow = μ − σ written without cancellation.
+        let fast = -(sigma + mu);
+        let slow = if sigma > 0.0 {
+            -(sigma * sigma - d) / (sigma + mu)
+        } else {
+            mu - sigma
+        };
+        let (ef, es) = ((fast * t).exp(), (slow * t).exp());
+        ((es + ef) / 2.0, (es - ef) / (2.0 * mu))
+    }
+}
+
+/// Free response `(η, η̇)` at t of `η̈ + c η̇ + k η = 0` from `(x0, v0)`.
+fn free_response(k: f64, c: f64, x0: f64, v0: f64, t: f64) -> (f64, f64) {
+    let sigma = c / 2.0;
+    let d = sigma * sigma - k;
+    let (cc, ss) = propagators(sigma, d, t);
+    let x = x0 * cc + (v0 + sigma * x0) * ss;
+    let v = v0 * cc - (sigma * v0 + k * x0) * ss;
+    (x, v)
+}
+
+/// Response `(η, η̇)` at τ ≥ 0 of `η̈ + c η̇ + k η = a f(τ)` from rest at τ = 0.
+fn forced_response(k: f64, c: f64, a: f64, shape: LoadShape, tau: f64) -> (f64, f64) {
+    if a == 0.0 {
+        return (0.0, 0.0);
+    }
+    let particular = |t: f64| -> (f64, f64) {
+        match shape {
+            LoadShape::Step => step_particular(k, c, a, t),
+            LoadShape::Ramp => {
+                if k > 0.0 {
+                    (a / k * (t - c / k), a / k)
+                } else if c != 0.0 {
+                    (
+                        a * t * t / (2.0 * c) - a * t / (c * c),
+                        a * t / c - a / (c * c),
+                    )
+                } else {
+                    (a * t.powi(3) / 6.0, a * t * t / 2.0)
+                }
+            }
+            LoadShape::Harmonic { frequency, phase } => {
+                let w = frequency;
+                let z = Complex::new(k - w * w, c * w);
+                let scale = k.abs().max(w * w).max((c * w).abs());
+                if w == 0.0 {
+                    step_particular(k, c, a * phase.cos(), t)
+                } else if z.norm() > 1e-12 * scale {
+                    let e = Complex::from_polar(a, w * t + phase) / z;
+                    (e.re, (Complex::new(0.0, w) * e).re)
+                } else {
+                    // Undamped resonance: η_p = Re[a t e^{iθ} / (2iω)].
+                    let e = Complex::from_polar(a, w * t + phase);
+                    let two_iw = Complex::new(0.0, 2.0 * w);
+                    let x = (e * t / two_iw).re;
+                    let v = (e / two_iw).re + (e * t / 2.0).re;
+                    (x, v)
+                }
+            }
+        }
+    };
+    let (p0, dp0) = particular(0.0);
+    let (p, dp) = particular(tau);
+    let (h, dh) = free_response(k, c, -p0, -dp0, tau);
+    (p + h, dp + dh)
+}
+
+fn step_particular(k: f64, c: f64, a: f64, t: f64) -> (f64, f64) {
+    if k > 0.0 {
+        (a / k, 0.0)
+    } else if c != 0.0 {
+        (a / c * t, a / c)
+    } else {
+        (a * t * t / 2.0, a * t)
+    }
+}
+
+/// Mass-normalized undamped modes by Cholesky reduction: `L⁻¹ K L⁻ᵀ v = ω² v`, `u = L⁻ᵀ v`,
+/// ascending, the first non-negligible entry of each mode positive, rigid-body
+/// eigenvalues (below [`RIGID_BODY_TOLERANCE`] relative) set to 0.
+pub(crate) fn undamped_modes(model: &LinearModel) -> Result<(Vec<f64>, DMatrix<f64>), Error> {
+    let n = model.dof();
+    let chol = model
+        .mass()
+        .clone()
+        .cholesky()
+        .ok_or_else(|| Error::NotPositiveDefinite {
+            matrix: "mass",
+            coordinate: model.coordinates().first().cloned().unwrap_or_default(),
+            pivot: 0.0,
+        })?;
+    let l = chol.l();
+    let l_inv_k = l
+        .solve_lower_triangular(model.stiffness())
+        .ok_or(Error::NoConvergence {
+            method: "triangular solve of the Cholesky reduction",
+            iterations: 0,
+            residual: f64::NAN,
+        })?;
+    let a = l
+        .solve_lower_triangular(&l_inv_k.transpose())
+        .ok_or(Error::NoConvergence {
+            method: "triangular solve of the Cholesky reduction",
+            iterations: 0,
+            residual: f64::NAN,
+        })?;
+    let a = (&a + a.transpose()) * 0.5;
+    let eig = a.symmetric_eigen();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
+    let max = eig.eigenvalues.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let mut omega2 = Vec::with_capacity(n);
+    let mut v = DMatrix::zeros(n, n);
+    for (col, &i) in order.iter().enumerate() {
+        let lam = eig.eigenvalues[i];
+        omega2.push(if lam.abs() <= RIGID_BODY_TOLERANCE * max {
+            0.0
+        } else {
+            lam.max(0.0)
+        });
+        v.set_column(col, &eig.eigenvectors.column(i));
+    }
+    let u = l
+        .transpose()
+        .solve_upper_triangular(&v)
+        .ok_or(Error::NoConvergence {
+            method: "triangular solve of the Cholesky reduction",
+            iterations: 0,
+            residual: f64::NAN,
+        })?;
+    let mut u = u;
+    for j in 0..n {
+        let col = u.column(j);
+        let big = col.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let first = col.iter().position(|x| x.abs() > 1e-8 * big).unwrap_or(0);
+        if u[(first, j)] < 0.0 {
+            u.column_mut(j).neg_mut();
+        }
+    }
+    Ok((omega2, u))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn free_response_is_continuous_across_critical_damping() {
+        let (x_crit, v_crit) = free_response(4.0, 4.0, 1.0, -0.5, 1.3);
+        let (x_u, v_u) = free_response(4.0, 4.0 - 1e-7, 1.0, -0.5, 1.3);
+        let (x_o, v_o) = free_response(4.0, 4.0 + 1e-7, 1.0, -0.5, 1.3);
+        assert!((x_crit - x_u).abs() < 1e-7 && (x_crit - x_o).abs() < 1e-7);
+        assert!((v_crit - v_u).abs() < 1e-7 && (v_crit - v_o).abs() < 1e-7);
+    }
+}
