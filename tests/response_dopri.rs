@@ -16,7 +16,7 @@ fn damped_chain() -> LinearModel {
 fn takes_scipy_rk45_accepted_steps_on_the_damped_chain() {
     let model = damped_chain();
     let solver = DormandPrince::new().rtol(1e-8).atol(1e-10);
-    let form = eom::response::exact::state_space(&model).unwrap().0;
+    let form = model.state_space().unwrap().a().clone();
     let sol = solver
         .solve(
             |_t, x, dx| {

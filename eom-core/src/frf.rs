@@ -277,14 +277,14 @@ pub fn frf_modal(
     }
     let r = input_matrix.ncols();
     let modal_b = u.transpose() * input_matrix; // n_modes × r
-    let w_r = modes.natural_frequencies();
+    let k_r = modes.modal_stiffness();
     let c_r = modes.modal_damping();
     let mut values = Vec::with_capacity(omegas.len());
     let mut h = DMatrix::<Complex<f64>>::zeros(n, r);
     for &w in omegas {
         h.fill(Complex::new(0.0, 0.0));
-        for m in 0..w_r.len() {
-            let den = Complex::new(w_r[m] * w_r[m] - w * w, w * c_r[m]);
+        for m in 0..k_r.len() {
+            let den = Complex::new(k_r[m] - w * w, w * c_r[m]);
             if den.norm() == 0.0 {
                 return Err(singular_at(w));
             }

@@ -15,8 +15,8 @@
 //! exp( [[A, B, 0], [0, 0, I], [0, 0, 0]] h ) = [[Φ, Γ_u, Γ_w], [0, I, h I], [0, 0, I]].
 //! ```
 //!
-//! [`ModalStepper`] does the same in the complex modal coordinates `z = X⁻¹ x` of a
-//! diagonalizable `A = X Λ X⁻¹`, where each step costs O(n) instead of O(n²).
+//! [`ModalStepper`] does the same in the complex modal coordinates `z = Yᵀ x` of a
+//! diagonalizable `A = X Λ Yᵀ`, where each step costs O(n) instead of O(n²).
 
 use super::expm::expm;
 use super::linear_ode::check_len;
@@ -35,33 +35,13 @@ pub enum Hold {
     First,
 }
 
-/// The state matrices `A = [[0, I], [−M⁻¹(K+H), −M⁻¹(C+G)]]` and `B = [[0], [M⁻¹ B]]` of a
-/// linear model, x = [q; q̇].
+/// The state matrices `(A, B)` of [`LinearModel::state_space`], x = [q; q̇].
 ///
 /// # Errors
-/// [`Error::NotPositiveDefinite`] if the mass matrix cannot be factored.
+/// Those of [`LinearModel::state_space`].
 pub fn state_space(model: &LinearModel) -> Result<(DMatrix<f64>, DMatrix<f64>), Error> {
-    let n = model.dof();
-    let r = model.input_matrix().ncols();
-    let chol = model
-        .mass()
-        .clone()
-        .cholesky()
-        .ok_or_else(|| Error::NotPositiveDefinite {
-            matrix: "mass",
-            coordinate: model.coordinates().first().cloned().unwrap_or_default(),
-            pivot: 0.0,
-        })?;
-    let mut a = DMatrix::zeros(2 * n, 2 * n);
-    a.view_mut((0, n), (n, n)).fill_with_identity();
-    a.view_mut((n, 0), (n, n))
-        .copy_from(&(-chol.solve(&model.displacement_matrix())));
-    a.view_mut((n, n), (n, n))
-        .copy_from(&(-chol.solve(&model.velocity_matrix())));
-    let mut b = DMatrix::zeros(2 * n, r);
-    b.view_mut((n, 0), (n, r))
-        .copy_from(&chol.solve(model.input_matrix()));
-    Ok((a, b))
+    let ss = model.state_space()?;
+    Ok((ss.a().clone(), ss.b().clone()))
 }
 
 /// The exact one-step map `x_{k+1} = Φ x_k + Γ₀ u_k + Γ₁ u_{k+1}` for a step h.
@@ -227,10 +207,10 @@ where
 }
 
 /// Exact stepping in the modal coordinates of a diagonalizable state matrix: with
-/// `A = X Λ X⁻¹` and `z = X⁻¹ x`, each mode advances independently,
+/// `A = X Λ Yᵀ` (`Yᵀ X = I`) and `z = Yᵀ x`, each mode advances independently,
 ///
 /// ```text
-/// z_{k+1} = e^{λh} z_k + (g_u(λ) − g_w(λ)/h) β u_k + (g_w(λ)/h) β u_{k+1},   β = X⁻¹ B,
+/// z_{k+1} = e^{λh} z_k + (g_u(λ) − g_w(λ)/h) β u_k + (g_w(λ)/h) β u_{k+1},   β = Yᵀ B,
 /// g_u = (e^{λh} − 1)/λ,   g_w = (e^{λh} − 1 − λh)/λ²
 /// ```
 ///
@@ -242,7 +222,8 @@ pub struct ModalStepper {
     hold: Hold,
     eigenvalues: Vec<Complex<f64>>,
     right: DMatrix<Complex<f64>>,
-    /// `β = X⁻¹ B` (2n × r), row-major.
+    left: DMatrix<Complex<f64>>,
+    /// `β = Yᵀ B` (2n × r), row-major.
     beta: Vec<Complex<f64>>,
     inputs: usize,
     decay: Vec<Complex<f64>>,
@@ -251,52 +232,26 @@ pub struct ModalStepper {
     state: Vec<Complex<f64>>,
 }
 
-/// Largest condition number `‖X‖₁ ‖X⁻¹‖₁` of the eigenvector matrix accepted as diagonalizable.
-pub const MODAL_CONDITION_LIMIT: f64 = 1e8;
-
 impl ModalStepper {
-    /// Diagonalizes the state matrix of `model` and prepares the per-mode step factors.
+    /// Diagonalizes the state matrix of `model` by its complex modes
+    /// ([`LinearModel::complex_modes`], `A = X Λ Yᵀ`, `Yᵀ X = I`) and prepares the per-mode
+    /// step factors.
     ///
     /// # Errors
-    /// [`Error::NoConvergence`] when the eigensolver fails or the eigenvector matrix is too
-    /// ill-conditioned (a defective matrix, e.g. a rigid-body mode, whose Jordan block has one
-    /// eigenvector: use [`simulate_exact`] instead), plus the errors of [`state_space`].
+    /// [`Error::DefectiveStateMatrix`] for a defective state matrix (an undamped rigid-body
+    /// mode, a critically damped mode: use [`simulate_exact`], which has no such limit), and
+    /// the other errors of [`LinearModel::complex_modes`].
     pub fn new(model: &LinearModel, h: f64, hold: Hold) -> Result<Self, Error> {
         check_step(h)?;
-        let (a, b) = state_space(model)?;
-        let m = a.nrows();
-        let fa = faer::Mat::<f64>::from_fn(m, m, |i, j| a[(i, j)]);
-        let eig = fa.eigen().map_err(|_| Error::NoConvergence {
-            method: "nonsymmetric eigensolver (faer)",
-            iterations: 0,
-            residual: f64::NAN,
-        })?;
-        let eigenvalues: Vec<Complex<f64>> = (0..m).map(|i| eig.S()[i]).collect();
-        let right = DMatrix::<Complex<f64>>::from_fn(m, m, |i, j| eig.U()[(i, j)]);
-        let inv = right
-            .clone()
-            .lu()
-            .try_inverse()
-            .ok_or(Error::NoConvergence {
-                method: "modal stepping: the state matrix is not diagonalizable",
-                iterations: 0,
-                residual: f64::INFINITY,
-            })?;
-        let norm1 = |x: &DMatrix<Complex<f64>>| {
-            (0..x.ncols())
-                .map(|j| x.column(j).iter().map(|v| v.norm()).sum::<f64>())
-                .fold(0.0, f64::max)
-        };
-        let condition = norm1(&right) * norm1(&inv);
-        if !condition.is_finite() || condition > MODAL_CONDITION_LIMIT {
-            return Err(Error::NoConvergence {
-                method: "modal stepping: the state matrix is not (numerically) diagonalizable",
-                iterations: 0,
-                residual: condition,
-            });
-        }
+        let ss = model.state_space()?;
+        let b = ss.b();
+        let modes = ss.complex_modes()?;
+        let eigenvalues: Vec<Complex<f64>> = modes.eigenvalues().iter().copied().collect();
+        let right = modes.right_eigenvectors().clone();
+        let left = modes.left_eigenvectors().clone();
+        let m = eigenvalues.len();
         let bc = b.map(|v| Complex::new(v, 0.0));
-        let beta_m = &inv * bc;
+        let beta_m = left.transpose() * bc;
         let r = b.ncols();
         let beta = beta_m.transpose().as_slice().to_vec();
         let mut decay = Vec::with_capacity(m);
@@ -321,6 +276,7 @@ impl ModalStepper {
             hold,
             eigenvalues,
             right,
+            left,
             beta,
             inputs: r,
             decay,
@@ -338,7 +294,7 @@ impl ModalStepper {
     pub fn eigenvalues(&self) -> &[Complex<f64>] {
         &self.eigenvalues
     }
-    /// Sets the physical state `x = [q; q̇]` (solves `X z = x`).
+    /// Sets the physical state `x = [q; q̇]`: `z = Yᵀ x`.
     ///
     /// # Errors
     /// [`Error::DimensionMismatch`] for a state of the wrong length.
@@ -346,16 +302,7 @@ impl ModalStepper {
         let m = self.state.len();
         check_len("state", x, m)?;
         let xc = DVector::from_iterator(m, x.iter().map(|v| Complex::new(*v, 0.0)));
-        let z = self
-            .right
-            .clone()
-            .lu()
-            .solve(&xc)
-            .ok_or(Error::NoConvergence {
-                method: "modal stepping: eigenvector matrix is singular",
-                iterations: 0,
-                residual: f64::INFINITY,
-            })?;
+        let z = self.left.transpose() * xc;
         self.state.copy_from_slice(z.as_slice());
         Ok(())
     }

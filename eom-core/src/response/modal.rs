@@ -24,8 +24,6 @@ use super::types::{ModalContributions, TimeResponse};
 use crate::{Error, LinearModel};
 use nalgebra::{Complex, DMatrix, DVector};
 
-/// Relative tolerance under which `ω²` counts as a rigid-body mode: `ω_r² ≤ 1e-9 · max ω²`.
-pub const RIGID_BODY_TOLERANCE: f64 = 1e-9;
 /// Relative tolerance of the proportional-damping test: off-diagonal entries of `Uᵀ C U` must
 /// be below `1e-8 ·` its largest entry.
 pub const PROPORTIONAL_TOLERANCE: f64 = 1e-8;
@@ -98,20 +96,23 @@ pub struct ModalSuperposition {
     mass: DMatrix<f64>,
     shapes: DMatrix<f64>,
     natural_frequencies: Vec<f64>,
+    modal_stiffness: Vec<f64>,
     modal_damping: Vec<f64>,
 }
 
 impl ModalSuperposition {
-    /// Computes the mass-normalized modes of `model` (ascending ω; a rigid-body mode has ω = 0;
-    /// signs: the first entry above 1e-8 of the largest is positive, as in Hatch's eq. 9.2) and checks that its damping is
-    /// proportional.
+    /// Takes the mass-normalized modes of `model` from [`LinearModel::modes`] (its order, sign
+    /// and rigid-body conventions; an unstable mode, ω² < 0, grows exponentially here) and checks
+    /// that its damping is proportional.
     ///
     /// # Errors
     /// [`Error::NotProportionallyDamped`] when `Uᵀ C U` is not diagonal or G, H are nonzero;
     /// [`Error::NotPositiveDefinite`] when M cannot be factored.
     pub fn new(model: &LinearModel) -> Result<Self, Error> {
         let n = model.dof();
-        let (omega2, shapes) = undamped_modes(model)?;
+        let modes = model.modes()?;
+        let omega2: Vec<f64> = modes.eigenvalues().iter().copied().collect();
+        let shapes = modes.mode_shapes().clone();
         let skew = model
             .gyroscopic()
             .iter()
@@ -145,6 +146,7 @@ impl ModalSuperposition {
         Ok(ModalSuperposition {
             coordinates: model.coordinates().to_vec(),
             mass: model.mass().clone(),
+            modal_stiffness: omega2.clone(),
             natural_frequencies: omega2.iter().map(|w2| w2.sqrt()).collect(),
             modal_damping: (0..n).map(|r| modal_c[(r, r)]).collect(),
             shapes,
@@ -155,9 +157,13 @@ impl ModalSuperposition {
     pub fn coordinates(&self) -> &[String] {
         &self.coordinates
     }
-    /// Natural frequencies ω_r, rad/s, ascending (0 for rigid-body modes).
+    /// Natural frequencies ω_r, rad/s, ascending (0 for rigid-body modes, NaN for unstable ones).
     pub fn natural_frequencies(&self) -> &[f64] {
         &self.natural_frequencies
+    }
+    /// Modal stiffnesses `ω_r² = u_rᵀ K u_r` (signed).
+    pub fn modal_stiffness(&self) -> &[f64] {
+        &self.modal_stiffness
     }
     /// Mass-normalized mode shapes, one per column (`Uᵀ M U = I`).
     pub fn mode_shapes(&self) -> &DMatrix<f64> {
@@ -239,7 +245,7 @@ impl ModalSuperposition {
         let mut principal = vec![vec![0.0; modes]; times.len()];
         let mut principal_velocities = vec![vec![0.0; modes]; times.len()];
         for r in 0..modes {
-            let k = self.natural_frequencies[r].powi(2);
+            let k = self.modal_stiffness[r];
             let c = self.modal_damping[r];
             for (ti, &t) in times.iter().enumerate() {
                 let (mut x, mut v) = free_response(k, c, eta0[r], deta0[r], t);
@@ -378,71 +384,6 @@ fn step_particular(k: f64, c: f64, a: f64, t: f64) -> (f64, f64) {
     } else {
         (a * t * t / 2.0, a * t)
     }
-}
-
-/// Mass-normalized undamped modes by Cholesky reduction: `L⁻¹ K L⁻ᵀ v = ω² v`, `u = L⁻ᵀ v`,
-/// ascending, the first non-negligible entry of each mode positive, rigid-body
-/// eigenvalues (below [`RIGID_BODY_TOLERANCE`] relative) set to 0.
-pub(crate) fn undamped_modes(model: &LinearModel) -> Result<(Vec<f64>, DMatrix<f64>), Error> {
-    let n = model.dof();
-    let chol = model
-        .mass()
-        .clone()
-        .cholesky()
-        .ok_or_else(|| Error::NotPositiveDefinite {
-            matrix: "mass",
-            coordinate: model.coordinates().first().cloned().unwrap_or_default(),
-            pivot: 0.0,
-        })?;
-    let l = chol.l();
-    let l_inv_k = l
-        .solve_lower_triangular(model.stiffness())
-        .ok_or(Error::NoConvergence {
-            method: "triangular solve of the Cholesky reduction",
-            iterations: 0,
-            residual: f64::NAN,
-        })?;
-    let a = l
-        .solve_lower_triangular(&l_inv_k.transpose())
-        .ok_or(Error::NoConvergence {
-            method: "triangular solve of the Cholesky reduction",
-            iterations: 0,
-            residual: f64::NAN,
-        })?;
-    let a = (&a + a.transpose()) * 0.5;
-    let eig = a.symmetric_eigen();
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
-    let max = eig.eigenvalues.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let mut omega2 = Vec::with_capacity(n);
-    let mut v = DMatrix::zeros(n, n);
-    for (col, &i) in order.iter().enumerate() {
-        let lam = eig.eigenvalues[i];
-        omega2.push(if lam.abs() <= RIGID_BODY_TOLERANCE * max {
-            0.0
-        } else {
-            lam.max(0.0)
-        });
-        v.set_column(col, &eig.eigenvectors.column(i));
-    }
-    let u = l
-        .transpose()
-        .solve_upper_triangular(&v)
-        .ok_or(Error::NoConvergence {
-            method: "triangular solve of the Cholesky reduction",
-            iterations: 0,
-            residual: f64::NAN,
-        })?;
-    let mut u = u;
-    for j in 0..n {
-        let col = u.column(j);
-        let big = col.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        let first = col.iter().position(|x| x.abs() > 1e-8 * big).unwrap_or(0);
-        if u[(first, j)] < 0.0 {
-            u.column_mut(j).neg_mut();
-        }
-    }
-    Ok((omega2, u))
 }
 
 #[cfg(test)]

@@ -40,12 +40,13 @@ impl NewmarkScheme {
     /// Hilber–Hughes–Taylor α: `γ = (1 − 2α)/2`, `β = (1 − α)²/4`.
     ///
     /// # Errors
-    /// [`Error::NonFiniteValue`] unless α ∈ [−1/3, 0].
+    /// [`Error::InvalidArgument`] unless α ∈ [−1/3, 0].
     pub fn hht(alpha: f64) -> Result<Self, Error> {
         if !(-1.0 / 3.0..=0.0).contains(&alpha) {
-            return Err(Error::NonFiniteValue {
-                name: "HHT alpha (it must lie in [-1/3, 0])".into(),
+            return Err(Error::InvalidArgument {
+                argument: "HHT alpha",
                 value: alpha,
+                requirement: "in [-1/3, 0]",
             });
         }
         Ok(NewmarkScheme {
