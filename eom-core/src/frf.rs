@@ -205,18 +205,18 @@ pub fn dynamic_stiffness(model: &LinearModel, omega: f64) -> DMatrix<Complex<f64
 }
 
 fn singular_at(omega: f64) -> Error {
-    Error::NonFiniteValue {
-        name: format!(
-            "the response at ω = {omega} rad/s (the dynamic stiffness is singular there: a resonance of an undamped model)"
-        ),
-        value: f64::INFINITY,
+    Error::InvalidArgument {
+        argument: "the frequency ω (rad/s)",
+        value: omega,
+        requirement: "away from the undamped resonances, where the dynamic stiffness is singular",
     }
 }
 
 /// The frequency response by a complex LU solve of `Z(ω) H = B` at each ω.
 ///
 /// # Errors
-/// [`Error::NonFiniteValue`] for a non-finite frequency, or where `Z(ω)` is singular.
+/// [`Error::NonFiniteValue`] for a non-finite frequency, [`Error::InvalidArgument`] where
+/// `Z(ω)` is singular.
 pub fn frf_direct(
     model: &LinearModel,
     omegas: &[f64],
@@ -257,7 +257,8 @@ fn flatten(h: &DMatrix<Complex<f64>>, factor: Complex<f64>) -> Vec<[f64; 2]> {
 ///
 /// # Errors
 /// [`Error::DimensionMismatch`] if `input_matrix` does not have n rows,
-/// [`Error::NonFiniteValue`] for a non-finite frequency or at an undamped resonance.
+/// [`Error::NonFiniteValue`] for a non-finite frequency, [`Error::InvalidArgument`] at an
+/// undamped resonance.
 pub fn frf_modal(
     modes: &ModalSuperposition,
     input_matrix: &DMatrix<f64>,
@@ -316,7 +317,7 @@ pub fn frf_modal(
 /// generalized force `Q(t) = Re(Q₀ e^{iωt})`.
 ///
 /// # Errors
-/// [`Error::DimensionMismatch`] for `Q₀` of the wrong length, [`Error::NonFiniteValue`] at an
+/// [`Error::DimensionMismatch`] for `Q₀` of the wrong length, [`Error::InvalidArgument`] at an
 /// undamped resonance.
 pub fn harmonic_response(
     model: &LinearModel,
@@ -336,4 +337,57 @@ pub fn harmonic_response(
         .lu()
         .solve(&DVector::from_column_slice(amplitude))
         .ok_or_else(|| singular_at(omega))
+}
+
+/// The frequency response by complex modes, for any damping: with `A = X Λ Yᵀ` (`Yᵀ X = I`),
+///
+/// ```text
+/// H(ω) = [I 0] (iω I − A)⁻¹ B_ss = Σ_r X_q[:, r] (y_rᵀ B_ss) / (iω − λ_r)
+/// ```
+///
+/// where `X_q` holds the displacement rows of the right eigenvectors.
+///
+/// # Errors
+/// Those of [`LinearModel::complex_modes`] (a defective state matrix, e.g. an undamped
+/// rigid-body mode), [`Error::NonFiniteValue`] for a non-finite frequency,
+/// [`Error::InvalidArgument`] at an eigenvalue on the imaginary axis.
+pub fn frf_complex_modes(
+    model: &LinearModel,
+    omegas: &[f64],
+    kind: FrfKind,
+) -> Result<FrequencyResponse, Error> {
+    check_frequencies(omegas)?;
+    let ss = model.state_space()?;
+    let modes = ss.complex_modes()?;
+    let n = model.dof();
+    let r = ss.b().ncols();
+    let x = modes.right_eigenvectors();
+    let beta = modes.left_eigenvectors().transpose() * ss.b().map(|v| Complex::new(v, 0.0));
+    let lambda = modes.eigenvalues();
+    let mut values = Vec::with_capacity(omegas.len());
+    let mut h = DMatrix::<Complex<f64>>::zeros(n, r);
+    for &w in omegas {
+        h.fill(Complex::new(0.0, 0.0));
+        for m in 0..lambda.len() {
+            let den = Complex::new(0.0, w) - lambda[m];
+            if den.norm() == 0.0 {
+                return Err(singular_at(w));
+            }
+            let g = den.inv();
+            for j in 0..r {
+                let coef = g * beta[(m, j)];
+                for i in 0..n {
+                    h[(i, j)] += coef * x[(i, m)];
+                }
+            }
+        }
+        values.push(flatten(&h, kind.factor(w)));
+    }
+    Ok(FrequencyResponse {
+        kind,
+        coordinates: model.coordinates().to_vec(),
+        inputs: model.inputs().to_vec(),
+        frequencies: omegas.to_vec(),
+        values,
+    })
 }

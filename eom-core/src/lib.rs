@@ -35,7 +35,9 @@ pub use complex_modes::ComplexModes;
 pub use damping::{ModalDamping, RayleighDamping};
 pub use error::Error;
 #[cfg(feature = "numeric")]
-pub use frf::{FrequencyResponse, FrfKind, frf_direct, frf_modal, harmonic_response};
+pub use frf::{
+    FrequencyResponse, FrfKind, frf_complex_modes, frf_direct, frf_modal, harmonic_response,
+};
 #[cfg(feature = "numeric")]
 pub use linear::{LinearModel, LinearModelBuilder};
 #[cfg(feature = "numeric")]
