@@ -148,7 +148,19 @@ impl ModalSuperposition {
             mass: model.mass().clone(),
             modal_stiffness: omega2.clone(),
             natural_frequencies: omega2.iter().map(|w2| w2.sqrt()).collect(),
-            modal_damping: (0..n).map(|r| modal_c[(r, r)]).collect(),
+            // Entries below the coupling tolerance are rounding (a rigid-body mode that no
+            // damper resists has u_rᵀ C u_r ≈ 1e-17): snap them to 0 so the mode stays a
+            // polynomial in t instead of a catastrophic (a/c) t − a (1 − e^{−ct})/c².
+            modal_damping: (0..n)
+                .map(|r| {
+                    let c = modal_c[(r, r)];
+                    if c.abs() <= PROPORTIONAL_TOLERANCE * cmax {
+                        0.0
+                    } else {
+                        c
+                    }
+                })
+                .collect(),
             shapes,
         })
     }
