@@ -46,7 +46,13 @@ fn at_times(r: &TimeResponse, times: &[f64]) -> TimeResponse {
     }
 }
 
-fn report(label: &str, closed: &TimeResponse, exact: &TimeResponse, tight: &TimeResponse, ode45: &TimeResponse) {
+fn report(
+    label: &str,
+    closed: &TimeResponse,
+    exact: &TimeResponse,
+    tight: &TimeResponse,
+    ode45: &TimeResponse,
+) {
     println!(
         "{label}: closed vs exact {:.1e}, vs DP(1e-13) {:.1e}, vs DP(ode45 defaults) {:.1e}",
         max_diff(closed, exact),

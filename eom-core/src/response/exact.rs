@@ -321,6 +321,27 @@ impl ModalStepper {
         }
         x
     }
+    /// State component `i` of the physical state, `Re(Σ_j X_ij z_j)` (O(n): for a few outputs
+    /// per step without forming the whole state).
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] when `i` is not below the state dimension 2n.
+    pub fn state_component(&self, i: usize) -> Result<f64, Error> {
+        let m = self.state.len();
+        if i >= m {
+            return Err(Error::DimensionMismatch {
+                matrix: "state component index",
+                expected: (m, 1),
+                found: (i + 1, 1),
+            });
+        }
+        Ok(self
+            .state
+            .iter()
+            .enumerate()
+            .map(|(j, z)| (self.right[(i, j)] * z).re)
+            .sum())
+    }
     /// Advances one step with the inputs `u_k` at the start and `u_next` at the end of the step
     /// (`u_next` is ignored under a zero-order hold). Costs O(n·r).
     ///
