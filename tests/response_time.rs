@@ -563,11 +563,51 @@ fn modal_stepper_equals_dense_exact_discretization() {
     )
     .unwrap();
     assert!((foh.state(2000)[0] - dp.state(0)[0]).abs() < 1e-5);
-    // A rigid-body mode makes A defective: the modal stepper refuses, naming it.
-    assert!(matches!(
-        ModalStepper::new(&hatch_tdof(0.0), 0.1, Hold::Zero),
-        Err(Error::DefectiveStateMatrix { .. })
-    ));
+    // Proportional damping takes the real-mode path, which also steps rigid-body modes
+    // (where A is defective and complex modes do not exist).
+    let hatch = hatch_tdof(0.02);
+    let mut stepper = ModalStepper::new(&hatch, 0.5, Hold::First).unwrap();
+    assert!(stepper.uses_real_modes());
+    let x0: Vec<f64> = HATCH_Z0.iter().chain(&HATCH_V0).copied().collect();
+    stepper.set_state(&x0).unwrap();
+    for _ in 0..20 {
+        stepper.advance(&HATCH_F, &HATCH_F).unwrap();
+    }
+    let dense = simulate_exact(
+        &hatch,
+        &HATCH_Z0,
+        &HATCH_V0,
+        0.5,
+        20,
+        Hold::First,
+        |_, u| u.copy_from_slice(&HATCH_F),
+    )
+    .unwrap();
+    let x = stepper.physical_state();
+    for i in 0..6 {
+        assert!((x[i] - dense.state(20)[i]).abs() < 1e-10, "x{i}");
+        assert!((stepper.state_component(i).unwrap() - x[i]).abs() < 1e-12);
+    }
+    assert!(
+        !ModalStepper::new(&ex712(), 0.5, Hold::First)
+            .unwrap()
+            .uses_real_modes()
+    );
+    // A free-free chain with one damper between masses 1 and 2 (non-proportional) keeps an
+    // undamped rigid-body mode: A is defective, and the complex path says so.
+    let free = LinearModel::builder(DMatrix::identity(3, 3), hatch.stiffness().clone())
+        .damping(DMatrix::from_row_slice(
+            3,
+            3,
+            &[0.1, -0.1, 0.0, -0.1, 0.1, 0.0, 0.0, 0.0, 0.0],
+        ))
+        .build()
+        .unwrap();
+    let err = ModalStepper::new(&free, 0.1, Hold::Zero).err();
+    assert!(
+        matches!(err, Some(Error::DefectiveStateMatrix { .. })),
+        "{err:?}"
+    );
 }
 
 #[test]

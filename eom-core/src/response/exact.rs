@@ -15,8 +15,8 @@
 //! exp( [[A, B, 0], [0, 0, I], [0, 0, 0]] h ) = [[Φ, Γ_u, Γ_w], [0, I, h I], [0, 0, I]].
 //! ```
 //!
-//! [`ModalStepper`] does the same in the complex modal coordinates `z = Yᵀ x` of a
-//! diagonalizable `A = X Λ Yᵀ`, where each step costs O(n) instead of O(n²).
+//! [`ModalStepper`] does the same in modal coordinates (real modes for proportional damping,
+//! complex modes otherwise), where each step costs O(n) instead of O(n²).
 
 use super::expm::expm;
 use super::linear_ode::check_len;
@@ -206,26 +206,58 @@ where
     Ok(out)
 }
 
-/// Exact stepping in the modal coordinates of a diagonalizable state matrix: with
-/// `A = X Λ Yᵀ` (`Yᵀ X = I`) and `z = Yᵀ x`, each mode advances independently,
+/// Exact stepping in modal coordinates, so that a step costs O(n·r) for r inputs instead of the
+/// O(n²) of the dense map; the physical state is formed only when asked for.
+///
+/// Two paths, chosen by [`ModalStepper::new`]:
+/// - **real modes**, for proportional damping (G = H = 0, `Uᵀ C U` diagonal, rigid-body modes
+///   allowed): each principal coordinate `(η_r, η̇_r)` of `η̈ + c_r η̇ + ω_r² η = u_rᵀ B u`
+///   advances by its own exact 2×2 map, `[η; η̇]₊ = Φ_r [η; η̇] + γ₀_r f_r + γ₁_r f_r₊`, with
+///   `Φ_r, γ_r` from the augmented exponential of the 2×2 block (no cancellation for slow modes);
+/// - **complex modes**, for any other diagonalizable `A = X Λ Yᵀ` (`Yᵀ X = I`), `z = Yᵀ x`:
 ///
 /// ```text
 /// z_{k+1} = e^{λh} z_k + (g_u(λ) − g_w(λ)/h) β u_k + (g_w(λ)/h) β u_{k+1},   β = Yᵀ B,
 /// g_u = (e^{λh} − 1)/λ,   g_w = (e^{λh} − 1 − λh)/λ²
 /// ```
 ///
-/// (series for small |λh|), so a step costs O(n·r) for r inputs; the physical state `x = X z`
-/// is formed only when asked for.
+/// (series for small |λh|).
 #[derive(Debug, Clone)]
 pub struct ModalStepper {
     step: f64,
     hold: Hold,
-    eigenvalues: Vec<Complex<f64>>,
+    inputs: usize,
+    path: ModalPath,
+}
+
+#[derive(Debug, Clone)]
+enum ModalPath {
+    Real(RealModal),
+    Complex(ComplexModal),
+}
+
+#[derive(Debug, Clone)]
+struct RealModal {
+    n: usize,
+    /// Mode shapes U (n × n), and `Uᵀ M` for setting the state.
+    shapes: DMatrix<f64>,
+    ut_m: DMatrix<f64>,
+    /// `Uᵀ B`, row-major (modes × r).
+    modal_input: Vec<f64>,
+    /// Per mode: Φ (row-major 2×2), γ₀ and γ₁ (2 each).
+    phi: Vec<[f64; 4]>,
+    gain_current: Vec<[f64; 2]>,
+    gain_next: Vec<[f64; 2]>,
+    /// `[η₁, η̇₁, η₂, η̇₂, …]`.
+    state: Vec<f64>,
+}
+
+#[derive(Debug, Clone)]
+struct ComplexModal {
     right: DMatrix<Complex<f64>>,
     left: DMatrix<Complex<f64>>,
     /// `β = Yᵀ B` (2n × r), row-major.
     beta: Vec<Complex<f64>>,
-    inputs: usize,
     decay: Vec<Complex<f64>>,
     gain_current: Vec<Complex<f64>>,
     gain_next: Vec<Complex<f64>>,
@@ -233,26 +265,214 @@ pub struct ModalStepper {
 }
 
 impl ModalStepper {
-    /// Diagonalizes the state matrix of `model` by its complex modes
-    /// ([`LinearModel::complex_modes`], `A = X Λ Yᵀ`, `Yᵀ X = I`) and prepares the per-mode
-    /// step factors.
+    /// Prepares modal stepping with step h: by real modes when the model is proportionally
+    /// damped (see [`ModalSuperposition`](super::ModalSuperposition)), otherwise by complex modes
+    /// ([`LinearModel::complex_modes`]).
     ///
     /// # Errors
-    /// [`Error::DefectiveStateMatrix`] for a defective state matrix (an undamped rigid-body
-    /// mode, a critically damped mode: use [`simulate_exact`], which has no such limit), and
-    /// the other errors of [`LinearModel::complex_modes`].
+    /// [`Error::InvalidTimeGrid`] for a bad step; on the complex path
+    /// [`Error::DefectiveStateMatrix`] for a defective state matrix (e.g. a critically damped
+    /// mode with non-proportional damping: use [`simulate_exact`], which has no such limit),
+    /// and the other errors of [`LinearModel::complex_modes`].
     pub fn new(model: &LinearModel, h: f64, hold: Hold) -> Result<Self, Error> {
         check_step(h)?;
+        let r = model.input_matrix().ncols();
+        let path = match super::ModalSuperposition::new(model) {
+            Ok(ms) => ModalPath::Real(RealModal::new(model, &ms, h, hold)?),
+            Err(Error::NotProportionallyDamped { .. }) => {
+                ModalPath::Complex(ComplexModal::new(model, h, hold)?)
+            }
+            Err(e) => return Err(e),
+        };
+        Ok(ModalStepper {
+            step: h,
+            hold,
+            inputs: r,
+            path,
+        })
+    }
+
+    /// The step h.
+    pub fn step_size(&self) -> f64 {
+        self.step
+    }
+    /// True when stepping by real (undamped) modes, false for complex modes.
+    pub fn uses_real_modes(&self) -> bool {
+        matches!(self.path, ModalPath::Real(_))
+    }
+    /// The modal state: `[η₁, η̇₁, η₂, η̇₂, …]` on the real path, `[Re z₁, Im z₁, …]` on the
+    /// complex path.
+    pub fn modal_state(&self) -> Vec<f64> {
+        match &self.path {
+            ModalPath::Real(p) => p.state.clone(),
+            ModalPath::Complex(p) => p.state.iter().flat_map(|z| [z.re, z.im]).collect(),
+        }
+    }
+    /// Sets the physical state `x = [q; q̇]` (`η = Uᵀ M q`, or `z = Yᵀ x`).
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] for a state of the wrong length.
+    pub fn set_state(&mut self, x: &[f64]) -> Result<(), Error> {
+        match &mut self.path {
+            ModalPath::Real(p) => {
+                check_len("state", x, 2 * p.n)?;
+                let eta = &p.ut_m * DVector::from_column_slice(&x[..p.n]);
+                let deta = &p.ut_m * DVector::from_column_slice(&x[p.n..]);
+                for r in 0..p.n {
+                    p.state[2 * r] = eta[r];
+                    p.state[2 * r + 1] = deta[r];
+                }
+            }
+            ModalPath::Complex(p) => {
+                let m = p.state.len();
+                check_len("state", x, m)?;
+                let xc = DVector::from_iterator(m, x.iter().map(|v| Complex::new(*v, 0.0)));
+                let z = p.left.transpose() * xc;
+                p.state.copy_from_slice(z.as_slice());
+            }
+        }
+        Ok(())
+    }
+    /// The physical state `x = [q; q̇]` (O(n²)).
+    pub fn physical_state(&self) -> Vec<f64> {
+        let m = self.state_len();
+        (0..m).map(|i| self.component(i)).collect()
+    }
+    /// State component `i` of the physical state (O(n): for a few outputs per step without
+    /// forming the whole state).
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] when `i` is not below the state dimension 2n.
+    pub fn state_component(&self, i: usize) -> Result<f64, Error> {
+        let m = self.state_len();
+        if i >= m {
+            return Err(Error::DimensionMismatch {
+                matrix: "state component index",
+                expected: (m, 1),
+                found: (i + 1, 1),
+            });
+        }
+        Ok(self.component(i))
+    }
+    fn state_len(&self) -> usize {
+        match &self.path {
+            ModalPath::Real(p) => 2 * p.n,
+            ModalPath::Complex(p) => p.state.len(),
+        }
+    }
+    fn component(&self, i: usize) -> f64 {
+        match &self.path {
+            ModalPath::Real(p) => {
+                let (row, offset) = if i < p.n { (i, 0) } else { (i - p.n, 1) };
+                (0..p.n)
+                    .map(|r| p.shapes[(row, r)] * p.state[2 * r + offset])
+                    .sum()
+            }
+            ModalPath::Complex(p) => p
+                .state
+                .iter()
+                .enumerate()
+                .map(|(j, z)| (p.right[(i, j)] * z).re)
+                .sum(),
+        }
+    }
+    /// Advances one step with the inputs `u_k` at the start and `u_next` at the end of the step
+    /// (`u_next` is ignored under a zero-order hold). Costs O(n·r).
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] for inputs of the wrong length.
+    pub fn advance(&mut self, u_k: &[f64], u_next: &[f64]) -> Result<(), Error> {
+        check_len("input vector u_k", u_k, self.inputs)?;
+        let first = self.hold == Hold::First;
+        if first {
+            check_len("input vector u_next", u_next, self.inputs)?;
+        }
+        let r = self.inputs;
+        match &mut self.path {
+            ModalPath::Real(p) => {
+                for m in 0..p.n {
+                    let row = &p.modal_input[m * r..(m + 1) * r];
+                    let f0: f64 = row.iter().zip(u_k).map(|(b, u)| b * u).sum();
+                    let f1: f64 = if first {
+                        row.iter().zip(u_next).map(|(b, u)| b * u).sum()
+                    } else {
+                        0.0
+                    };
+                    let (x, v) = (p.state[2 * m], p.state[2 * m + 1]);
+                    let ph = &p.phi[m];
+                    let (g0, g1) = (&p.gain_current[m], &p.gain_next[m]);
+                    p.state[2 * m] = ph[0] * x + ph[1] * v + g0[0] * f0 + g1[0] * f1;
+                    p.state[2 * m + 1] = ph[2] * x + ph[3] * v + g0[1] * f0 + g1[1] * f1;
+                }
+            }
+            ModalPath::Complex(p) => {
+                for (i, z) in p.state.iter_mut().enumerate() {
+                    let row = &p.beta[i * r..(i + 1) * r];
+                    let mut f0 = Complex::new(0.0, 0.0);
+                    let mut f1 = Complex::new(0.0, 0.0);
+                    for (j, b) in row.iter().enumerate() {
+                        f0 += b * u_k[j];
+                        if first {
+                            f1 += b * u_next[j];
+                        }
+                    }
+                    *z = p.decay[i] * *z + p.gain_current[i] * f0 + p.gain_next[i] * f1;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+impl RealModal {
+    fn new(
+        model: &LinearModel,
+        ms: &super::ModalSuperposition,
+        h: f64,
+        hold: Hold,
+    ) -> Result<Self, Error> {
+        let n = model.dof();
+        let shapes = ms.mode_shapes().clone();
+        let ut_m = shapes.transpose() * model.mass();
+        let modal_b = shapes.transpose() * model.input_matrix();
+        let mut phi = Vec::with_capacity(n);
+        let mut gain_current = Vec::with_capacity(n);
+        let mut gain_next = Vec::with_capacity(n);
+        let b = DMatrix::from_column_slice(2, 1, &[0.0, 1.0]);
+        for r in 0..n {
+            let a = DMatrix::from_row_slice(
+                2,
+                2,
+                &[0.0, 1.0, -ms.modal_stiffness()[r], -ms.modal_damping()[r]],
+            );
+            let d = discretize(&a, &b, h, hold)?;
+            let t = &d.transition;
+            phi.push([t[(0, 0)], t[(0, 1)], t[(1, 0)], t[(1, 1)]]);
+            gain_current.push([d.input_current[(0, 0)], d.input_current[(1, 0)]]);
+            gain_next.push([d.input_next[(0, 0)], d.input_next[(1, 0)]]);
+        }
+        Ok(RealModal {
+            n,
+            shapes,
+            ut_m,
+            modal_input: modal_b.transpose().as_slice().to_vec(),
+            phi,
+            gain_current,
+            gain_next,
+            state: vec![0.0; 2 * n],
+        })
+    }
+}
+
+impl ComplexModal {
+    fn new(model: &LinearModel, h: f64, hold: Hold) -> Result<Self, Error> {
         let ss = model.state_space()?;
-        let b = ss.b();
         let modes = ss.complex_modes()?;
         let eigenvalues: Vec<Complex<f64>> = modes.eigenvalues().iter().copied().collect();
         let right = modes.right_eigenvectors().clone();
         let left = modes.left_eigenvectors().clone();
         let m = eigenvalues.len();
-        let bc = b.map(|v| Complex::new(v, 0.0));
-        let beta_m = left.transpose() * bc;
-        let r = b.ncols();
+        let beta_m = left.transpose() * ss.b().map(|v| Complex::new(v, 0.0));
         let beta = beta_m.transpose().as_slice().to_vec();
         let mut decay = Vec::with_capacity(m);
         let mut gain_current = Vec::with_capacity(m);
@@ -271,101 +491,15 @@ impl ModalStepper {
                 }
             }
         }
-        Ok(ModalStepper {
-            step: h,
-            hold,
-            eigenvalues,
+        Ok(ComplexModal {
             right,
             left,
             beta,
-            inputs: r,
             decay,
             gain_current,
             gain_next,
             state: vec![Complex::new(0.0, 0.0); m],
         })
-    }
-
-    /// The step h.
-    pub fn step_size(&self) -> f64 {
-        self.step
-    }
-    /// The eigenvalues λ of the state matrix, in the solver's order.
-    pub fn eigenvalues(&self) -> &[Complex<f64>] {
-        &self.eigenvalues
-    }
-    /// Sets the physical state `x = [q; q̇]`: `z = Yᵀ x`.
-    ///
-    /// # Errors
-    /// [`Error::DimensionMismatch`] for a state of the wrong length.
-    pub fn set_state(&mut self, x: &[f64]) -> Result<(), Error> {
-        let m = self.state.len();
-        check_len("state", x, m)?;
-        let xc = DVector::from_iterator(m, x.iter().map(|v| Complex::new(*v, 0.0)));
-        let z = self.left.transpose() * xc;
-        self.state.copy_from_slice(z.as_slice());
-        Ok(())
-    }
-    /// The modal state z.
-    pub fn modal_state(&self) -> &[Complex<f64>] {
-        &self.state
-    }
-    /// The physical state `x = Re(X z)` (O(n²)).
-    pub fn physical_state(&self) -> Vec<f64> {
-        let m = self.state.len();
-        let mut x = vec![0.0; m];
-        for (j, zj) in self.state.iter().enumerate() {
-            for (i, xi) in x.iter_mut().enumerate() {
-                *xi += (self.right[(i, j)] * zj).re;
-            }
-        }
-        x
-    }
-    /// State component `i` of the physical state, `Re(Σ_j X_ij z_j)` (O(n): for a few outputs
-    /// per step without forming the whole state).
-    ///
-    /// # Errors
-    /// [`Error::DimensionMismatch`] when `i` is not below the state dimension 2n.
-    pub fn state_component(&self, i: usize) -> Result<f64, Error> {
-        let m = self.state.len();
-        if i >= m {
-            return Err(Error::DimensionMismatch {
-                matrix: "state component index",
-                expected: (m, 1),
-                found: (i + 1, 1),
-            });
-        }
-        Ok(self
-            .state
-            .iter()
-            .enumerate()
-            .map(|(j, z)| (self.right[(i, j)] * z).re)
-            .sum())
-    }
-    /// Advances one step with the inputs `u_k` at the start and `u_next` at the end of the step
-    /// (`u_next` is ignored under a zero-order hold). Costs O(n·r).
-    ///
-    /// # Errors
-    /// [`Error::DimensionMismatch`] for inputs of the wrong length.
-    pub fn advance(&mut self, u_k: &[f64], u_next: &[f64]) -> Result<(), Error> {
-        check_len("input vector u_k", u_k, self.inputs)?;
-        if self.hold == Hold::First {
-            check_len("input vector u_next", u_next, self.inputs)?;
-        }
-        let r = self.inputs;
-        for (i, z) in self.state.iter_mut().enumerate() {
-            let row = &self.beta[i * r..(i + 1) * r];
-            let mut f0 = Complex::new(0.0, 0.0);
-            let mut f1 = Complex::new(0.0, 0.0);
-            for (j, b) in row.iter().enumerate() {
-                f0 += b * u_k[j];
-                if self.hold == Hold::First {
-                    f1 += b * u_next[j];
-                }
-            }
-            *z = self.decay[i] * *z + self.gain_current[i] * f0 + self.gain_next[i] * f1;
-        }
-        Ok(())
     }
 }
 
