@@ -123,13 +123,16 @@ fn main() {
         let mut stepper = ModalStepper::new(&model, 0.01, Hold::Zero).expect("diagonalizable");
         let setup = setup_t.elapsed().as_secs_f64();
         let reps = if n >= 1000 { 1 } else { 3 };
+        // A sampled force history, prepared before timing.
+        let history: Vec<[f64; 1]> = (0..=steps).map(|k| [(k as f64 * 0.01).sin()]).collect();
         let run = time(reps, || {
             let mut x0 = vec![0.0; 2 * n];
             x0[0] = 1.0;
             stepper.set_state(&x0).expect("state of the right size");
             for k in 0..steps {
-                let u = [(k as f64 * 0.01).sin()];
-                stepper.advance(&u, &u).expect("input of the right size");
+                stepper
+                    .advance(&history[k], &history[k + 1])
+                    .expect("input of the right size");
             }
             std::hint::black_box(stepper.modal_state());
         });

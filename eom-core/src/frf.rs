@@ -4,7 +4,7 @@
 //! H(ω) = Z(ω)⁻¹ B,   Z(ω) = K + H − ω² M + iω (C + G)      (receptance, q per u)
 //! ```
 //!
-//! computed directly (one complex LU per frequency) or by modal superposition for proportional
+//! computed directly (one complex LU per frequency, faer's blocked partial-pivoting LU) or by modal superposition for proportional
 //! damping, `H(ω) = Σ_r u_r u_rᵀ B / (ω_r² − ω² + iω c_r)` (a rigid-body mode gives
 //! `−u_r u_rᵀ B / ω²`). Mobility is `iω H` and accelerance `−ω² H`. The steady-state response
 //! to `Q(t) = Re(Q₀ e^{iωt})` is `q(t) = Re(X e^{iωt})` with `X = Z(ω)⁻¹ Q₀`.
@@ -204,6 +204,22 @@ pub fn dynamic_stiffness(model: &LinearModel, omega: f64) -> DMatrix<Complex<f64
     })
 }
 
+/// Solves `Z X = B` by faer's partially pivoted complex LU (blocked; far faster than an unblocked
+/// LU at a few hundred degrees of freedom). `None` when the solution is not finite (Z singular).
+fn solve_complex(
+    z: &DMatrix<Complex<f64>>,
+    b: &DMatrix<Complex<f64>>,
+) -> Option<DMatrix<Complex<f64>>> {
+    use faer::linalg::solvers::Solve;
+    let zf = faer::Mat::<Complex<f64>>::from_fn(z.nrows(), z.ncols(), |i, j| z[(i, j)]);
+    let bf = faer::Mat::<Complex<f64>>::from_fn(b.nrows(), b.ncols(), |i, j| b[(i, j)]);
+    let x = zf.partial_piv_lu().solve(&bf);
+    let out = DMatrix::from_fn(b.nrows(), b.ncols(), |i, j| x[(i, j)]);
+    out.iter()
+        .all(|v| v.re.is_finite() && v.im.is_finite())
+        .then_some(out)
+}
+
 fn singular_at(omega: f64) -> Error {
     Error::InvalidArgument {
         argument: "the frequency ω (rad/s)",
@@ -333,10 +349,10 @@ pub fn harmonic_response(
         });
     }
     check_frequencies(&[omega])?;
-    dynamic_stiffness(model, omega)
-        .lu()
-        .solve(&DVector::from_column_slice(amplitude))
-        .ok_or_else(|| singular_at(omega))
+    let rhs = DMatrix::from_column_slice(n, 1, amplitude);
+    let x =
+        solve_complex(&dynamic_stiffness(model, omega), &rhs).ok_or_else(|| singular_at(omega))?;
+    Ok(DVector::from_column_slice(x.as_slice()))
 }
 
 /// The frequency response by complex modes, for any damping: with `A = X Λ Yᵀ` (`Yᵀ X = I`),
