@@ -18,6 +18,8 @@ pub mod complex_modes;
 #[cfg(feature = "numeric")]
 pub mod damping;
 #[cfg(feature = "numeric")]
+pub mod frf;
+#[cfg(feature = "numeric")]
 pub mod lagrangian;
 #[cfg(feature = "numeric")]
 pub mod linear;
@@ -25,6 +27,8 @@ pub mod linear;
 pub mod modal;
 #[cfg(feature = "numeric")]
 pub mod nonlinear;
+#[cfg(feature = "numeric")]
+pub mod response;
 #[cfg(feature = "numeric")]
 pub mod rigid_body;
 #[cfg(feature = "numeric")]
@@ -46,6 +50,10 @@ pub use complex_modes::ComplexModes;
 pub use damping::{ModalDamping, RayleighDamping};
 pub use error::Error;
 #[cfg(feature = "numeric")]
+pub use frf::{
+    FrequencyResponse, FrfKind, frf_complex_modes, frf_direct, frf_modal, harmonic_response,
+};
+#[cfg(feature = "numeric")]
 pub use lagrange::runtime::RuntimeModel;
 #[cfg(feature = "numeric")]
 pub use lagrangian::Lagrangian;
@@ -55,6 +63,10 @@ pub use linear::{LinearModel, LinearModelBuilder};
 pub use modal::Modes;
 #[cfg(feature = "numeric")]
 pub use nonlinear::OperatingPoint;
+#[cfg(feature = "numeric")]
+pub use response::{
+    DormandPrince, Hold, Load, ModalSuperposition, Newmark, NewmarkScheme, TimeResponse,
+};
 #[cfg(feature = "numeric")]
 pub use rigid_body::RigidBodyReduction;
 #[cfg(feature = "numeric")]
