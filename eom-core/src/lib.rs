@@ -32,6 +32,8 @@ pub mod response;
 #[cfg(feature = "numeric")]
 pub mod rigid_body;
 #[cfg(feature = "numeric")]
+pub mod simulate;
+#[cfg(feature = "numeric")]
 pub mod state_space;
 
 /// Items the generated code calls; not part of the public API.
@@ -69,5 +71,7 @@ pub use response::{
 };
 #[cfg(feature = "numeric")]
 pub use rigid_body::RigidBodyReduction;
+#[cfg(feature = "numeric")]
+pub use simulate::{Simulation, simulate};
 #[cfg(feature = "numeric")]
 pub use state_space::{Output, StateSpace};

@@ -157,3 +157,42 @@ model!(
     potential = m * g * x,
     equilibrium(solve(x = 1.0)),
 );
+
+// A 5-link planar pendulum of point masses on massless links, absolute angles from the vertical.
+model!(
+    FiveLink,
+    FIVE_LINK,
+    [m, l, g],
+    coordinates(a1, a2, a3, a4, a5),
+    kinetic = m / 2.0
+        * ((l * a1.cos() * dot(a1)).powi(2)
+            + (l * a1.sin() * dot(a1)).powi(2)
+            + (l * a1.cos() * dot(a1) + l * a2.cos() * dot(a2)).powi(2)
+            + (l * a1.sin() * dot(a1) + l * a2.sin() * dot(a2)).powi(2)
+            + (l * a1.cos() * dot(a1) + l * a2.cos() * dot(a2) + l * a3.cos() * dot(a3)).powi(2)
+            + (l * a1.sin() * dot(a1) + l * a2.sin() * dot(a2) + l * a3.sin() * dot(a3)).powi(2)
+            + (l * a1.cos() * dot(a1)
+                + l * a2.cos() * dot(a2)
+                + l * a3.cos() * dot(a3)
+                + l * a4.cos() * dot(a4))
+            .powi(2)
+            + (l * a1.sin() * dot(a1)
+                + l * a2.sin() * dot(a2)
+                + l * a3.sin() * dot(a3)
+                + l * a4.sin() * dot(a4))
+            .powi(2)
+            + (l * a1.cos() * dot(a1)
+                + l * a2.cos() * dot(a2)
+                + l * a3.cos() * dot(a3)
+                + l * a4.cos() * dot(a4)
+                + l * a5.cos() * dot(a5))
+            .powi(2)
+            + (l * a1.sin() * dot(a1)
+                + l * a2.sin() * dot(a2)
+                + l * a3.sin() * dot(a3)
+                + l * a4.sin() * dot(a4)
+                + l * a5.sin() * dot(a5))
+            .powi(2)),
+    potential =
+        -m * g * l * (5.0 * a1.cos() + 4.0 * a2.cos() + 3.0 * a3.cos() + 2.0 * a4.cos() + a5.cos()),
+);
