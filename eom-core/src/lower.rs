@@ -104,6 +104,7 @@ pub fn lower(
     errors: &mut Vec<LowerError>,
 ) -> ExprId {
     let before = errors.len();
+    TOO_DEEP_REPORTED.with(|r| r.set(false));
     let e = lower_inner(arena, expr, scope, errors);
     if arena.is_undefined(e) && errors.len() == before {
         let why = arena
@@ -119,7 +120,44 @@ pub fn lower(
     e
 }
 
+/// The deepest nesting of the expression tree (each parenthesis, call, operator chain is a
+/// level) the language accepts; deeper input is an error
+/// (not a stack overflow). The runtime entry point runs on a thread with a stack large enough for
+/// it.
+pub const MAX_NESTING: usize = 50_000;
+
+thread_local! {
+    static DEPTH: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+    static TOO_DEEP_REPORTED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
 fn lower_inner(
+    arena: &mut Arena,
+    expr: &Expr,
+    scope: &Scope,
+    errors: &mut Vec<LowerError>,
+) -> ExprId {
+    let depth = DEPTH.with(|d| {
+        let v = d.get() + 1;
+        d.set(v);
+        v
+    });
+    let out = if depth > MAX_NESTING {
+        if !TOO_DEEP_REPORTED.with(|r| r.replace(true)) {
+            errors.push(LowerError::new(
+                expr,
+                format!("this expression is nested deeper than {MAX_NESTING} levels"),
+            ));
+        }
+        arena.undefined()
+    } else {
+        lower_node(arena, expr, scope, errors)
+    };
+    DEPTH.with(|d| d.set(d.get().saturating_sub(1)));
+    out
+}
+
+fn lower_node(
     arena: &mut Arena,
     expr: &Expr,
     scope: &Scope,
@@ -183,6 +221,45 @@ fn lower_inner(
                 undefined
             }
         },
+        Expr::Binary(b) if matches!(b.op, BinOp::Add(_) | BinOp::Sub(_)) => {
+            // A chain `a + b - c + …` is flattened iteratively (syn nests it to the left), so a
+            // sum of 100 000 terms is one canonical construction, not 100 000 nested ones.
+            let mut terms = Vec::new();
+            let mut current: &Expr = expr;
+            while let Expr::Binary(bb) = strip_parens(current) {
+                let negate = match bb.op {
+                    BinOp::Add(_) => false,
+                    BinOp::Sub(_) => true,
+                    _ => break,
+                };
+                terms.push((negate, &*bb.right));
+                current = &bb.left;
+            }
+            terms.push((false, current));
+            let mut lowered = Vec::with_capacity(terms.len());
+            for (negate, t) in terms.into_iter().rev() {
+                let x = lower_inner(arena, t, scope, errors);
+                lowered.push(if negate { arena.neg(x) } else { x });
+            }
+            arena.add(&lowered)
+        }
+        Expr::Binary(b) if matches!(b.op, BinOp::Mul(_)) => {
+            let mut factors = Vec::new();
+            let mut current: &Expr = expr;
+            while let Expr::Binary(bb) = strip_parens(current) {
+                if !matches!(bb.op, BinOp::Mul(_)) {
+                    break;
+                }
+                factors.push(&*bb.right);
+                current = &bb.left;
+            }
+            factors.push(current);
+            let mut lowered = Vec::with_capacity(factors.len());
+            for f in factors.into_iter().rev() {
+                lowered.push(lower_inner(arena, f, scope, errors));
+            }
+            arena.mul(&lowered)
+        }
         Expr::Binary(b) => {
             let l = lower_inner(arena, &b.left, scope, errors);
             let r = lower_inner(arena, &b.right, scope, errors);
@@ -520,6 +597,17 @@ fn apply_function(
                 format!("unknown function `{name}`; {SUPPORTED}"),
             ));
             undefined
+        }
+    }
+}
+
+/// `e` without the parentheses and invisible groups around it.
+fn strip_parens(mut e: &Expr) -> &Expr {
+    loop {
+        match e {
+            Expr::Paren(p) => e = &p.expr,
+            Expr::Group(g) => e = &g.expr,
+            _ => return e,
         }
     }
 }

@@ -39,22 +39,20 @@ impl RuntimeModel {
     /// Derives the model declared by `attribute` (the text inside `#[lagrangian(...)]`) for a
     /// struct whose fields are `parameters`.
     pub fn new(attribute: &str, parameters: &[&str]) -> Result<RuntimeModel, Error> {
-        let tokens: proc_macro2::TokenStream =
-            attribute.parse().map_err(|e| Error::Derivation {
-                message: format!("the attribute is not valid Rust tokens: {e}"),
+        // Parsing and deriving recurse once per level of nesting: run them on a thread whose
+        // stack holds the deepest input the language accepts.
+        let attribute = attribute.to_string();
+        let parameters: Vec<String> = parameters.iter().map(|p| (*p).to_string()).collect();
+        let worker = std::thread::Builder::new()
+            .name("eom-derive".to_string())
+            .stack_size(DERIVATION_STACK)
+            .spawn(move || derive_from_text(&attribute, &parameters))
+            .map_err(|e| Error::Derivation {
+                message: format!("could not start the derivation thread: {e}"),
             })?;
-        let (spec, errors) = ModelSpec::parse(tokens);
-        if !errors.is_empty() {
-            return Err(describe(&errors));
-        }
-        let mut idents = Vec::with_capacity(parameters.len());
-        for p in parameters {
-            let ident = syn::parse_str::<proc_macro2::Ident>(p).map_err(|_| Error::Derivation {
-                message: format!("`{p}` is not a valid parameter name"),
-            })?;
-            idents.push(ident);
-        }
-        let derivation = Derivation::new(&spec, &idents).map_err(|e| describe(&e))?;
+        let derivation = worker.join().map_err(|_| Error::Derivation {
+            message: "the derivation panicked (a bug in eom: please report the model)".to_string(),
+        })??;
         let program = LinearizationProgram::new(&derivation);
         Ok(RuntimeModel {
             derivation,
@@ -213,6 +211,30 @@ impl NonlinearRuntime {
         let values = self.program.operating_point.tape.eval_vec(&symbols);
         assemble_operating_point(&values, &self.program.operating_point.entries, &c, &i, q, u)
     }
+}
+
+/// Stack of the derivation thread: room for [`MAX_NESTING`](crate::lower::MAX_NESTING) levels.
+const DERIVATION_STACK: usize = 1 << 30;
+
+fn derive_from_text(attribute: &str, parameters: &[String]) -> Result<Derivation, Error> {
+    let tokens: proc_macro2::TokenStream = attribute.parse().map_err(|e| Error::Derivation {
+        message: format!("the attribute is not valid Rust tokens: {e}"),
+    })?;
+    let (spec, errors) = ModelSpec::parse(tokens);
+    if !errors.is_empty() {
+        return Err(describe(&errors));
+    }
+    let mut idents = Vec::with_capacity(parameters.len());
+    for p in parameters {
+        let ident = syn::parse_str::<proc_macro2::Ident>(p).map_err(|_| Error::Derivation {
+            message: format!("`{p}` is not a valid parameter name"),
+        })?;
+        idents.push(ident);
+    }
+    let derivation = Derivation::new(&spec, &idents).map_err(|e| describe(&e));
+    // Dropping deep syntax trees recurses too: do it here, on this thread.
+    drop(spec);
+    derivation
 }
 
 fn describe(errors: &[crate::lower::LowerError]) -> Error {
