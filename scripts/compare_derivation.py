@@ -277,15 +277,29 @@ def run_case(backend, system, values, repeats, max_seconds):
 # --------------------------------------------------------------------------------------------
 
 
-def run_rust(args, only):
-    cmd = [args.cargo, "run", "--release", "--quiet", "--example", "derivation_timing", "--",
-           "--json", "--min-time", str(args.eom_min_time)]
-    if only:
-        cmd += ["--only", ",".join(only)]
+def build_rust(args):
+    """Builds the example once and returns the executable (later edits of the tree don't leak
+    into the measurement)."""
+    cmd = [args.cargo, "build", "--release", "--example", "derivation_timing",
+           "--message-format=json-render-diagnostics"]
     print("$ " + " ".join(cmd) + f"   (CARGO_TARGET_DIR={os.environ.get('CARGO_TARGET_DIR', '')})",
           file=sys.stderr)
     out = subprocess.run(cmd, cwd=REPO, check=True, stdout=subprocess.PIPE, text=True).stdout
-    # (the table is printed by this script; --quiet keeps cargo's progress off stdout)
+    exe = None
+    for line in out.splitlines():
+        msg = json.loads(line)
+        if msg.get("reason") == "compiler-artifact" and msg["target"]["name"] == "derivation_timing":
+            exe = msg.get("executable") or exe
+    if exe is None:
+        raise SystemExit("could not find the derivation_timing executable")
+    return exe
+
+
+def run_rust(args, exe, only):
+    cmd = [exe, "--json", "--min-time", str(args.eom_min_time)]
+    if only:
+        cmd += ["--only", ",".join(only)]
+    out = subprocess.run(cmd, check=True, stdout=subprocess.PIPE, text=True).stdout
     data = json.loads(out)
     return {c["name"]: c for c in data["cases"]}
 
@@ -342,10 +356,9 @@ def main():
         with open(args.rust_json) as fh:
             rust_all = {c["name"]: c for c in json.load(fh)["cases"]}
     else:
-        # build once; each case is then timed right before the Python backends run it, so that
+        # built once; each case is then timed right before the Python backends run it, so that
         # the three see the same machine load
-        subprocess.run([args.cargo, "build", "--release", "--quiet", "--example", "derivation_timing"],
-                       cwd=REPO, check=True)
+        exe = build_rust(args)
 
     rust = {}
     results = {}
@@ -353,7 +366,7 @@ def main():
     ok = True
     exceeded = {"symengine": set(), "sympy": set()}  # families whose smaller case was cut
     for c in cases:
-        r = rust_all[c["name"]] if rust_all else run_rust(args, [c["name"]])[c["name"]]
+        r = rust_all[c["name"]] if rust_all else run_rust(args, exe, [c["name"]])[c["name"]]
         rust[c["name"]] = r
         if r["text"] != c["text"]:
             raise SystemExit(f"{c['name']}: the Rust and Python texts differ")

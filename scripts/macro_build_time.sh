@@ -2,7 +2,7 @@
 # What `#[eom::lagrangian]` adds to `cargo build` of a crate holding the 50-mass chain.
 #
 # Generates two throwaway crates under ${WORK:-/tmp/eom-macro-build-time} (never inside the repo),
-# both depending on eom by path (the repo root, found from this script's location):
+# both depending on eom by path (the repo root, found from this script's location, or $EOM_PATH):
 #   macro/  `#[eom::lagrangian(...)]` on `struct Chain50 { m, k, c }` (chain_50 of
 #           benches/derivation.rs: springs k and dashpots c from the wall and between neighbours),
 #           main prints linearize()'s stiffness norm;
@@ -20,6 +20,7 @@
 set -euo pipefail
 
 REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+EOM_PATH="${EOM_PATH:-$REPO}" # e.g. a `git archive HEAD` snapshot, to measure a fixed commit
 WORK="${WORK:-/tmp/eom-macro-build-time}"
 RUNS="${RUNS:-5}"
 N=50
@@ -56,7 +57,7 @@ edition = "2024"
 publish = false
 
 [dependencies]
-eom = { path = "$REPO" }
+eom = { path = "$EOM_PATH" }
 
 [workspace]
 EOF
@@ -135,7 +136,7 @@ fn main() {
 }
 EOF
 
-echo "crates in $WORK (eom at $REPO, target $TARGET, runs $RUNS${BUILD_OVERRIDE_OPT:+, build-override opt-level $BUILD_OVERRIDE_OPT})" >&2
+echo "crates in $WORK (eom at $EOM_PATH, target $TARGET, runs $RUNS${BUILD_OVERRIDE_OPT:+, build-override opt-level $BUILD_OVERRIDE_OPT})" >&2
 
 # --- warm builds of the dependencies, and a check that both print the same ------------------
 for profile in dev release; do

@@ -7,5 +7,6 @@ fn ui() {
     t.compile_fail("tests/ui/syntax/*.rs");
     t.compile_fail("tests/ui/keys/*.rs");
     t.compile_fail("tests/ui/names/*.rs");
+    t.compile_fail("tests/ui/shape/*.rs");
     t.pass("tests/ui/pass/*.rs");
 }

@@ -31,9 +31,11 @@ fn expand(
         |p| p.to_token_stream().to_string().replace(' ', ""),
     );
     let mut parameters = Vec::new();
+    let mut generic = false;
     let ty = match &parsed {
         Item::Struct(s) => {
             if !s.generics.params.is_empty() {
+                generic = true;
                 errors.push(LowerError::new(&s.generics, "`#[lagrangian]` does not support generic structs: the parameters are plain `f64` fields"));
             }
             match &s.fields {
@@ -68,12 +70,16 @@ fn expand(
             return with_errors(item, &errors, None, &krate);
         }
     };
-    if !errors.is_empty() {
-        return with_errors(item, &errors, Some(&ty), &krate);
-    }
+    let stub = if generic { None } else { Some(ty.as_str()) };
+    // The derivation runs even after errors in the attribute or the struct, so that every
+    // problem is reported at once.
     let mut derivation = match Derivation::new(&spec, &parameters) {
-        Ok(d) => d,
-        Err(errs) => return with_errors(item, &errs, Some(&ty), &krate),
+        Ok(d) if errors.is_empty() => d,
+        Ok(_) => return with_errors(item, &errors, stub, &krate),
+        Err(errs) => {
+            errors.extend(errs);
+            return with_errors(item, &errors, stub, &krate);
+        }
     };
     let code = emit_impl(&mut derivation, &ty, &krate);
     match code.parse::<proc_macro2::TokenStream>() {

@@ -183,13 +183,12 @@ impl Derivation {
             u.push(e);
         }
         let t = arena.symbol("t");
-        names.insert(
-            "t".to_string(),
-            Name {
-                expr: t,
-                kind: NameKind::Time,
-            },
-        );
+        // A coordinate wrongly named `t` has been reported; keep it a coordinate so that its
+        // uses add no further errors.
+        names.entry("t".to_string()).or_insert(Name {
+            expr: t,
+            kind: NameKind::Time,
+        });
 
         let scope = |what, velocities, inputs, time, coordinates| Scope {
             names: &names,

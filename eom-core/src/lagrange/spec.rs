@@ -149,56 +149,20 @@ fn parse_item(
         kw::FORCE => {
             let content;
             syn::parenthesized!(content in input);
-            let force: Expr = content.parse()?;
-            if content.is_empty() {
-                return Err(syn::Error::new_spanned(
-                    &force,
-                    "`force` needs the displacement of its point along the force: write `force(F, along = x)`",
-                ));
-            }
-            content.parse::<Token![,]>()?;
-            let along_key = Ident::parse_any(&content)?;
-            if along_key != kw::ALONG {
-                return Err(syn::Error::new(
-                    along_key.span(),
-                    format!(
-                        "expected `along = x` after the force, found `{along_key}`: write `force(F, along = x)`"
-                    ),
-                ));
-            }
-            content.parse::<Token![=]>()?;
-            let along: Expr = content.parse()?;
-            if !content.is_empty() {
-                content.parse::<Token![,]>()?;
-                if !content.is_empty() {
-                    return Err(content.error("`force` takes two parts: `force(F, along = x)`"));
-                }
-            }
-            spec.forces.push(ForceSpec { force, along });
+            let force = drained(&content, parse_force(&content))?;
+            spec.forces.push(force);
         }
         kw::GENERALIZED_FORCE => {
             let content;
             syn::parenthesized!(content in input);
-            spec.generalized_forces.extend(parse_assignments(&content)?);
+            let list = drained(&content, parse_assignments(&content))?;
+            spec.generalized_forces.extend(list);
         }
         kw::EQUILIBRIUM => {
             let content;
             syn::parenthesized!(content in input);
-            let fork = content.fork();
-            let is_solve = Ident::parse_any(&fork).is_ok_and(|i| i == kw::SOLVE)
-                && fork.peek(syn::token::Paren);
-            if is_solve {
-                Ident::parse_any(&content)?;
-                let inner;
-                syn::parenthesized!(inner in content);
-                let guesses = parse_assignments(&inner)?;
-                spec.equilibrium
-                    .get_or_insert(EquilibriumSpec::Solve(guesses));
-            } else {
-                let given = parse_assignments(&content)?;
-                spec.equilibrium
-                    .get_or_insert(EquilibriumSpec::Given(given));
-            }
+            let equilibrium = drained(&content, parse_equilibrium(&content))?;
+            spec.equilibrium.get_or_insert(equilibrium);
         }
         kw::CRATE => {
             input.parse::<Token![=]>()?;
@@ -214,6 +178,61 @@ fn parse_item(
         _ => {}
     }
     Ok(())
+}
+
+/// On an error inside parentheses, consumes what is left there (so that syn adds no
+/// "unexpected token" error of its own) and passes the error on.
+fn drained<T>(content: ParseStream, result: syn::Result<T>) -> syn::Result<T> {
+    if result.is_err() {
+        let _ = content.parse::<TokenStream>();
+    }
+    result
+}
+
+/// `F, along = x`.
+fn parse_force(content: ParseStream) -> syn::Result<ForceSpec> {
+    let force: Expr = content.parse()?;
+    if content.is_empty() {
+        return Err(syn::Error::new_spanned(
+            &force,
+            "`force` needs the displacement of its point along the force: write `force(F, along = x)`",
+        ));
+    }
+    content.parse::<Token![,]>()?;
+    let along_key = Ident::parse_any(content)?;
+    if along_key != kw::ALONG {
+        return Err(syn::Error::new(
+            along_key.span(),
+            format!(
+                "expected `along = x` after the force, found `{along_key}`: write `force(F, along = x)`"
+            ),
+        ));
+    }
+    content.parse::<Token![=]>()?;
+    let along: Expr = content.parse()?;
+    if !content.is_empty() {
+        content.parse::<Token![,]>()?;
+        if !content.is_empty() {
+            return Err(content.error("`force` takes two parts: `force(F, along = x)`"));
+        }
+    }
+    Ok(ForceSpec { force, along })
+}
+
+/// `q = expr, …` or `solve(q = guess, …)`.
+fn parse_equilibrium(content: ParseStream) -> syn::Result<EquilibriumSpec> {
+    let fork = content.fork();
+    let is_solve =
+        Ident::parse_any(&fork).is_ok_and(|i| i == kw::SOLVE) && fork.peek(syn::token::Paren);
+    if is_solve {
+        Ident::parse_any(content)?;
+        let inner;
+        syn::parenthesized!(inner in content);
+        let guesses = drained(&inner, parse_assignments(&inner))?;
+        Ok(EquilibriumSpec::Solve(guesses))
+    } else {
+        Ok(EquilibriumSpec::Given(parse_assignments(content)?))
+    }
 }
 
 fn parse_assignments(content: ParseStream) -> syn::Result<Vec<Assignment>> {

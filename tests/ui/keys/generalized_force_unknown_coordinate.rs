@@ -1,0 +1,3 @@
+#[eom::lagrangian(coordinates(x), kinetic = m / 2.0 * dot(x).powi(2), generalized_force(z = m))]
+pub struct S { pub m: f64 }
+fn main() {}

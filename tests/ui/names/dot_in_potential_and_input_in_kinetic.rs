@@ -1,3 +1,0 @@
-#[eom::lagrangian(coordinates(x), inputs(u), kinetic = m / 2.0 * dot(x).powi(2) + u, potential = k * dot(x))]
-pub struct S { pub m: f64, pub k: f64 }
-fn main() {}
