@@ -208,6 +208,23 @@ proptest! {
     }
 
     #[test]
+    fn print_then_parse_gives_the_same_expression(text in expression()) {
+        let mut p = parse(&text);
+        let source = p.arena.to_source(p.expr);
+        let reparsed: Expr = syn::parse_str(&source).unwrap_or_else(|e| panic!("{source}: {e}"));
+        let mut names = FxHashMap::default();
+        for v in VARS {
+            let e = p.arena.symbol(v);
+            names.insert(v.to_string(), Name { expr: e, kind: NameKind::Parameter });
+        }
+        let scope = Scope { names: &names, what: "a test", velocities: false, inputs: false, time: false, coordinates: true };
+        let mut errors = Vec::new();
+        let again = lower(&mut p.arena, &reparsed, &scope, &mut errors);
+        prop_assert!(errors.is_empty(), "{source}");
+        prop_assert_eq!(again, p.expr, "{} reprinted as {}", text, source);
+    }
+
+    #[test]
     fn printing_is_deterministic(text in expression()) {
         let first = { let p = parse(&text); p.arena.to_text(p.expr) };
         let second = { let p = parse(&text); p.arena.to_text(p.expr) };

@@ -295,3 +295,77 @@ impl Arena {
         }
     }
 }
+
+impl Arena {
+    /// The expression in the input language (Rust syntax: `x.powi(2)`, `x.sin()`, exact
+    /// rationals as `(p.0 / q.0)`), so that lowering the text gives back the same expression.
+    /// The undefined value prints as `undefined`, which does not parse.
+    pub fn to_source(&self, e: ExprId) -> String {
+        let mut s = String::new();
+        self.write_source(e, &mut s);
+        s
+    }
+
+    fn source_number(r: Rational) -> String {
+        if r.is_integer() {
+            format!("{}.0", r.numer())
+        } else {
+            format!("{}.0 / {}.0", r.numer(), r.denom())
+        }
+    }
+
+    fn write_source(&self, e: ExprId, out: &mut String) {
+        match self.node(e) {
+            Node::Number(r) => {
+                out.push('(');
+                out.push_str(&Self::source_number(*r));
+                out.push(')');
+            }
+            Node::Pi => out.push_str("PI"),
+            Node::Symbol(s) => out.push_str(self.symbol_name(*s)),
+            Node::Undefined => out.push_str("undefined"),
+            Node::Add { constant, terms } => {
+                out.push('(');
+                out.push('(');
+                out.push_str(&Self::source_number(*constant));
+                out.push(')');
+                for (t, c) in terms.iter() {
+                    out.push_str(" + (");
+                    out.push_str(&Self::source_number(*c));
+                    out.push_str(") * ");
+                    self.write_source(*t, out);
+                }
+                out.push(')');
+            }
+            Node::Mul { coeff, factors } => {
+                out.push_str("((");
+                out.push_str(&Self::source_number(*coeff));
+                out.push(')');
+                for f in factors.iter() {
+                    out.push_str(" * ");
+                    self.write_source(*f, out);
+                }
+                out.push(')');
+            }
+            Node::Pow(b, x) => {
+                out.push('(');
+                self.write_source(*b, out);
+                match self.as_number(*x) {
+                    Some(r) if r.is_integer() => {
+                        out.push_str(&format!(").powi({})", r.numer()));
+                    }
+                    _ => {
+                        out.push_str(").powf(");
+                        self.write_source(*x, out);
+                        out.push(')');
+                    }
+                }
+            }
+            Node::Func(f, a) => {
+                out.push('(');
+                self.write_source(*a, out);
+                out.push_str(&format!(").{}()", f.name()));
+            }
+        }
+    }
+}
