@@ -14,7 +14,8 @@ static EXECUTIONS: AtomicU64 = AtomicU64::new(0);
 static DERIVED: AtomicU64 = AtomicU64::new(0);
 
 fn name() -> impl Strategy<Value = String> {
-    prop::sample::select(vec!["x", "y", "m", "k", "t", "PI", "u", "q", "dot", "self"]).prop_map(str::to_string)
+    prop::sample::select(vec!["x", "y", "m", "k", "t", "PI", "u", "q", "dot", "self"])
+        .prop_map(str::to_string)
 }
 
 fn literal() -> impl Strategy<Value = String> {
@@ -35,7 +36,8 @@ fn expression() -> impl Strategy<Value = String> {
     leaf.prop_recursive(6, 64, 4, |inner| {
         let op = prop::sample::select(vec!["+", "-", "*", "/", "%", "^", "==", "&&"]);
         let func = prop::sample::select(vec![
-            "sin", "cos", "tan", "asin", "acos", "atan", "sinh", "cosh", "tanh", "exp", "ln", "sqrt", "abs", "floor",
+            "sin", "cos", "tan", "asin", "acos", "atan", "sinh", "cosh", "tanh", "exp", "ln",
+            "sqrt", "abs", "floor",
         ]);
         prop_oneof![
             (inner.clone(), op, inner.clone()).prop_map(|(a, o, b)| format!("({a} {o} {b})")),
@@ -52,7 +54,14 @@ fn expression() -> impl Strategy<Value = String> {
 }
 
 fn attribute() -> impl Strategy<Value = String> {
-    let coordinates = prop::sample::select(vec!["coordinates(x)", "coordinates(x, y)", "coordinates(x, x)", "coordinates()", "coordinates(m)", ""]);
+    let coordinates = prop::sample::select(vec![
+        "coordinates(x)",
+        "coordinates(x, y)",
+        "coordinates(x, x)",
+        "coordinates()",
+        "coordinates(m)",
+        "",
+    ]);
     let inputs = prop::sample::select(vec!["", "inputs(u)", "inputs(x)"]);
     (
         coordinates,
@@ -94,9 +103,16 @@ fn valid_expression(velocities: bool) -> BoxedStrategy<String> {
     }
     let leaf = prop::sample::select(leaves).prop_map(str::to_string);
     leaf.prop_recursive(5, 40, 3, |inner| {
-        let func = prop::sample::select(vec!["sin", "cos", "tan", "atan", "exp", "sqrt", "ln", "sinh", "cosh", "tanh", "asin"]);
+        let func = prop::sample::select(vec![
+            "sin", "cos", "tan", "atan", "exp", "sqrt", "ln", "sinh", "cosh", "tanh", "asin",
+        ]);
         prop_oneof![
-            (inner.clone(), prop::sample::select(vec!["+", "-", "*", "/"]), inner.clone()).prop_map(|(a, o, b)| format!("({a} {o} {b})")),
+            (
+                inner.clone(),
+                prop::sample::select(vec!["+", "-", "*", "/"]),
+                inner.clone()
+            )
+                .prop_map(|(a, o, b)| format!("({a} {o} {b})")),
             (inner.clone(), func).prop_map(|(a, f)| format!("({a}).{f}()")),
             (inner.clone(), -3i32..4).prop_map(|(a, n)| format!("({a}).powi({n})")),
             (inner.clone(), inner).prop_map(|(a, b)| format!("({a}).powf({b})")),
@@ -122,7 +138,19 @@ fn valid_attribute() -> impl Strategy<Value = String> {
 
 /// Mutations of a text: deletions and insertions of syntax characters.
 fn mutated() -> impl Strategy<Value = String> {
-    (prop_oneof![attribute(), valid_attribute()], prop::collection::vec((any::<prop::sample::Index>(), prop::sample::select(vec!["", "(", ")", ",", "=", "+", "*", ".", "x", "0", " ", "dot", "\"", "'", "#", "{", "}"])), 0..4))
+    (
+        prop_oneof![attribute(), valid_attribute()],
+        prop::collection::vec(
+            (
+                any::<prop::sample::Index>(),
+                prop::sample::select(vec![
+                    "", "(", ")", ",", "=", "+", "*", ".", "x", "0", " ", "dot", "\"", "'", "#",
+                    "{", "}",
+                ]),
+            ),
+            0..4,
+        ),
+    )
         .prop_map(|(mut text, edits)| {
             for (at, insert) in edits {
                 let mut i = at.index(text.len() + 1);
@@ -145,7 +173,14 @@ fn mutated() -> impl Strategy<Value = String> {
 
 fn values() -> impl Strategy<Value = Vec<f64>> {
     prop::collection::vec(
-        prop_oneof![-10.0f64..10.0, Just(0.0), Just(f64::NAN), Just(f64::INFINITY), Just(1e300), Just(-1e-300)],
+        prop_oneof![
+            -10.0f64..10.0,
+            Just(0.0),
+            Just(f64::NAN),
+            Just(f64::INFINITY),
+            Just(1e300),
+            Just(-1e-300)
+        ],
         0..4,
     )
 }
@@ -162,7 +197,10 @@ fn exercise(text: &str, params: &[f64], state: &[f64]) {
     };
     DERIVED.fetch_add(1, Ordering::Relaxed);
     let _ = model.symbolic().to_string();
-    let p = [params.first().copied().unwrap_or(1.0), params.get(1).copied().unwrap_or(2.0)];
+    let p = [
+        params.first().copied().unwrap_or(1.0),
+        params.get(1).copied().unwrap_or(2.0),
+    ];
     let _ = model.linearize(&p);
     let _ = model.linearize(params);
     if let Ok(nonlinear) = model.nonlinear(&p) {
@@ -181,10 +219,21 @@ fn exercise(text: &str, params: &[f64], state: &[f64]) {
 
 #[test]
 fn runtime_entry_point_never_panics() {
-    let cases = std::env::var("EOM_FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(300);
+    let cases = std::env::var("EOM_FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(300);
     let start = std::time::Instant::now();
-    let mut runner = TestRunner::new(Config { cases, failure_persistence: None, ..Config::default() });
-    let strategy = (prop_oneof![attribute(), valid_attribute(), valid_attribute(), mutated()], values(), values());
+    let mut runner = TestRunner::new(Config {
+        cases,
+        failure_persistence: None,
+        ..Config::default()
+    });
+    let strategy = (
+        prop_oneof![attribute(), valid_attribute(), valid_attribute(), mutated()],
+        values(),
+        values(),
+    );
     let result = runner.run(&strategy, |(text, params, state)| {
         exercise(&text, &params, &state);
         Ok(())

@@ -199,6 +199,7 @@ fn lower_node(
                 ));
                 return undefined;
             }
+            // A syn path has at least one segment, and this one has exactly one.
             lower_name(arena, &p.path.segments[0].ident, scope, errors)
         }
         Expr::Unary(u) => match u.op {
@@ -482,7 +483,7 @@ fn lower_dot(
         ));
         return arena.undefined();
     }
-    let arg = args[0];
+    let arg = args[0]; // args.len() == 1, checked above
     let ident = match arg {
         Expr::Path(p) => p.path.get_ident(),
         _ => None,

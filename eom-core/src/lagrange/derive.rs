@@ -10,7 +10,9 @@
 //! `M δq̈ + (C + G) δq̇ + (K + H) δq = B δu` with `C + G = −∂f/∂q̇`, `K + H = −∂f/∂q`,
 //! `B = ∂f/∂u`; C, K the symmetric and G, H the skew parts.
 
-// Matrix code indexes rows and columns by coordinate: clearer than iterator chains.
+// Matrix code indexes rows and columns by coordinate: clearer than iterator chains. Every index
+// runs over 0..n (or 0..r) of vectors built with n (r) entries in the same function, so no index
+// that user input controls is unchecked.
 #![allow(clippy::needless_range_loop)]
 
 use super::keyword as kw;

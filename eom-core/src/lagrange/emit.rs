@@ -2,6 +2,10 @@
 //! Straight-line arithmetic from the compiled tapes, shared subexpressions bound once, zero
 //! entries skipped; every runtime item named through the user's path to the crate; no
 //! allocation beyond the returned values.
+//!
+//! Invariant of the slicing below: a tape has exactly the roots it was compiled from (`2n` then
+//! one per entry for a linearization, `n(n+1)/2 + n` for the accelerations), and the generated
+//! code indexes `q`, `dq`, `u` only after `check_vector` has checked their lengths.
 
 use super::derive::Derivation;
 use super::program::{LinearizationProgram, MatrixKind, NonlinearProgram, Variable, variables};
