@@ -244,3 +244,31 @@ pub(crate) fn general_eigen(
     }
     Ok((values, right, left))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn faer_no_convergence_maps_to_the_named_error() {
+        // faer's eigensolvers fail only by hitting their iteration limit; this is the value
+        // that failure becomes.
+        let err = no_convergence("symmetric eigensolver", EvdError::NoConvergence, 4);
+        assert!(matches!(
+            err,
+            Error::NoConvergence {
+                method: "symmetric eigensolver",
+                ..
+            }
+        ));
+        assert!(err.to_string().contains("did not converge"));
+    }
+
+    #[test]
+    fn cholesky_reports_the_failing_pivot() {
+        let m = DMatrix::from_row_slice(3, 3, &[4.0, 2.0, 0.0, 2.0, 1.0, 0.0, 0.0, 0.0, 1.0]);
+        assert_eq!(cholesky(&m), Err(1));
+        let l = cholesky(&DMatrix::from_row_slice(2, 2, &[4.0, 2.0, 2.0, 5.0]));
+        assert_eq!(l, Ok(DMatrix::from_row_slice(2, 2, &[2.0, 0.0, 1.0, 2.0])));
+    }
+}
