@@ -2,6 +2,10 @@
 //! (eigen and biorthogonality parts), HATCH12-TDOF-Z002 (modal damping matrix, state
 //! eigenvalues). Expected values are CASES.md numbers or closed forms computed here.
 
+// Index loops mirror the subscripts of the formulas.
+// The 20-digit eigenvalues of CASES.md are kept as printed (f64 rounds them).
+#![allow(clippy::needless_range_loop, clippy::excessive_precision)]
+
 use eom::nalgebra::{Complex, DMatrix, DVector, dmatrix, dvector};
 use eom::{Error, LinearModel, Output, RayleighDamping};
 
@@ -51,7 +55,8 @@ fn close_complex(
 /// ω² of MEIR-3DOF-EIG (k = m = 1): roots of λ³ − 6λ² + 8λ − 1, by the trigonometric formula.
 fn chain_3dof_eigenvalues() -> [f64; 3] {
     let a = 2.0 * (4.0_f64 / 3.0).sqrt();
-    let phi = ((3.0 * -1.0 / (2.0 * -4.0)) * (3.0_f64 / 4.0).sqrt()).acos() / 3.0;
+    let (p, q) = (-4.0_f64, -1.0_f64);
+    let phi = ((3.0 * q / (2.0 * p)) * (3.0_f64 / 4.0).sqrt()).acos() / 3.0;
     let mut roots: Vec<f64> = (0..3)
         .map(|k| 2.0 + a * (phi - 2.0 * std::f64::consts::PI * k as f64 / 3.0).cos())
         .collect();

@@ -2,6 +2,10 @@
 //! MEIR-3DOF-RAYLEIGH, MEIR-TORSION-RBM, MEIR-ELLIPSE-2DOF, MEIR-FLEX-3CHAIN, MEIR-ABSORBER.
 //! Expected values are the numbers of CASES.md or closed forms computed here.
 
+// Index loops mirror the subscripts of the formulas; CASES.md's 7-digit values (e.g. −1.4142136)
+// are compared as printed, not replaced by library constants.
+#![allow(clippy::needless_range_loop, clippy::approx_constant)]
+
 use eom::LinearModel;
 use eom::nalgebra::{DMatrix, DVector, dmatrix, dvector};
 

@@ -210,7 +210,7 @@ fn unstable_equilibrium_is_reported_not_hidden() {
     assert!(modes.natural_frequencies()[0].is_nan());
     assert!((modes.natural_frequencies()[1] - 2.0).abs() < 1e-15);
     assert!((modes.divergence_rates()[0] - 1.0).abs() < 1e-15);
-    assert_eq!(modes.divergence_rates()[1], 0.0);
+    assert!(modes.divergence_rates()[1].abs() <= 0.0);
     assert_eq!(modes.rigid_body_modes(), 0);
     assert!(matches!(
         modes.damping_matrix(&dvector![0.1, 0.1]),

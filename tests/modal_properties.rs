@@ -1,6 +1,9 @@
 //! Property tests of the eigensolvers on random models: residuals, M-orthonormality,
 //! biorthonormality and recomposition of the state matrix.
 
+// Index loops mirror the subscripts of the formulas.
+#![allow(clippy::needless_range_loop)]
+
 use eom::LinearModel;
 use eom::nalgebra::{Complex, DMatrix, DVector};
 use proptest::prelude::*;
@@ -103,7 +106,8 @@ proptest! {
         check_modes(&model)?;
         let modes = model.modes().map_err(|e| TestCaseError::fail(e.to_string()))?;
         prop_assert_eq!(modes.rigid_body_modes(), 1);
-        prop_assert_eq!(modes.eigenvalues()[0], 0.0);
+        // Snapped to exactly zero by design (RIGID_BODY_TOLERANCE).
+        prop_assert_eq!(modes.eigenvalues()[0].to_bits(), 0.0_f64.to_bits());
         // The rigid-body mode is a uniform translation, normalized by the total mass.
         let total: f64 = masses.iter().sum();
         for x in modes.mode_shapes().column(0).iter() {

@@ -78,6 +78,16 @@ pub(crate) fn solve_lower_in_place(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
     faer::linalg::triangular_solve::solve_lower_triangular_in_place(view(l), view_mut(b), PAR);
 }
 
+/// Solves `L Z = Bᵀ` in place for lower-triangular `L`, working on the transposed view of `B`'s
+/// storage: afterwards the storage of `B` holds `Zᵀ = B L⁻ᵀ`.
+pub(crate) fn solve_lower_on_transpose_in_place(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
+    faer::linalg::triangular_solve::solve_lower_triangular_in_place(
+        view(l),
+        view_mut(b).transpose_mut(),
+        PAR,
+    );
+}
+
 /// Solves `Lᵀ X = B` in place for lower-triangular `L` (`B` becomes `L⁻ᵀ B`).
 pub(crate) fn solve_lower_transpose_in_place(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
     faer::linalg::triangular_solve::solve_upper_triangular_in_place(
@@ -167,20 +177,18 @@ fn is_tridiagonal(a: &DMatrix<f64>) -> bool {
     true
 }
 
+/// Eigenvalues, right eigenvectors and left eigenvectors (LAPACK convention) of a real matrix.
+pub(crate) type GeneralEigen = (
+    Vec<Complex<f64>>,
+    DMatrix<Complex<f64>>,
+    DMatrix<Complex<f64>>,
+);
+
 /// Eigen-decomposition of a real general matrix with both sets of eigenvectors:
 /// `A X = X Λ` (right) and `Uᴴ A = Λ Uᴴ` (left, LAPACK's convention), as complex matrices.
 /// Complex eigenvalues come in adjacent conjugate pairs, positive imaginary part first.
 /// The vectors are not normalized against each other.
-pub(crate) fn general_eigen(
-    a: &DMatrix<f64>,
-) -> Result<
-    (
-        Vec<Complex<f64>>,
-        DMatrix<Complex<f64>>,
-        DMatrix<Complex<f64>>,
-    ),
-    Error,
-> {
+pub(crate) fn general_eigen(a: &DMatrix<f64>) -> Result<GeneralEigen, Error> {
     let n = a.nrows();
     let mut s_re = vec![0.0; n];
     let mut s_im = vec![0.0; n];

@@ -181,7 +181,9 @@ fn decompose(a: &DMatrix<f64>) -> Result<ComplexModes, Error> {
     let conditions = DVector::from_fn(size, |col, _| {
         right.column(col).norm() * left.column(col).norm()
     });
-    if let Some(col) = (0..size).find(|&c| !(conditions[c] <= CONDITION_LIMIT)) {
+    if let Some(col) =
+        (0..size).find(|&c| conditions[c].is_nan() || conditions[c] > CONDITION_LIMIT)
+    {
         return Err(defective(col, conditions[col]));
     }
     Ok(ComplexModes {

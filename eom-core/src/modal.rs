@@ -362,10 +362,9 @@ impl MassFactor {
             }
             MassFactor::Dense(l) => {
                 let mut y = x.clone();
-                backend::solve_lower_in_place(l, &mut y); // L⁻¹ X
-                let mut z = y.transpose(); // X L⁻ᵀ
-                backend::solve_lower_in_place(l, &mut z); // L⁻¹ X L⁻ᵀ
-                z
+                backend::solve_lower_in_place(l, &mut y); // Y = L⁻¹ X
+                backend::solve_lower_on_transpose_in_place(l, &mut y); // Y L⁻ᵀ = L⁻¹ X L⁻ᵀ
+                y
             }
         };
         symmetrize(&mut a);
