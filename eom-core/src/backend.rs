@@ -13,6 +13,7 @@ use crate::Error;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::{LltError, LltRegularization};
 use faer::linalg::evd::{self, ComputeEigenvectors, EvdError};
+use faer::reborrow::{Reborrow, ReborrowMut};
 use faer::{MatMut, MatRef, Par};
 use nalgebra::{Complex, DMatrix, DVector};
 
@@ -78,6 +79,7 @@ pub(crate) fn solve_lower_in_place(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
     faer::linalg::triangular_solve::solve_lower_triangular_in_place(view(l), view_mut(b), PAR);
 }
 
+#[cfg(test)]
 /// Solves `L Z = Bᵀ` in place for lower-triangular `L`, working on the transposed view of `B`'s
 /// storage: afterwards the storage of `B` holds `Zᵀ = B L⁻ᵀ`.
 pub(crate) fn solve_lower_on_transpose_in_place(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
@@ -86,6 +88,104 @@ pub(crate) fn solve_lower_on_transpose_in_place(l: &DMatrix<f64>, b: &mut DMatri
         view_mut(b).transpose_mut(),
         PAR,
     );
+}
+
+/// Block size of [`reduce_to_standard`].
+const REDUCTION_BLOCK: usize = 64;
+
+/// Reduces the symmetric-definite pencil to standard form in place, `A ← L⁻¹ A L⁻ᵀ`, for a
+/// symmetric `A` and lower-triangular `L` (LAPACK's `dsygst`, itype 1, lower, blocked: about n³
+/// flops instead of the 2n³ of two triangular solves). Only the lower triangle of `A` is read and
+/// written; the strict upper triangle is left as it was.
+pub(crate) fn reduce_to_standard(l: &DMatrix<f64>, a: &mut DMatrix<f64>) {
+    let n = a.nrows();
+    let lv = view(l);
+    let mut k = 0;
+    while k < n {
+        let kb = REDUCTION_BLOCK.min(n - k);
+        let rest = n - k - kb;
+        let l11 = lv.submatrix(k, k, kb, kb);
+        let trailing = view_mut(a).submatrix_mut(k, k, n - k, n - k);
+        let (mut a11, _, mut a21, mut a22) = trailing.split_at_mut(kb, kb);
+        // A11 ← L11⁻¹ A11 L11⁻ᵀ (small and dense: two triangular solves on a full copy).
+        let mut block =
+            faer::Mat::<f64>::from_fn(
+                kb,
+                kb,
+                |i, j| {
+                    if i >= j { a11[(i, j)] } else { a11[(j, i)] }
+                },
+            );
+        faer::linalg::triangular_solve::solve_lower_triangular_in_place(l11, block.as_mut(), PAR);
+        faer::linalg::triangular_solve::solve_lower_triangular_in_place(
+            l11,
+            block.as_mut().transpose_mut(),
+            PAR,
+        );
+        for j in 0..kb {
+            for i in j..kb {
+                let v = 0.5 * (block[(i, j)] + block[(j, i)]);
+                a11[(i, j)] = v;
+                block[(i, j)] = v;
+                block[(j, i)] = v;
+            }
+        }
+        if rest > 0 {
+            let l21 = lv.submatrix(k + kb, k, rest, kb);
+            let l22 = lv.submatrix(k + kb, k + kb, rest, rest);
+            // A21 ← A21 L11⁻ᵀ
+            faer::linalg::triangular_solve::solve_lower_triangular_in_place(
+                l11,
+                a21.rb_mut().transpose_mut(),
+                PAR,
+            );
+            // A21 ← A21 − ½ L21 A11
+            faer::linalg::matmul::matmul(
+                a21.rb_mut(),
+                faer::Accum::Add,
+                l21,
+                block.as_ref(),
+                -0.5,
+                PAR,
+            );
+            // A22 ← A22 − A21 L21ᵀ − L21 A21ᵀ (lower triangle)
+            use faer::linalg::matmul::triangular::{BlockStructure, matmul as tri_matmul};
+            tri_matmul(
+                a22.rb_mut(),
+                BlockStructure::TriangularLower,
+                faer::Accum::Add,
+                a21.rb(),
+                BlockStructure::Rectangular,
+                l21.transpose(),
+                BlockStructure::Rectangular,
+                -1.0,
+                PAR,
+            );
+            tri_matmul(
+                a22.rb_mut(),
+                BlockStructure::TriangularLower,
+                faer::Accum::Add,
+                l21,
+                BlockStructure::Rectangular,
+                a21.rb().transpose(),
+                BlockStructure::Rectangular,
+                -1.0,
+                PAR,
+            );
+            // A21 ← A21 − ½ L21 A11
+            faer::linalg::matmul::matmul(
+                a21.rb_mut(),
+                faer::Accum::Add,
+                l21,
+                block.as_ref(),
+                -0.5,
+                PAR,
+            );
+            // A21 ← L22⁻¹ A21
+            faer::linalg::triangular_solve::solve_lower_triangular_in_place(l22, a21.rb_mut(), PAR);
+        }
+        k += kb;
+    }
 }
 
 /// Solves `Lᵀ X = B` in place for lower-triangular `L` (`B` becomes `L⁻ᵀ B`).
@@ -270,6 +370,41 @@ mod tests {
             }
         ));
         assert!(err.to_string().contains("did not converge"));
+    }
+
+    #[test]
+    fn blocked_reduction_matches_two_triangular_solves() {
+        // Several blocks (n > REDUCTION_BLOCK) and a ragged last one.
+        for n in [1, 5, 64, 65, 150, 200] {
+            let mut seed = 0x1234_5678_u64 + n as u64;
+            let mut next = || {
+                seed ^= seed << 13;
+                seed ^= seed >> 7;
+                seed ^= seed << 17;
+                (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            };
+            let g = DMatrix::from_fn(n, n, |_, _| next());
+            let m = g.transpose() * &g / n as f64 + DMatrix::identity(n, n);
+            let h = DMatrix::from_fn(n, n, |_, _| next());
+            let k = &h + h.transpose();
+            let l = cholesky(&m).unwrap_or_else(|i| panic!("pivot {i}"));
+            let mut expected = k.clone();
+            solve_lower_in_place(&l, &mut expected);
+            solve_lower_on_transpose_in_place(&l, &mut expected);
+            let mut found = k.clone();
+            reduce_to_standard(&l, &mut found);
+            let mut gap = 0.0_f64;
+            for j in 0..n {
+                for i in j..n {
+                    gap = gap.max((found[(i, j)] - expected[(i, j)]).abs());
+                    // The strict upper triangle is untouched.
+                    if i > j {
+                        assert_eq!(found[(j, i)].to_bits(), k[(j, i)].to_bits());
+                    }
+                }
+            }
+            assert!(gap <= 1e-12 * expected.amax(), "n = {n}: gap {gap:e}");
+        }
     }
 
     #[test]

@@ -362,9 +362,13 @@ impl MassFactor {
             }
             MassFactor::Dense(l) => {
                 let mut y = x.clone();
-                backend::solve_lower_in_place(l, &mut y); // Y = L⁻¹ X
-                backend::solve_lower_on_transpose_in_place(l, &mut y); // Y L⁻ᵀ = L⁻¹ X L⁻ᵀ
-                y
+                backend::reduce_to_standard(l, &mut y); // lower triangle: L⁻¹ X L⁻ᵀ
+                for j in 0..y.ncols() {
+                    for i in (j + 1)..y.nrows() {
+                        y[(j, i)] = y[(i, j)];
+                    }
+                }
+                return y;
             }
         };
         symmetrize(&mut a);
