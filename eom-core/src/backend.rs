@@ -277,23 +277,81 @@ fn is_tridiagonal(a: &DMatrix<f64>) -> bool {
     true
 }
 
-/// Eigenvalues, right eigenvectors and left eigenvectors (LAPACK convention) of a real matrix.
-pub(crate) type GeneralEigen = (
-    Vec<Complex<f64>>,
-    DMatrix<Complex<f64>>,
-    DMatrix<Complex<f64>>,
-);
+/// The real eigen-decomposition of a general real matrix in LAPACK's layout: eigenvalues
+/// `re[j] + i·im[j]`; for a real eigenvalue column j of `right` (`left`) is its right (left)
+/// eigenvector; a complex-conjugate pair occupies columns j, j + 1, holding the real and
+/// imaginary parts of the vector of the eigenvalue `re[j] + i·im[j]`.
+pub(crate) struct RealEigen {
+    /// Real parts of the eigenvalues.
+    pub re: Vec<f64>,
+    /// Imaginary parts of the eigenvalues.
+    pub im: Vec<f64>,
+    /// Left eigenvectors `u` (`uᴴ A = λ uᴴ`), packed.
+    pub left: DMatrix<f64>,
+    /// Right eigenvectors `x` (`A x = λ x`), packed.
+    pub right: DMatrix<f64>,
+}
+
+impl RealEigen {
+    /// The eigenvalues grouped as units `(first column, is a conjugate pair)`.
+    pub fn units(&self) -> Vec<(usize, bool)> {
+        let n = self.re.len();
+        let mut units = Vec::with_capacity(n);
+        let mut j = 0;
+        while j < n {
+            let pair = self.im[j] != 0.0 && j + 1 < n;
+            units.push((j, pair));
+            j += if pair { 2 } else { 1 };
+        }
+        units
+    }
+
+    /// The eigenvalue of a unit: for a pair the member with positive imaginary part, or its
+    /// conjugate when `conjugate`.
+    pub fn value(&self, j: usize, pair: bool, conjugate: bool) -> Complex<f64> {
+        if !pair {
+            return Complex::new(self.re[j], 0.0);
+        }
+        let im = self.im[j].abs();
+        Complex::new(self.re[j], if conjugate { -im } else { im })
+    }
+
+    /// Writes the eigenvector (from `packed`, `left` or `right`) of the eigenvalue
+    /// `value(j, pair, conjugate)` into `out`.
+    pub fn vector(
+        &self,
+        packed: &DMatrix<f64>,
+        j: usize,
+        pair: bool,
+        conjugate: bool,
+        out: &mut [Complex<f64>],
+    ) {
+        let n = packed.nrows();
+        let data = packed.as_slice();
+        let re = &data[j * n..(j + 1) * n];
+        if !pair {
+            for (o, r) in out.iter_mut().zip(re) {
+                *o = Complex::new(*r, 0.0);
+            }
+            return;
+        }
+        let im = &data[(j + 1) * n..(j + 2) * n];
+        let flip = (self.im[j] < 0.0) != conjugate;
+        for ((o, r), i) in out.iter_mut().zip(re).zip(im) {
+            *o = Complex::new(*r, if flip { -*i } else { *i });
+        }
+    }
+}
 
 /// Eigen-decomposition of a real general matrix with both sets of eigenvectors:
-/// `A X = X Λ` (right) and `Uᴴ A = Λ Uᴴ` (left, LAPACK's convention), as complex matrices.
-/// Complex eigenvalues come in adjacent conjugate pairs, positive imaginary part first.
-/// The vectors are not normalized against each other.
-pub(crate) fn general_eigen(a: &DMatrix<f64>) -> Result<GeneralEigen, Error> {
+/// `A X = X Λ` (right) and `Uᴴ A = Λ Uᴴ` (left, LAPACK's convention), in LAPACK's packed real
+/// layout ([`RealEigen`]). The vectors are not normalized against each other.
+pub(crate) fn general_eigen(a: &DMatrix<f64>) -> Result<RealEigen, Error> {
     let n = a.nrows();
-    let mut s_re = vec![0.0; n];
-    let mut s_im = vec![0.0; n];
-    let mut ul = DMatrix::<f64>::zeros(n, n);
-    let mut ur = DMatrix::<f64>::zeros(n, n);
+    let mut re = vec![0.0; n];
+    let mut im = vec![0.0; n];
+    let mut left = DMatrix::<f64>::zeros(n, n);
+    let mut right = DMatrix::<f64>::zeros(n, n);
     if n > 0 {
         let params = Default::default();
         let mut buf = MemBuffer::new(evd::evd_scratch::<f64>(
@@ -306,51 +364,22 @@ pub(crate) fn general_eigen(a: &DMatrix<f64>) -> Result<GeneralEigen, Error> {
         let stack = MemStack::new(&mut buf);
         evd::evd_real(
             view(a),
-            faer::ColMut::from_slice_mut(&mut s_re).as_diagonal_mut(),
-            faer::ColMut::from_slice_mut(&mut s_im).as_diagonal_mut(),
-            Some(view_mut(&mut ul)),
-            Some(view_mut(&mut ur)),
+            faer::ColMut::from_slice_mut(&mut re).as_diagonal_mut(),
+            faer::ColMut::from_slice_mut(&mut im).as_diagonal_mut(),
+            Some(view_mut(&mut left)),
+            Some(view_mut(&mut right)),
             PAR,
             stack,
             params,
         )
         .map_err(|e| no_convergence("non-symmetric eigensolver", e, n))?;
     }
-    let mut values = Vec::with_capacity(n);
-    let mut left = DMatrix::<Complex<f64>>::zeros(n, n);
-    let mut right = DMatrix::<Complex<f64>>::zeros(n, n);
-    let mut j = 0;
-    while j < n {
-        if s_im[j] == 0.0 || j + 1 == n {
-            values.push(Complex::new(s_re[j], 0.0));
-            for i in 0..n {
-                left[(i, j)] = Complex::new(ul[(i, j)], 0.0);
-                right[(i, j)] = Complex::new(ur[(i, j)], 0.0);
-            }
-            j += 1;
-        } else {
-            // LAPACK layout: columns j, j+1 hold the real and imaginary parts of the vector of
-            // the eigenvalue with positive imaginary part; the partner is its conjugate.
-            let (re, im) = (s_re[j], s_im[j].abs());
-            let flip = s_im[j] < 0.0;
-            values.push(Complex::new(re, im));
-            values.push(Complex::new(re, -im));
-            for i in 0..n {
-                let mut r = Complex::new(ur[(i, j)], ur[(i, j + 1)]);
-                let mut l = Complex::new(ul[(i, j)], ul[(i, j + 1)]);
-                if flip {
-                    r = r.conj();
-                    l = l.conj();
-                }
-                right[(i, j)] = r;
-                right[(i, j + 1)] = r.conj();
-                left[(i, j)] = l;
-                left[(i, j + 1)] = l.conj();
-            }
-            j += 2;
-        }
-    }
-    Ok((values, right, left))
+    Ok(RealEigen {
+        re,
+        im,
+        left,
+        right,
+    })
 }
 
 #[cfg(test)]

@@ -68,69 +68,71 @@ impl StateSpace {
 
 fn decompose(a: &DMatrix<f64>) -> Result<ComplexModes, Error> {
     let size = a.nrows();
-    let (values, x0, u0) = backend::general_eigen(a)?;
-    let finite = |z: &C64| z.re.is_finite() && z.im.is_finite();
-    if let Some(bad) = values
+    let eig = backend::general_eigen(a)?;
+    if let Some(bad) = eig
+        .re
         .iter()
-        .chain(x0.iter())
-        .chain(u0.iter())
-        .find(|z| !finite(z))
+        .chain(&eig.im)
+        .chain(eig.left.iter())
+        .chain(eig.right.iter())
+        .find(|x| !x.is_finite())
     {
         return Err(Error::NoConvergence {
             method: "non-symmetric eigensolver",
             iterations: 30 * size.max(1),
-            residual: bad.norm(),
+            residual: *bad,
         });
     }
     // Units: a real eigenvalue, or a conjugate pair (positive imaginary part first).
-    let mut units: Vec<(usize, bool)> = Vec::new();
-    let mut j = 0;
-    while j < size {
-        let pair = values[j].im > 0.0 && j + 1 < size && values[j + 1] == values[j].conj();
-        units.push((j, pair));
-        j += if pair { 2 } else { 1 };
-    }
+    let mut units = eig.units();
     units.sort_by(|p, q| {
-        let (lp, lq) = (values[p.0], values[q.0]);
+        let (lp, lq) = (eig.value(p.0, p.1, false), eig.value(q.0, q.1, false));
         lp.norm()
             .total_cmp(&lq.norm())
             .then(lp.re.total_cmp(&lq.re))
     });
     let mut order = Vec::with_capacity(size);
     for (j, pair) in units {
-        order.push((j, false));
+        order.push((j, pair, false));
         if pair {
-            order.push((j, true));
+            order.push((j, pair, true));
         }
     }
-    let mut eigenvalues = DVector::<C64>::zeros(size);
+    let eigenvalues = DVector::from_iterator(
+        size,
+        order.iter().map(|&(j, pair, c)| eig.value(j, pair, c)),
+    );
     let mut right = DMatrix::<C64>::zeros(size, size);
     let mut left = DMatrix::<C64>::zeros(size, size);
-    for (col, &(j, conjugate)) in order.iter().enumerate() {
-        let take = |z: C64| if conjugate { z.conj() } else { z };
-        eigenvalues[col] = take(values[j]);
-        // Uᴴ A = Λ Uᴴ (LAPACK's left vectors) means Yᵀ A = Λ Yᵀ with Y = conj(U).
-        for i in 0..size {
-            right[(i, col)] = take(x0[(i, j)]);
-            left[(i, col)] = take(u0[(i, j)]).conj();
-        }
-    }
-    // Right vectors: unit norm, largest component real positive.
-    for mut column in right.column_iter_mut() {
-        let norm = column.norm();
+    for (col, &(j, pair, conjugate)) in order.iter().enumerate() {
+        let x = &mut right.as_mut_slice()[col * size..(col + 1) * size];
+        eig.vector(&eig.right, j, pair, conjugate, x);
+        // Unit norm, largest component real positive.
+        let norm = x.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
         if norm > 0.0 {
-            let largest = column.iter().fold(0.0_f64, |m, z| m.max(z.norm()));
-            let pivot = column
+            let largest = x.iter().fold(0.0_f64, |m, z| m.max(z.norm()));
+            let pivot = x
                 .iter()
                 .copied()
                 .find(|z| z.norm() >= (1.0 - 1e-8) * largest)
                 .unwrap_or(C64::new(1.0, 0.0));
-            let phase = pivot.conj() / pivot.norm();
-            column *= phase / C64::new(norm, 0.0);
+            let phase = pivot.conj() / pivot.norm() / C64::new(norm, 0.0);
+            for z in x.iter_mut() {
+                *z *= phase;
+            }
+        }
+        // Uᴴ A = Λ Uᴴ (LAPACK's left vectors) means Yᵀ A = Λ Yᵀ with Y = conj(U).
+        let y = &mut left.as_mut_slice()[col * size..(col + 1) * size];
+        eig.vector(&eig.left, j, pair, conjugate, y);
+        for z in y.iter_mut() {
+            *z = z.conj();
         }
     }
-    // Clusters of (nearly) equal eigenvalues, by union-find.
+    // Clusters of (nearly) equal eigenvalues, by union-find; sorted by |λ|, so only neighbours
+    // within the tolerance in |λ| can be that close.
     let scale = eigenvalues.iter().fold(0.0_f64, |m, z| m.max(z.norm()));
+    let tolerance = CLUSTER_TOLERANCE * scale;
+    let modulus: Vec<f64> = eigenvalues.iter().map(|z| z.norm()).collect();
     let mut parent: Vec<usize> = (0..size).collect();
     fn root(parent: &mut [usize], mut i: usize) -> usize {
         while parent[i] != i {
@@ -141,7 +143,10 @@ fn decompose(a: &DMatrix<f64>) -> Result<ComplexModes, Error> {
     }
     for i in 0..size {
         for k in (i + 1)..size {
-            if (eigenvalues[i] - eigenvalues[k]).norm() <= CLUSTER_TOLERANCE * scale {
+            if modulus[k] - modulus[i] > tolerance {
+                break;
+            }
+            if (eigenvalues[i] - eigenvalues[k]).norm() <= tolerance {
                 let (ri, rk) = (root(&mut parent, i), root(&mut parent, k));
                 parent[rk.max(ri)] = rk.min(ri);
             }
@@ -164,6 +169,23 @@ fn decompose(a: &DMatrix<f64>) -> Result<ComplexModes, Error> {
         rigid_body_modes: rigid_body_count(a),
     };
     for group in &groups {
+        if let [col] = group[..] {
+            // y ← y / (yᵀ x)
+            let s: C64 = left
+                .column(col)
+                .iter()
+                .zip(right.column(col).iter())
+                .map(|(y, x)| y * x)
+                .sum();
+            if s.norm() == 0.0 || !(s.re.is_finite() && s.im.is_finite()) {
+                return Err(defective(col, f64::INFINITY));
+            }
+            let inverse = C64::new(1.0, 0.0) / s;
+            for z in left.column_mut(col).iter_mut() {
+                *z *= inverse;
+            }
+            continue;
+        }
         let p = group.len();
         let xg = DMatrix::from_fn(size, p, |i, k| right[(i, group[k])]);
         let yg = DMatrix::from_fn(size, p, |i, k| left[(i, group[k])]);
