@@ -85,7 +85,7 @@ def eom_problem(problem, n, budget):
 PROBLEMS = [("chain", n) for n in SIZES] + [("dense", n) for n in SIZES] + \
     [("state", 2 * n) for n in STATE]
 EXAMPLE = os.path.join(ROOT, "target", "release", "examples", "modal_timing")
-ROUNDS = 3
+ROUNDS = int(os.environ.get("BENCH_ROUNDS", "3"))
 
 
 def main():
