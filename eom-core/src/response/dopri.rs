@@ -131,9 +131,12 @@ pub enum Direction {
     Falling,
 }
 
+/// A boxed event function `g(t, y)`.
+type EventFn<'a> = Box<dyn FnMut(f64, &[f64]) -> f64 + 'a>;
+
 /// A scalar function `g(t, y)` whose zero crossings are located during the integration.
 pub struct Event<'a> {
-    function: Box<dyn FnMut(f64, &[f64]) -> f64 + 'a>,
+    function: EventFn<'a>,
     direction: Direction,
     terminal: bool,
 }
@@ -355,7 +358,7 @@ impl DormandPrince {
         let mut out_times = Vec::with_capacity(output_times.len());
         let mut out_states = Vec::with_capacity(output_times.len());
         let mut next_out = 0;
-        while next_out < output_times.len() && output_times[next_out] == t0 {
+        while next_out < output_times.len() && output_times[next_out] - t0 == 0.0 {
             out_times.push(t0);
             out_states.push(y.clone());
             next_out += 1;
@@ -369,7 +372,7 @@ impl DormandPrince {
             g_old.push(g);
         }
 
-        if t_end == t0 || n == 0 {
+        if t_end - t0 == 0.0 || n == 0 {
             return Ok(OdeSolution {
                 times: out_times,
                 states: out_states,
@@ -564,7 +567,7 @@ impl DormandPrince {
             {
                 let to = output_times[next_out];
                 let mut state = vec![0.0; n];
-                if to == t_new {
+                if to - t_new == 0.0 {
                     state.copy_from_slice(&y_new);
                 } else {
                     step.eval(to, &mut state);
@@ -790,6 +793,7 @@ struct DenseStep<'a> {
 
 impl DenseStep<'_> {
     /// Writes `y(t)` for `t` in the step into `out`.
+    #[allow(clippy::needless_range_loop)] // four coefficient rows indexed alike
     fn eval(&self, t: f64, out: &mut [f64]) {
         let n = self.y_old.len();
         let x = (t - self.t_old) / self.h;
@@ -807,7 +811,7 @@ impl DenseStep<'_> {
 /// Locates a sign change of `g` between `(ta, ga)` and `(tb, gb)` on the dense output, by the
 /// Illinois variant of regula falsi safeguarded by bisection, to `4 ε max(|t|, 1)`.
 fn locate_root(
-    g: &mut Box<dyn FnMut(f64, &[f64]) -> f64 + '_>,
+    g: &mut EventFn<'_>,
     step: &DenseStep<'_>,
     mut ta: f64,
     mut ga: f64,

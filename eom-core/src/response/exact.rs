@@ -68,7 +68,7 @@ impl Discretization {
         u_next: &DVector<f64>,
     ) -> DVector<f64> {
         let mut next = &self.transition * x;
-        if u_k.len() > 0 {
+        if !u_k.is_empty() {
             next.gemv(1.0, &self.input_current, u_k, 1.0);
             if self.hold == Hold::First {
                 next.gemv(1.0, &self.input_next, u_next, 1.0);

@@ -97,6 +97,7 @@ pub fn expm(a: &DMatrix<f64>) -> Result<DMatrix<f64>, Error> {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 

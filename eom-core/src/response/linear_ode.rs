@@ -47,6 +47,7 @@ impl FirstOrderForm {
 
     /// `dx = f(x, u)` for `x = [q; v]`.
     #[inline]
+    #[allow(clippy::needless_range_loop)] // row i of three matrices and dv[i] together
     pub(crate) fn eval(&self, x: &[f64], u: &[f64], dx: &mut [f64]) {
         let n = self.n;
         let (q, v) = x.split_at(n);
