@@ -4,6 +4,9 @@
 //!
 //! Run with `cargo run --release --example response_timing [-- steps]`.
 
+// A benchmark binary has no caller to hand an error to: a failed setup aborts it.
+#![allow(clippy::expect_used)]
+
 use eom::nalgebra::{DMatrix, DVector};
 use eom::response::{Hold, ModalStepper, ModalSuperposition, simulate_exact};
 use eom::{DormandPrince, FrfKind, LinearModel, frf_direct, frf_modal};

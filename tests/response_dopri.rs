@@ -1,5 +1,8 @@
 //! Dormand–Prince 5(4): accuracy, SciPy-compatible step counts, dense output, events, errors.
 
+// A failed unwrap is a failed test; index loops mirror the subscripts of the formulas.
+#![allow(clippy::unwrap_used, clippy::needless_range_loop)]
+
 use eom::nalgebra::DMatrix;
 use eom::response::{Direction, DormandPrince, Event, simulate_dormand_prince};
 use eom::{Error, LinearModel};

@@ -1,6 +1,9 @@
 //! Time response: closed-form modal superposition, exact discretization, Dormand–Prince and
 //! Newmark against each other and against the closed forms printed in CASES.md.
 
+// A failed unwrap is a failed test; index loops mirror the subscripts of the formulas.
+#![allow(clippy::unwrap_used, clippy::needless_range_loop)]
+
 mod response_models;
 
 use eom::nalgebra::{Complex, DMatrix, DVector};

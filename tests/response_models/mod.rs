@@ -1,5 +1,5 @@
 //! Models of CASES.md shared by the response tests.
-#![allow(dead_code)]
+#![allow(dead_code, clippy::unwrap_used)]
 
 use eom::LinearModel;
 use eom::nalgebra::{DMatrix, DVector};
