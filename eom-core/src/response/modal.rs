@@ -347,6 +347,23 @@ fn forced_response(k: f64, c: f64, a: f64, shape: LoadShape, tau: f64) -> (f64, 
     if a == 0.0 {
         return (0.0, 0.0);
     }
+    let frequency = match shape {
+        LoadShape::Harmonic { frequency, .. } => frequency.abs(),
+        _ => 0.0,
+    };
+    if k.abs().sqrt() * tau < SERIES_LIMIT
+        && c.abs() * tau < SERIES_LIMIT
+        && frequency * tau < SERIES_LIMIT
+    {
+        forced_series(k, c, a, shape, tau)
+    } else {
+        forced_closed(k, c, a, shape, tau)
+    }
+}
+
+/// The closed form of [`forced_response`]: particular solution plus the homogeneous solution
+/// that cancels its initial values.
+fn forced_closed(k: f64, c: f64, a: f64, shape: LoadShape, tau: f64) -> (f64, f64) {
     let particular = |t: f64| -> (f64, f64) {
         match shape {
             LoadShape::Step => step_particular(k, c, a, t),
@@ -388,6 +405,40 @@ fn forced_response(k: f64, c: f64, a: f64, shape: LoadShape, tau: f64) -> (f64, 
     (p + h, dp + dh)
 }
 
+/// Below this value of `√|k| τ`, `|c| τ` and `Ω τ` the forced response is summed as a Taylor
+/// series, where the closed form would subtract nearly equal terms (`a/k − a/k cos …` for a
+/// slow mode at small τ).
+const SERIES_LIMIT: f64 = 0.25;
+
+/// Taylor series of the zero-initial-condition response: with `η = Σ e_j τʲ` and the forcing
+/// `p(τ) = Σ p_j τʲ`, `e₀ = e₁ = 0`, `e_{j+2} = (p_j − c (j+1) e_{j+1} − k e_j) / ((j+1)(j+2))`.
+fn forced_series(k: f64, c: f64, a: f64, shape: LoadShape, tau: f64) -> (f64, f64) {
+    const TERMS: usize = 40;
+    let mut p = [0.0f64; TERMS];
+    match shape {
+        LoadShape::Step => p[0] = a,
+        LoadShape::Ramp => p[1] = a,
+        LoadShape::Harmonic { frequency, phase } => {
+            // a cos(Ωτ + φ) = Re(a e^{iφ} e^{iΩτ}): p_j = Re(a e^{iφ} (iΩ)ʲ / j!).
+            let mut term = Complex::from_polar(a, phase);
+            for (j, pj) in p.iter_mut().enumerate() {
+                *pj = term.re;
+                term *= Complex::new(0.0, frequency) / (j + 1) as f64;
+            }
+        }
+    }
+    let mut e = [0.0f64; TERMS + 2];
+    for j in 0..TERMS {
+        e[j + 2] = (p[j] - c * (j + 1) as f64 * e[j + 1] - k * e[j]) / (((j + 1) * (j + 2)) as f64);
+    }
+    let (mut x, mut v) = (0.0, 0.0);
+    for j in (1..TERMS + 2).rev() {
+        x = x * tau + e[j];
+        v = v * tau + j as f64 * e[j];
+    }
+    (x * tau, v)
+}
+
 fn step_particular(k: f64, c: f64, a: f64, t: f64) -> (f64, f64) {
     if k > 0.0 {
         (a / k, 0.0)
@@ -401,6 +452,42 @@ fn step_particular(k: f64, c: f64, a: f64, t: f64) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn series_and_closed_form_agree_at_the_switch() {
+        for shape in [
+            LoadShape::Step,
+            LoadShape::Ramp,
+            LoadShape::Harmonic {
+                frequency: 0.9,
+                phase: 0.3,
+            },
+        ] {
+            // Just above the limit the closed form is used, just below the series.
+            let tau = SERIES_LIMIT / 0.9;
+            let (k, c) = (0.81, 0.05);
+            let (xs, vs) = forced_series(k, c, 1.3, shape, tau);
+            let (xc, vc) = forced_closed(k, c, 1.3, shape, tau);
+            assert!(
+                (xs - xc).abs() < 1e-13 * xs.abs().max(1e-3),
+                "{shape:?}: {xs} vs {xc}"
+            );
+            assert!(
+                (vs - vc).abs() < 1e-12 * vs.abs().max(1e-3),
+                "{shape:?}: {vs} vs {vc}"
+            );
+        }
+    }
+
+    #[test]
+    fn slow_mode_step_response_keeps_its_digits() {
+        // k = 1e-8, c = 0, τ = 0.01: η = (1 − cos(√k τ))/k ≈ τ²/2 − k τ⁴/24.
+        let (x, v) = forced_response(1e-8, 0.0, 1.0, LoadShape::Step, 0.01);
+        let expect = 0.01f64.powi(2) / 2.0 - 1e-8 * 0.01f64.powi(4) / 24.0;
+        assert!((x - expect).abs() < 1e-15 * expect, "{x} vs {expect}");
+        let expect_v = 0.01 - 1e-8 * 0.01f64.powi(3) / 6.0;
+        assert!((v - expect_v).abs() < 1e-15 * expect_v);
+    }
 
     #[test]
     fn free_response_is_continuous_across_critical_damping() {
