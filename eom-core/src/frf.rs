@@ -67,6 +67,10 @@ pub struct FrequencyResponse {
 
 impl FrequencyResponse {
     /// `H_ij(ω_k)`.
+    ///
+    /// # Panics
+    /// If an index is out of range, like slice indexing (as do the other accessors that take
+    /// indices).
     pub fn entry(&self, k: usize, i: usize, j: usize) -> Complex<f64> {
         let [re, im] = self.values[k][i * self.inputs.len() + j];
         Complex::new(re, im)

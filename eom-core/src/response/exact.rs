@@ -61,20 +61,30 @@ pub struct Discretization {
 
 impl Discretization {
     /// One step: `Φ x + Γ₀ u_k + Γ₁ u_next`.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] when `x` does not have the state's length or an input
+    /// vector the input count.
     pub fn step(
         &self,
         x: &DVector<f64>,
         u_k: &DVector<f64>,
         u_next: &DVector<f64>,
-    ) -> DVector<f64> {
+    ) -> Result<DVector<f64>, Error> {
+        let (m, r) = self.input_current.shape();
+        check_len("state", x.as_slice(), m)?;
+        check_len("input vector u_k", u_k.as_slice(), r)?;
+        if self.hold == Hold::First {
+            check_len("input vector u_next", u_next.as_slice(), r)?;
+        }
         let mut next = &self.transition * x;
-        if !u_k.is_empty() {
+        if r > 0 {
             next.gemv(1.0, &self.input_current, u_k, 1.0);
             if self.hold == Hold::First {
                 next.gemv(1.0, &self.input_next, u_next, 1.0);
             }
         }
-        next
+        Ok(next)
     }
 }
 
@@ -193,7 +203,7 @@ where
     for k in 0..steps {
         let t_next = (k + 1) as f64 * h;
         input(t_next, u_next.as_mut_slice());
-        x = d.step(&x, &u_k, &u_next);
+        x = d.step(&x, &u_k, &u_next)?;
         if let Some(component) = x.iter().position(|v| !v.is_finite()) {
             return Err(Error::NonFiniteState {
                 t: t_next,

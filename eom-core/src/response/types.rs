@@ -43,12 +43,18 @@ impl TimeResponse {
         self.times.is_empty()
     }
     /// The state `x = [q; q̇]` at sample `k`.
+    ///
+    /// # Panics
+    /// If `k` is not below [`len`](Self::len), like slice indexing.
     pub fn state(&self, k: usize) -> Vec<f64> {
         let mut x = self.displacements[k].clone();
         x.extend_from_slice(&self.velocities[k]);
         x
     }
     /// The time history of coordinate `i`'s displacement.
+    ///
+    /// # Panics
+    /// If `i` is not below the number of coordinates, like slice indexing.
     pub fn displacement_history(&self, i: usize) -> Vec<f64> {
         self.displacements.iter().map(|q| q[i]).collect()
     }
