@@ -11,12 +11,20 @@ the same problems:
   4. the FRF of the 200-DOF chain at 1000 frequencies by numpy.linalg.solve, against eom's
      direct (complex LU) and modal FRFs.
 Needs numpy and scipy (`pip install scipy numpy`). `--quick` skips the 1000-DOF chain.
+eom runs on one thread (faer without rayon), so NumPy's BLAS is pinned to one thread too unless
+`--blas-threads` is given (on a small shared machine, threaded OpenBLAS was 4–7× slower here).
 """
+import os
+import sys
+
+if "--blas-threads" not in sys.argv:
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
+
 import json
 import pathlib
 import statistics
 import subprocess
-import sys
 import time
 
 try:
@@ -117,11 +125,12 @@ def main():
     rows.append(("FRF modal, 200-DOF, 1000 frequencies", f"{fr['modal_s'] * 1e3:.1f} ms",
                  f"{t_np * 1e3:.0f} ms (numpy.linalg.solve)", t_np / fr["modal_s"], "modes included"))
 
-    print(f"scipy {scipy.__version__}, numpy {np.__version__}\n")
+    threads = os.environ.get("OPENBLAS_NUM_THREADS", "default")
+    print(f"scipy {scipy.__version__}, numpy {np.__version__}, BLAS threads {threads}\n")
     print("| benchmark | eom | SciPy/NumPy | speed-up | note |")
     print("|---|---|---|---|---|")
     for name, e, s, ratio, note in rows:
-        print(f"| {name} | {e} | {s} | {'' if ratio is None else f'{ratio:.0f}×'} | {note} |")
+        print(f"| {name} | {e} | {s} | {'' if ratio is None else (f'{ratio:.0f}×' if ratio >= 10 else f'{ratio:.2f}×')} | {note} |")
 
 
 if __name__ == "__main__":
