@@ -744,3 +744,68 @@ fn time_response_serializes_and_writes_csv() {
         assert!((a - b).abs() < 1e-14, "{}", lines[1]);
     }
 }
+
+#[test]
+fn meir_ex712_peaks_and_the_pulse_reading() {
+    let model = ex712();
+    // Peaks of q1 and q2 over 0…40 on a 1e-3 grid: exact FOH stepping vs the complex-mode
+    // formula evaluated on the same grid.
+    let h = 1e-3;
+    let steps = 40_000;
+    let q2 = |t: f64| if t < 4.0 { t } else { 4.0 };
+    let exact = simulate_exact(
+        &model,
+        &[0.0; 2],
+        &[0.0; 2],
+        h,
+        steps,
+        Hold::First,
+        |t, u| {
+            u[0] = 0.0;
+            u[1] = q2(t);
+        },
+    )
+    .unwrap();
+    for i in 0..2 {
+        let (k_max, q_max) = exact
+            .displacements
+            .iter()
+            .enumerate()
+            .map(|(k, q)| (k, q[i]))
+            .fold((0, f64::MIN), |a, b| if b.1 > a.1 { b } else { a });
+        let t_max = k_max as f64 * h;
+        // The formula at the exact peak's grid neighbours: the peak is a local maximum there.
+        let at = |t: f64| ex712_by_complex_modes(&model, t)[i];
+        assert!((at(t_max) - q_max).abs() < 1e-9);
+        assert!(at(t_max) >= at(t_max - h) && at(t_max) >= at(t_max + h));
+        println!("EX712 peak of q{}: {q_max:.7} at t = {t_max:.3}", i + 1);
+    }
+    // Alternative reading Q2 = u(t) − u(t − 4): ZOH is exact for a step input held on the grid.
+    let pulse = simulate_exact(&model, &[0.0; 2], &[0.0; 2], 0.5, 20, Hold::Zero, |t, u| {
+        u[0] = 0.0;
+        u[1] = if t < 4.0 { 1.0 } else { 0.0 };
+    })
+    .unwrap();
+    let modes = model.complex_modes().unwrap();
+    let b = DVector::from_column_slice(&[0.0, 0.0, 0.0, 0.5]).map(|v| Complex::new(v, 0.0));
+    let step = |l: Complex<f64>, s: f64| ((l * s).exp() - 1.0) / l;
+    for t in [1.0, 2.0, 4.0, 6.0, 10.0] {
+        let mut x = DVector::<Complex<f64>>::zeros(4);
+        for r in 0..4 {
+            let l = modes.eigenvalues()[r];
+            let mut g = step(l, t);
+            if t > 4.0 {
+                g -= step(l, t - 4.0);
+            }
+            let yb = (modes.left_eigenvectors().column(r).transpose() * &b)[(0, 0)];
+            x += modes.right_eigenvectors().column(r) * (yb * g);
+        }
+        let k = (t / 0.5f64).round() as usize;
+        for i in 0..4 {
+            assert!(
+                (pulse.state(k)[i] - x[i].re).abs() < 1e-9,
+                "pulse x{i} at t = {t}"
+            );
+        }
+    }
+}
