@@ -89,7 +89,11 @@ fn mass_matrix_forcing_and_energy_at_a_state() {
     let m = p.mass_matrix_at(&q).unwrap_or_else(|e| panic!("{e}"));
     let c = (q[1] - q[0]).cos();
     assert!((m[(0, 1)] - 2.0 * 0.5 * 1.2 / 2.0 * c).abs() < 1e-15);
-    assert_eq!(m[(0, 1)], m[(1, 0)]);
+    assert_eq!(
+        m[(0, 1)].to_bits(),
+        m[(1, 0)].to_bits(),
+        "M(q) is exactly symmetric"
+    );
     let t = 0.5 * (dq.transpose_view(&m));
     let v = 2.0 * 9.81 * (0.5 * (1.0 - q[0].cos()) + 0.6 * (1.0 - q[1].cos()));
     let e = p.energy(&q, &dq).unwrap_or_else(|e| panic!("{e}"));

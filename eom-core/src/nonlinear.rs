@@ -84,7 +84,7 @@ pub fn solve_mass(
         for k in 0..j {
             d -= mass[j * n + k] * mass[j * n + k];
         }
-        if !(d > threshold) {
+        if d.is_nan() || d <= threshold {
             cholesky_ok = false;
             break 'factor;
         }
@@ -131,7 +131,7 @@ pub fn solve_mass(
                 row = r;
             }
         }
-        if !(best > threshold) {
+        if best.is_nan() || best <= threshold {
             return Err(singular(col));
         }
         if row != col {
