@@ -8,10 +8,12 @@
 //! cargo run --release --example accelerations_timing -- --json  # JSON (for scripts/compare_accelerations.py)
 //! ```
 //!
-//! Options: `--batches B` (default 21), `--batch-ms MS` (target length of one batch, default 5).
+//! Options: `--batches B` (default 41), `--batch-ms MS` (target length of one batch, default 5).
 //! Each batch times K calls in a loop (K calibrated per case so a batch takes about MS), with the
 //! inputs and results through `std::hint::black_box`; the three implementations' batches are
-//! interleaved, and the medians of the B batches' ns per call are reported. Before timing, the
+//! interleaved (rounds of eom, hand, hand_sincos), and the medians of the B batches' ns per call
+//! are reported, with the median over the rounds of the per-round ratios (`paired`, less
+//! sensitive to load drifting on a shared machine). Before timing, the
 //! three are asserted to agree within 1e-12 (relative, max-norm) at random states; the JSON holds
 //! the state and eom's and the hand-written accelerations there, for the Python check.
 
@@ -158,6 +160,10 @@ struct Row {
     eom_ns: f64,
     hand_ns: f64,
     hand_sincos_ns: f64,
+    /// Median over the batch rounds of (eom batch / hand batch) of the same round.
+    paired_hand: f64,
+    /// The same against `hand_sincos`.
+    paired_sincos: f64,
     max_relative_difference: f64,
     q: Vec<f64>,
     dq: Vec<f64>,
@@ -251,11 +257,15 @@ fn case<P: Lagrangian, const N: usize, const NN: usize>(model: &P, o: &Options) 
     let hand = hand_accelerations::<N, NN>(Trig::Differences, M, L, G, &q, &dq)
         .as_slice()
         .to_vec();
+    let paired_hand = median(t_eom.iter().zip(&t_diff).map(|(a, b)| a / b).collect());
+    let paired_sincos = median(t_eom.iter().zip(&t_sums).map(|(a, b)| a / b).collect());
     Row {
         n: N,
         eom_ns: median(t_eom),
         hand_ns: median(t_diff),
         hand_sincos_ns: median(t_sums),
+        paired_hand,
+        paired_sincos,
         max_relative_difference: worst,
         q,
         dq,
@@ -272,7 +282,7 @@ fn list(v: &[f64]) -> String {
 fn main() {
     let mut o = Options {
         json: false,
-        batches: 21,
+        batches: 41,
         batch_ms: 5.0,
     };
     let mut args = std::env::args().skip(1);
@@ -306,11 +316,14 @@ fn main() {
             let _ = writeln!(
                 out,
                 "  {{\"n\": {}, \"eom_ns\": {:e}, \"hand_ns\": {:e}, \"hand_sincos_ns\": {:e}, \
+                 \"eom_over_hand_paired\": {:e}, \"eom_over_hand_sincos_paired\": {:e}, \
                  \"max_relative_difference\": {:e}, \"q\": {}, \"dq\": {}, \"eom\": {}, \"hand\": {}}}{}",
                 r.n,
                 r.eom_ns,
                 r.hand_ns,
                 r.hand_sincos_ns,
+                r.paired_hand,
+                r.paired_sincos,
                 r.max_relative_difference,
                 list(&r.q),
                 list(&r.dq),
@@ -323,19 +336,21 @@ fn main() {
     } else {
         let _ = writeln!(
             out,
-            "| N | eom ns | hand ns | eom/hand | hand_sincos ns | eom/hand_sincos | max rel. diff |"
+            "| N | eom ns | hand ns | eom/hand (paired) | hand_sincos ns | eom/hand_sincos (paired) | max rel. diff |"
         );
         let _ = writeln!(out, "|---|---|---|---|---|---|---|");
         for r in &rows {
             let _ = writeln!(
                 out,
-                "| {} | {:.1} | {:.1} | {:.2} | {:.1} | {:.2} | {:.1e} |",
+                "| {} | {:.1} | {:.1} | {:.2} ({:.2}) | {:.1} | {:.2} ({:.2}) | {:.1e} |",
                 r.n,
                 r.eom_ns,
                 r.hand_ns,
                 r.eom_ns / r.hand_ns,
+                r.paired_hand,
                 r.hand_sincos_ns,
                 r.eom_ns / r.hand_sincos_ns,
+                r.paired_sincos,
                 r.max_relative_difference
             );
         }

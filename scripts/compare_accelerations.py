@@ -64,6 +64,10 @@ def derive(n):
     return (m, l, g), q, qd, M, f
 
 
+def mark(ratio):
+    return "✓" if ratio <= 1.2 else "✗"
+
+
 def rel_diff(a, b):
     a = np.asarray(a, dtype=float)
     b = np.asarray(b, dtype=float)
@@ -125,6 +129,8 @@ def main():
                 "lambdify_ns": lam_ns,
                 "eom_over_hand": case["eom_ns"] / case["hand_ns"],
                 "eom_over_hand_sincos": case["eom_ns"] / case["hand_sincos_ns"],
+                "eom_over_hand_paired": case["eom_over_hand_paired"],
+                "eom_over_hand_sincos_paired": case["eom_over_hand_sincos_paired"],
                 "lambdify_over_eom": lam_ns / case["eom_ns"],
                 "max_check_difference": max(check.values()),
             }
@@ -134,18 +140,22 @@ def main():
         print(json.dumps({"rows": rows}, indent=1))
         return
     print(
-        "| N | eom ns | hand ns | eom/hand | hand_sincos ns | eom/hand_sincos "
+        "| N | eom ns | hand ns | eom/hand (paired) | hand_sincos ns | eom/hand_sincos (paired) "
         "| SymPy-lambdify ns | lambdify/eom | max rel. diff |"
     )
     print("|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         print(
             f"| {r['n']} | {r['eom_ns']:.0f} | {r['hand_ns']:.0f} | {r['eom_over_hand']:.2f} "
-            f"{'✓' if r['eom_over_hand'] <= 1.2 else '✗'} | {r['hand_sincos_ns']:.0f} "
-            f"| {r['eom_over_hand_sincos']:.2f} {'✓' if r['eom_over_hand_sincos'] <= 1.2 else '✗'} "
+            f"({r['eom_over_hand_paired']:.2f}) {mark(r['eom_over_hand'])} | {r['hand_sincos_ns']:.0f} "
+            f"| {r['eom_over_hand_sincos']:.2f} ({r['eom_over_hand_sincos_paired']:.2f}) "
+            f"{mark(r['eom_over_hand_sincos'])} "
             f"| {r['lambdify_ns']:.0f} | {r['lambdify_over_eom']:.0f}× | {r['max_check_difference']:.1e} |"
         )
-    print("(target eom/hand ≤ 1.2; medians, one run, 2 shared cores)")
+    print(
+        "(ns: medians; eom/hand: ratio of the medians, (paired): median of the per-round ratios; "
+        "target ≤ 1.2; one run)"
+    )
 
 
 if __name__ == "__main__":

@@ -180,7 +180,7 @@ median_of() { sort -g | awk '{a[NR] = $1} END {if (NR % 2) print a[(NR + 1) / 2]
 time_build() { # crate flag -> median seconds
     local dir="$WORK/$1" flag="$2"
     if command -v hyperfine >/dev/null; then
-        local json="$WORK/hyperfine-$1-${flag:-dev}.json"
+        local tag="${flag:-dev}"; local json="$WORK/hyperfine-$1-${tag#--}.json"
         (cd "$dir" && hyperfine --style none --runs "$RUNS" --warmup 1 \
             --prepare "touch src/main.rs" --export-json "$json" \
             "cargo build $flag --quiet" >/dev/null 2>&1)
