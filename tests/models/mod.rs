@@ -196,3 +196,13 @@ model!(
     potential =
         -m * g * l * (5.0 * a1.cos() + 4.0 * a2.cos() + 3.0 * a3.cos() + 2.0 * a4.cos() + a5.cos()),
 );
+
+// A kinetic energy that misses the velocity of y: M is singular at every configuration.
+model!(
+    MissingVelocity,
+    MISSING_VELOCITY,
+    [m, k],
+    coordinates(x, y),
+    kinetic = m / 2.0 * dot(x).powi(2),
+    potential = k / 2.0 * (x.powi(2) + y.powi(2)),
+);
