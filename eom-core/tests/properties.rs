@@ -225,6 +225,19 @@ proptest! {
     }
 
     #[test]
+    fn trigonometric_simplification_preserves_value(text in expression(), at in point()) {
+        let mut p = parse(&text);
+        let expanded = p.arena.expand(p.expr);
+        let simplified = p.arena.simplify_trig(&[expanded])[0];
+        let a = evaluate(&p.arena, p.expr, &at);
+        let b = evaluate(&p.arena, simplified, &at);
+        prop_assume!(a.is_finite() && a.abs() < 1e6);
+        prop_assert!(near(a, b, 1e-9, 1e-9), "{text}: {a} vs simplified {b} ({})", p.arena.to_text(simplified));
+        // A fixed point: simplifying again changes nothing.
+        prop_assert_eq!(p.arena.simplify_trig(&[simplified])[0], simplified);
+    }
+
+    #[test]
     fn printing_is_deterministic(text in expression()) {
         let first = { let p = parse(&text); p.arena.to_text(p.expr) };
         let second = { let p = parse(&text); p.arena.to_text(p.expr) };

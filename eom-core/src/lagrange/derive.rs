@@ -383,8 +383,16 @@ impl Derivation {
             }
             forcing.push(a.add(&parts));
         }
-        self.mass_matrix = mass;
-        self.forcing = forcing;
+        // The compact trigonometric form (cos² + sin² = 1, angle sums) before anything else is
+        // derived from them: smaller Jacobians, smaller generated code.
+        let mut flat: Vec<ExprId> = mass.iter().flatten().copied().collect();
+        flat.extend(&forcing);
+        let flat: Vec<ExprId> = flat.into_iter().map(|e| a.expand(e)).collect();
+        let simplified = a.simplify_trig(&flat);
+        let (m, f) = simplified.split_at(n * n);
+        self.mass_matrix = m.chunks(n.max(1)).map(<[ExprId]>::to_vec).collect();
+        self.mass_matrix.truncate(n);
+        self.forcing = f.to_vec();
     }
 
     /// The substitution `q → q_e, q̇ → 0, t → 0`, and `u → 0` unless `keep_inputs`.
@@ -459,16 +467,27 @@ impl Derivation {
         let mut jq = vec![vec![zero; n]; n];
         let mut jv = vec![vec![zero; n]; n];
         let mut ju = vec![vec![zero; r]; n];
+        // Differentiate everything, then substitute the operating point once for all entries
+        // (one memo: shared subexpressions are substituted once).
+        let mut derivatives = Vec::with_capacity(n * (2 * n + r));
         for i in 0..n {
             for j in 0..n {
-                let d = a.diff(f_rest[i], qs[j]);
-                jq[i][j] = a.substitute(d, &at);
-                let d = a.diff(forcing[i], vs[j]);
-                jv[i][j] = a.substitute(d, &at);
+                derivatives.push(a.diff(f_rest[i], qs[j]));
+                derivatives.push(a.diff(forcing[i], vs[j]));
             }
             for k in 0..r {
-                let d = a.diff(f_still[i], us[k]);
-                ju[i][k] = a.substitute(d, &at);
+                derivatives.push(a.diff(f_still[i], us[k]));
+            }
+        }
+        let substituted = a.substitute_all(&derivatives, &at);
+        let mut next = substituted.into_iter();
+        for i in 0..n {
+            for j in 0..n {
+                jq[i][j] = next.next().unwrap_or(zero);
+                jv[i][j] = next.next().unwrap_or(zero);
+            }
+            for k in 0..r {
+                ju[i][k] = next.next().unwrap_or(zero);
             }
         }
         let half = Rational::new(1, 2).unwrap_or(Rational::ONE);

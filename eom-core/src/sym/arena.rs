@@ -16,6 +16,9 @@ pub struct Arena {
     symbol_exprs: Vec<ExprId>,
     problems: Vec<String>,
     pub(crate) diff_cache: FxHashMap<(ExprId, SymbolId), ExprId>,
+    /// Whether sums apply the trigonometric identities of [`Arena::simplify_trig`] (off during
+    /// ordinary construction: they cost more than they save inside the derivation).
+    combine_trig: bool,
     zero: ExprId,
     one: ExprId,
     minus_one: ExprId,
@@ -40,6 +43,7 @@ impl Arena {
             symbol_exprs: Vec::new(),
             problems: Vec::new(),
             diff_cache: FxHashMap::default(),
+            combine_trig: false,
             zero: ExprId(0),
             one: ExprId(0),
             minus_one: ExprId(0),
@@ -52,6 +56,14 @@ impl Arena {
         arena.pi = arena.intern(Node::Pi);
         arena.undefined = arena.intern(Node::Undefined);
         arena
+    }
+
+    /// A product with coefficient 1 of canonical factors (at least two, sorted, bases distinct).
+    pub(crate) fn intern_product(&mut self, factors: std::sync::Arc<[ExprId]>) -> ExprId {
+        self.intern(Node::Mul {
+            coeff: Rational::ONE,
+            factors,
+        })
     }
 
     fn intern(&mut self, node: Node) -> ExprId {
@@ -237,12 +249,12 @@ impl Arena {
                 }
                 self.intern(Node::Add {
                     constant,
-                    terms: scaled.into_boxed_slice(),
+                    terms: scaled.into(),
                 })
             }
             _ => self.intern(Node::Mul {
                 coeff: c,
-                factors: Box::new([e]),
+                factors: std::sync::Arc::from([e]),
             }),
         }
     }
@@ -313,6 +325,17 @@ impl Arena {
             }
         }
         merged.retain(|&(_, c)| !c.is_zero());
+        if self.combine_trig
+            && merged.len() > 1
+            && let Some(rewritten) = self.combine_trig_once(&merged)
+        {
+            let mut parts = Vec::with_capacity(rewritten.len() + 1);
+            parts.push(self.number(constant));
+            for (t, c) in rewritten {
+                parts.push(self.scale(t, c));
+            }
+            return self.add(&parts);
+        }
         match merged.len() {
             0 => self.number(constant),
             1 if constant.is_zero() => {
@@ -321,7 +344,7 @@ impl Arena {
             }
             _ => self.intern(Node::Add {
                 constant,
-                terms: merged.into_boxed_slice(),
+                terms: merged.into(),
             }),
         }
     }
@@ -406,7 +429,7 @@ impl Arena {
             }
             _ => self.intern(Node::Mul {
                 coeff,
-                factors: out.into_boxed_slice(),
+                factors: out.into(),
             }),
         }
     }
@@ -618,6 +641,17 @@ impl Arena {
             return inner;
         }
         self.intern(Node::Func(f, x))
+    }
+
+    /// Rebuilds `exprs` with the trigonometric identities of the `trig` module applied to every
+    /// sum (`cos²a + sin²a = 1`, `cos a cos b + sin a sin b = cos(a − b)`, …): the compact form of
+    /// linkages written in Cartesian velocities.
+    pub fn simplify_trig(&mut self, exprs: &[ExprId]) -> Vec<ExprId> {
+        let was = self.combine_trig;
+        self.combine_trig = true;
+        let out = self.substitute_all(exprs, &super::subs::Substitution::default());
+        self.combine_trig = was;
+        out
     }
 
     /// Children of a node, in order.

@@ -14,6 +14,7 @@ mod print;
 mod rational;
 mod subs;
 mod tape;
+mod trig;
 
 pub use arena::Arena;
 pub use node::{ExprId, Func, Node, SymbolId};

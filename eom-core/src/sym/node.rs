@@ -1,6 +1,7 @@
 //! The nodes of the expression arena.
 
 use super::rational::Rational;
+use std::sync::Arc;
 
 /// Handle of an expression in an [`Arena`](super::Arena). Children always have smaller ids
 /// than their parents, so the id order is an evaluation order.
@@ -130,14 +131,14 @@ pub enum Node {
         /// The constant term.
         constant: Rational,
         /// `(term, coefficient)` pairs.
-        terms: Box<[(ExprId, Rational)]>,
+        terms: Arc<[(ExprId, Rational)]>,
     },
     /// `coefficient · Π factor`.
     Mul {
         /// The numeric coefficient.
         coeff: Rational,
         /// The factors.
-        factors: Box<[ExprId]>,
+        factors: Arc<[ExprId]>,
     },
     /// `base ^ exponent`.
     Pow(ExprId, ExprId),

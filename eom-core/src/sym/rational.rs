@@ -16,6 +16,15 @@ pub struct Rational {
 fn gcd(mut a: i128, mut b: i128) -> i128 {
     a = a.abs();
     b = b.abs();
+    // Word-sized operands (nearly all of them) take the fast 64-bit path.
+    if let (Ok(mut x), Ok(mut y)) = (u64::try_from(a), u64::try_from(b)) {
+        while y != 0 {
+            let r = x % y;
+            x = y;
+            y = r;
+        }
+        return x as i128;
+    }
     while b != 0 {
         let r = a % b;
         a = b;
@@ -34,6 +43,9 @@ impl Rational {
 
     /// `num/den` in lowest terms; `None` if `den = 0` or on overflow.
     pub fn new(num: i128, den: i128) -> Option<Rational> {
+        if den == 1 {
+            return Some(Rational { num, den });
+        }
         if den == 0 {
             return None;
         }
@@ -82,6 +94,9 @@ impl Rational {
 
     /// `self + other`.
     pub fn checked_add(self, other: Rational) -> Option<Rational> {
+        if self.den == 1 && other.den == 1 {
+            return Some(Rational::integer(self.num.checked_add(other.num)?));
+        }
         if self.den == other.den {
             return Rational::new(self.num.checked_add(other.num)?, self.den);
         }
@@ -92,6 +107,9 @@ impl Rational {
     }
     /// `self · other`.
     pub fn checked_mul(self, other: Rational) -> Option<Rational> {
+        if self.den == 1 && other.den == 1 {
+            return Some(Rational::integer(self.num.checked_mul(other.num)?));
+        }
         let g1 = gcd(self.num, other.den).max(1);
         let g2 = gcd(other.num, self.den).max(1);
         Rational::new(

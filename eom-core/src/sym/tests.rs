@@ -177,3 +177,35 @@ fn tape_evaluates_and_emits_the_same_operations() {
         "{code}"
     );
 }
+
+fn trig(text: &str) -> String {
+    let mut a = Arena::new();
+    let e = parse(&mut a, text);
+    let e = a.expand(e);
+    let s = a.simplify_trig(&[e]);
+    a.to_text(s[0])
+}
+
+#[test]
+fn trigonometric_identities() {
+    assert_eq!(trig("x.cos().powi(2) + x.sin().powi(2)"), "1");
+    assert_eq!(
+        trig("3.0 * m * x.cos().powi(2) + 3.0 * m * x.sin().powi(2)"),
+        "3*m"
+    );
+    assert_eq!(
+        trig("5.0 * x.cos().powi(2) + 2.0 * x.sin().powi(2)"),
+        "2 + 3*cos(x)^2"
+    );
+    assert_eq!(trig("x.cos() * y.cos() + x.sin() * y.sin()"), "cos(x - y)");
+    assert_eq!(trig("x.cos() * y.cos() - x.sin() * y.sin()"), "cos(x + y)");
+    assert_eq!(
+        trig("m * (x.sin() * y.cos() - x.cos() * y.sin())"),
+        "m*sin(x - y)"
+    );
+    assert_eq!(trig("x.sin() * y.cos() + x.cos() * y.sin()"), "sin(x + y)");
+    assert_eq!(
+        trig("(l1 * x.cos() + l2 * y.cos()).powi(2) + (l1 * x.sin() + l2 * y.sin()).powi(2)"),
+        "2*l1*l2*cos(x - y) + l1^2 + l2^2"
+    );
+}

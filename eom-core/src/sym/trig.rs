@@ -1,0 +1,230 @@
+//! Trigonometric identities applied when a sum is built, so that the energies of linkages written
+//! in Cartesian velocities come out in the compact form a person would write:
+//!
+//! ```text
+//! c·R·cos²a + c·R·sin²a           = c·R                 (Pythagoras; unequal coefficients
+//!                                                         keep the difference on one term)
+//! c·R·cos a·cos b + c·R·sin a·sin b = c·R·cos(a − b)
+//! c·R·cos a·cos b − c·R·sin a·sin b = c·R·cos(a + b)
+//! c·R·sin a·cos b − c·R·cos a·sin b = c·R·sin(a − b)
+//! c·R·sin a·cos b + c·R·cos a·sin b = c·R·sin(a + b)
+//! ```
+//!
+//! Each rewrite removes trigonometric factors, so applying them until none fits terminates, and
+//! the result is a fixed point (canonical construction stays idempotent).
+
+use super::arena::Arena;
+use super::node::{ExprId, Func, Node};
+use super::rational::Rational;
+
+/// A trigonometric factor of a monomial.
+#[derive(Copy, Clone, PartialEq, Eq)]
+struct TrigFactor {
+    func: Func,
+    argument: ExprId,
+    /// 1 or 2.
+    power: u8,
+    /// The factor's node (`sin a` or `sin² a`).
+    node: ExprId,
+}
+
+impl Arena {
+    fn trig_factors(&self, monomial: ExprId) -> Vec<TrigFactor> {
+        let classify = |f: ExprId| -> Option<TrigFactor> {
+            match self.node(f) {
+                Node::Func(func @ (Func::Sin | Func::Cos), a) => Some(TrigFactor {
+                    func: *func,
+                    argument: *a,
+                    power: 1,
+                    node: f,
+                }),
+                Node::Pow(b, x) if self.as_number(*x) == Some(Rational::integer(2)) => {
+                    match self.node(*b) {
+                        Node::Func(func @ (Func::Sin | Func::Cos), a) => Some(TrigFactor {
+                            func: *func,
+                            argument: *a,
+                            power: 2,
+                            node: f,
+                        }),
+                        _ => None,
+                    }
+                }
+                _ => None,
+            }
+        };
+        match self.node(monomial) {
+            Node::Mul { factors, .. } => factors.iter().filter_map(|&f| classify(f)).collect(),
+            _ => classify(monomial).into_iter().collect(),
+        }
+    }
+
+    /// The monomial without the given factor nodes.
+    fn without(&mut self, monomial: ExprId, remove: &[ExprId]) -> ExprId {
+        let factors: Vec<ExprId> = match self.node(monomial) {
+            Node::Mul { factors, .. } => factors.to_vec(),
+            _ => vec![monomial],
+        };
+        let mut kept = Vec::with_capacity(factors.len());
+        let mut removed = vec![false; remove.len()];
+        for f in factors {
+            match remove
+                .iter()
+                .enumerate()
+                .position(|(k, r)| *r == f && !removed[k])
+            {
+                Some(k) => removed[k] = true,
+                None => kept.push(f),
+            }
+        }
+        self.mul(&kept)
+    }
+
+    /// One rewrite of the identities above on `terms` (sorted by id, like terms merged), or
+    /// `None` when none applies.
+    pub(crate) fn combine_trig_once(
+        &mut self,
+        terms: &[(ExprId, Rational)],
+    ) -> Option<Vec<(ExprId, Rational)>> {
+        let find = |terms: &[(ExprId, Rational)], m: ExprId| {
+            terms.binary_search_by_key(&m, |&(t, _)| t).ok()
+        };
+        // The trigonometric factors of every term, and which sines appear at all: a rewrite needs
+        // a partner with a sine, so most sums are dismissed without building anything.
+        let factors: Vec<Vec<TrigFactor>> =
+            terms.iter().map(|&(m, _)| self.trig_factors(m)).collect();
+        let mut sines: Vec<(ExprId, u8)> = factors
+            .iter()
+            .flatten()
+            .filter(|f| f.func == Func::Sin)
+            .map(|f| (f.argument, f.power))
+            .collect();
+        if sines.is_empty() {
+            return None;
+        }
+        sines.sort_unstable();
+        let has_sine = |a: ExprId, power: u8| sines.binary_search(&(a, power)).is_ok();
+        for (index, &(monomial, c)) in terms.iter().enumerate() {
+            let trig = &factors[index];
+            if trig.is_empty() {
+                continue;
+            }
+            // Pythagoras: R·cos²a with R·sin²a.
+            for f in trig
+                .iter()
+                .filter(|f| f.power == 2 && f.func == Func::Cos && has_sine(f.argument, 2))
+            {
+                let rest = self.without(monomial, &[f.node]);
+                let sin = self.func(Func::Sin, f.argument);
+                let sin2 = self.powi(sin, 2);
+                let partner = self.mul2(rest, sin2);
+                let Some(j) = find(terms, partner) else {
+                    continue;
+                };
+                let c2 = terms[j].1;
+                let mut out: Vec<(ExprId, Rational)> = terms
+                    .iter()
+                    .enumerate()
+                    .filter(|&(k, _)| k != index && k != j)
+                    .map(|(_, t)| *t)
+                    .collect();
+                // c·R cos² + c2·R sin² = m·R + (c − m)·R cos² + (c2 − m)·R sin², m the coefficient
+                // of smaller magnitude (so one of the two vanishes).
+                let common = if c.checked_mul(c2).is_some_and(|p| !p.is_negative()) {
+                    if abs(c) <= abs(c2) { c } else { c2 }
+                } else {
+                    continue;
+                };
+                out.push((rest, common));
+                let left = c.checked_add(common.checked_neg()?)?;
+                let right = c2.checked_add(common.checked_neg()?)?;
+                if !left.is_zero() {
+                    out.push((monomial, left));
+                }
+                if !right.is_zero() {
+                    out.push((partner, right));
+                }
+                return Some(out);
+            }
+            // Products of two first powers: cos a·cos b, sin a·cos b.
+            let singles: Vec<TrigFactor> = trig.iter().copied().filter(|f| f.power == 1).collect();
+            for x in 0..singles.len() {
+                for y in 0..singles.len() {
+                    if x == y {
+                        continue;
+                    }
+                    let (f, g) = (singles[x], singles[y]);
+                    if f.argument == g.argument {
+                        continue;
+                    }
+                    // The partner has sin a (cos·cos case) or sin b (sin·cos case).
+                    let needed = if f.func == Func::Cos {
+                        f.argument
+                    } else {
+                        g.argument
+                    };
+                    if !has_sine(needed, 1) {
+                        continue;
+                    }
+                    let (partner_funcs, sum_func) = match (f.func, g.func) {
+                        // cos a cos b pairs with sin a sin b.
+                        (Func::Cos, Func::Cos) if f.argument < g.argument => {
+                            ((Func::Sin, Func::Sin), Func::Cos)
+                        }
+                        // sin a cos b pairs with cos a sin b.
+                        (Func::Sin, Func::Cos) => ((Func::Cos, Func::Sin), Func::Sin),
+                        _ => continue,
+                    };
+                    let rest = self.without(monomial, &[f.node, g.node]);
+                    let p1 = self.func(partner_funcs.0, f.argument);
+                    let p2 = self.func(partner_funcs.1, g.argument);
+                    let partner = self.mul(&[rest, p1, p2]);
+                    let Some(j) = find(terms, partner) else {
+                        continue;
+                    };
+                    let c2 = terms[j].1;
+                    let same = c2 == c;
+                    let opposite = c2.checked_neg() == Some(c);
+                    if !same && !opposite {
+                        continue;
+                    }
+                    // cos: same sign → cos(a − b), opposite → cos(a + b);
+                    // sin: same sign → sin(a + b), opposite → sin(a − b).
+                    let difference = (sum_func == Func::Cos) == same;
+                    let angle = if difference {
+                        self.sub(f.argument, g.argument)
+                    } else {
+                        self.add2(f.argument, g.argument)
+                    };
+                    let combined = self.func(sum_func, angle);
+                    let term = self.mul2(rest, combined);
+                    let mut out: Vec<(ExprId, Rational)> = terms
+                        .iter()
+                        .enumerate()
+                        .filter(|&(k, _)| k != index && k != j)
+                        .map(|(_, t)| *t)
+                        .collect();
+                    let (ct, mt) = match self.node(term) {
+                        Node::Mul { coeff, factors } if factors.len() > 1 => {
+                            let factors = factors.clone();
+                            (*coeff, self.intern_product(factors))
+                        }
+                        Node::Mul { coeff, factors } => (*coeff, factors[0]),
+                        Node::Number(r) => (*r, self.one()),
+                        _ => (Rational::ONE, term),
+                    };
+                    out.push((mt, c.checked_mul(ct)?));
+                    return Some(out);
+                }
+            }
+        }
+        None
+    }
+}
+
+fn abs(r: Rational) -> Rational {
+    if r.is_negative() {
+        r.checked_neg().unwrap_or(r)
+    } else {
+        r
+    }
+}
