@@ -9,26 +9,13 @@
 
 use super::derive::Derivation;
 use super::program::{LinearizationProgram, MatrixKind, NonlinearProgram, Variable, variables};
-use super::text::{SymbolicText, TextMatrix};
+use super::text::SymbolicText;
 use crate::sym::Tape;
 use std::fmt::Write;
 
 fn string_list(items: &[String]) -> String {
     let quoted: Vec<String> = items.iter().map(|s| format!("{s:?}")).collect();
     format!("&[{}]", quoted.join(", "))
-}
-
-fn text_matrix(m: &TextMatrix) -> String {
-    let rows: Vec<String> = m.iter().map(|row| text_vector(row)).collect();
-    format!("::std::vec![{}]", rows.join(", "))
-}
-
-fn text_vector(v: &[String]) -> String {
-    let cells: Vec<String> = v
-        .iter()
-        .map(|s| format!("::std::string::String::from({s:?})"))
-        .collect();
-    format!("::std::vec![{}]", cells.join(", "))
 }
 
 struct Emitter<'a> {
@@ -306,24 +293,19 @@ pub fn emit_impl(d: &mut Derivation, ty: &str, krate: &str) -> String {
     let _ = writeln!(e.out, "::core::result::Result::Ok({})", roots[0]);
     e.line("}");
 
-    // symbolic()
-    e.line("fn symbolic() -> __eom::lagrange::SymbolicText {\n__eom::lagrange::SymbolicText {");
-    let _ = writeln!(e.out, "coordinates: {},", text_vector(&text.coordinates));
-    let _ = writeln!(e.out, "inputs: {},", text_vector(&text.inputs));
-    let _ = writeln!(e.out, "mass_matrix: {},", text_matrix(&text.mass_matrix));
-    let _ = writeln!(e.out, "forcing: {},", text_vector(&text.forcing));
-    let _ = writeln!(e.out, "equilibrium: {},", text_vector(&text.equilibrium));
-    for (field, m) in [
-        ("mass", &text.mass),
-        ("damping", &text.damping),
-        ("gyroscopic", &text.gyroscopic),
-        ("stiffness", &text.stiffness),
-        ("circulatory", &text.circulatory),
-        ("input", &text.input),
-    ] {
-        let _ = writeln!(e.out, "{field}: {},", text_matrix(m));
-    }
-    e.line("}\n}\n}\n};");
+    // symbolic(): every string in one constant (thousands of `String::from` calls would make
+    // the user's release build crawl).
+    let flat = text.to_flat();
+    let quoted: Vec<String> = flat.iter().map(|s| format!("{s:?}")).collect();
+    let _ = writeln!(
+        e.out,
+        "fn symbolic() -> __eom::lagrange::SymbolicText {{\nconst __TEXT: &[&str] = &[{}];\n__eom::lagrange::SymbolicText::from_flat({n}, {r}, {}, {}, __TEXT)\n}}",
+        quoted.join(", "),
+        !text.equilibrium.is_empty(),
+        d.linearized.is_some()
+    );
+    e.line("}\n};");
+
     e.out
 }
 

@@ -175,8 +175,12 @@ impl NonlinearProgram {
             .flat_map(|i| (i..n).map(move |j| (i, j)))
             .map(|(i, j)| d.mass_matrix[i][j])
             .collect();
+        // Evaluated, not read: sines and cosines of angle sums become products of each angle's
+        // sine and cosine, computed once.
+        let upper = d.arena.expand_trig_arguments(&upper);
+        let forcing = d.arena.expand_trig_arguments(&d.forcing);
         let mut both = upper.clone();
-        both.extend(&d.forcing);
+        both.extend(&forcing);
         let zero = d.arena.zero();
         let mut no_inputs = crate::sym::Substitution::default();
         for &u in &d.u {
@@ -189,7 +193,7 @@ impl NonlinearProgram {
         let op = d.linearize_at_operating_point();
         NonlinearProgram {
             mass: Tape::new(&d.arena, &upper),
-            forcing: Tape::new(&d.arena, &d.forcing),
+            forcing: Tape::new(&d.arena, &forcing),
             accelerations: Tape::new(&d.arena, &both),
             energy: Tape::new(&d.arena, &[total]),
             generalized_forces: Tape::new(&d.arena, &d.generalized_forces),

@@ -63,6 +63,68 @@ impl SymbolicText {
         text
     }
 
+    /// Every string of the text in one fixed order (coordinates, inputs, M(q), f, equilibrium,
+    /// then M, C, G, K, H, B), the form the generated code stores as one constant.
+    pub fn to_flat(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        out.extend(self.coordinates.iter().cloned());
+        out.extend(self.inputs.iter().cloned());
+        out.extend(self.mass_matrix.iter().flatten().cloned());
+        out.extend(self.forcing.iter().cloned());
+        out.extend(self.equilibrium.iter().cloned());
+        for m in [
+            &self.mass,
+            &self.damping,
+            &self.gyroscopic,
+            &self.stiffness,
+            &self.circulatory,
+            &self.input,
+        ] {
+            out.extend(m.iter().flatten().cloned());
+        }
+        out
+    }
+
+    /// The inverse of [`SymbolicText::to_flat`] for `n` coordinates and `r` inputs.
+    pub fn from_flat(
+        n: usize,
+        r: usize,
+        has_equilibrium: bool,
+        has_linear: bool,
+        flat: &[&str],
+    ) -> SymbolicText {
+        let mut it = flat.iter().map(|s| (*s).to_string());
+        let mut take = |k: usize| -> Vec<String> { it.by_ref().take(k).collect() };
+        let matrix = |v: Vec<String>, cols: usize| -> TextMatrix {
+            if cols == 0 {
+                return (0..n).map(|_| Vec::new()).collect();
+            }
+            v.chunks(cols).map(<[String]>::to_vec).collect()
+        };
+        let coordinates = take(n);
+        let inputs = take(r);
+        let mass_matrix = matrix(take(n * n), n);
+        let forcing = take(n);
+        let equilibrium = if has_equilibrium { take(n) } else { Vec::new() };
+        let mut text = SymbolicText {
+            coordinates,
+            inputs,
+            mass_matrix,
+            forcing,
+            equilibrium,
+            ..SymbolicText::default()
+        };
+        if has_linear {
+            text.mass = matrix(take(n * n), n);
+            text.damping = matrix(take(n * n), n);
+            text.gyroscopic = matrix(take(n * n), n);
+            text.stiffness = matrix(take(n * n), n);
+            text.circulatory = matrix(take(n * n), n);
+            text.input = matrix(take(n * r), r);
+        }
+        text
+    }
+
     /// The linearized matrices alone, each as rows (the form snapshots show).
     pub fn linear_matrices(&self) -> String {
         let mut s = String::new();

@@ -228,3 +228,86 @@ fn abs(r: Rational) -> Rational {
         r
     }
 }
+
+impl Arena {
+    /// Rewrites sines and cosines of sums and differences of angles into products of the sines
+    /// and cosines of the angles (`cos(a − b) = cos a cos b + sin a sin b`, …): the form that
+    /// evaluates fastest, each angle's sine and cosine computed once. Used on the expressions the
+    /// generated code evaluates, not on those shown to people.
+    pub fn expand_trig_arguments(&mut self, exprs: &[ExprId]) -> Vec<ExprId> {
+        let mut memo = rustc_hash::FxHashMap::default();
+        exprs
+            .iter()
+            .map(|&e| self.expand_trig_memo(e, &mut memo))
+            .collect()
+    }
+
+    fn expand_trig_memo(
+        &mut self,
+        e: ExprId,
+        memo: &mut rustc_hash::FxHashMap<ExprId, ExprId>,
+    ) -> ExprId {
+        if let Some(&v) = memo.get(&e) {
+            return v;
+        }
+        let out = match self.node(e).clone() {
+            Node::Add { constant, terms } => {
+                let mut parts = vec![self.number(constant)];
+                for &(t, c) in terms.iter() {
+                    let x = self.expand_trig_memo(t, memo);
+                    parts.push(self.scale(x, c));
+                }
+                self.add(&parts)
+            }
+            Node::Mul { coeff, factors } => {
+                let mut parts = vec![self.number(coeff)];
+                for &f in factors.iter() {
+                    parts.push(self.expand_trig_memo(f, memo));
+                }
+                self.mul(&parts)
+            }
+            Node::Pow(b, x) => {
+                let b = self.expand_trig_memo(b, memo);
+                let x = self.expand_trig_memo(x, memo);
+                self.pow(b, x)
+            }
+            Node::Func(f @ (Func::Sin | Func::Cos), a) => {
+                // Split the argument a = first + rest at its first term (no constant part).
+                match self.node(a).clone() {
+                    Node::Add { constant, terms } if constant.is_zero() && terms.len() >= 2 => {
+                        let (t0, c0) = terms[0];
+                        let first = self.scale(t0, c0);
+                        let rest: Vec<ExprId> =
+                            terms[1..].iter().map(|&(t, c)| self.scale(t, c)).collect();
+                        let rest = self.add(&rest);
+                        let (s1, c1) = (self.func(Func::Sin, first), self.func(Func::Cos, first));
+                        let (s2, c2) = (self.func(Func::Sin, rest), self.func(Func::Cos, rest));
+                        let combined = if f == Func::Cos {
+                            // cos(x + y) = cos x cos y − sin x sin y
+                            let p = self.mul2(c1, c2);
+                            let q = self.mul2(s1, s2);
+                            self.sub(p, q)
+                        } else {
+                            // sin(x + y) = sin x cos y + cos x sin y
+                            let p = self.mul2(s1, c2);
+                            let q = self.mul2(c1, s2);
+                            self.add2(p, q)
+                        };
+                        self.expand_trig_memo(combined, memo)
+                    }
+                    _ => {
+                        let a = self.expand_trig_memo(a, memo);
+                        self.func(f, a)
+                    }
+                }
+            }
+            Node::Func(f, a) => {
+                let a = self.expand_trig_memo(a, memo);
+                self.func(f, a)
+            }
+            _ => e,
+        };
+        memo.insert(e, out);
+        out
+    }
+}
