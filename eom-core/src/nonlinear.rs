@@ -161,6 +161,98 @@ pub fn solve_mass(
     Ok(())
 }
 
+/// [`solve_mass`] for a size known at compile time (the generated code's): `M x = b` with `M`
+/// symmetric (both triangles filled), Cholesky first, Gaussian elimination with partial pivoting
+/// if a pivot is not positive, on stack arrays — no allocation. `rhs` becomes x.
+pub fn solve_mass_array<const N: usize>(
+    mass: &[[f64; N]; N],
+    rhs: &mut [f64; N],
+    coordinates: &[&str],
+    q: &[f64],
+) -> Result<(), Error> {
+    let mut scale = 0.0f64;
+    for (i, row) in mass.iter().enumerate() {
+        scale = scale.max(row[i].abs());
+    }
+    let threshold = SINGULAR_PIVOT * N as f64 * scale;
+    let mut l = [[0.0f64; N]; N];
+    let mut cholesky_ok = true;
+    'factor: for j in 0..N {
+        let mut d = mass[j][j];
+        for k in 0..j {
+            d -= l[j][k] * l[j][k];
+        }
+        if d.is_nan() || d <= threshold {
+            cholesky_ok = false;
+            break 'factor;
+        }
+        let d = d.sqrt();
+        l[j][j] = d;
+        for i in (j + 1)..N {
+            let mut s = mass[i][j];
+            for k in 0..j {
+                s -= l[i][k] * l[j][k];
+            }
+            l[i][j] = s / d;
+        }
+    }
+    if cholesky_ok {
+        for i in 0..N {
+            let mut s = rhs[i];
+            for k in 0..i {
+                s -= l[i][k] * rhs[k];
+            }
+            rhs[i] = s / l[i][i];
+        }
+        for i in (0..N).rev() {
+            let mut s = rhs[i];
+            for k in (i + 1)..N {
+                s -= l[k][i] * rhs[k];
+            }
+            rhs[i] = s / l[i][i];
+        }
+        return Ok(());
+    }
+    let mut a = *mass;
+    for col in 0..N {
+        let (mut best, mut row) = (0.0f64, col);
+        for (r, a_r) in a.iter().enumerate().skip(col) {
+            if a_r[col].abs() > best {
+                best = a_r[col].abs();
+                row = r;
+            }
+        }
+        if best.is_nan() || best <= threshold {
+            return Err(Error::SingularMassMatrix {
+                coordinate: coordinates
+                    .get(col)
+                    .map_or_else(|| format!("q{}", col + 1), |c| (*c).to_string()),
+                configuration: q.to_vec(),
+            });
+        }
+        a.swap(row, col);
+        rhs.swap(row, col);
+        let pivot = a[col][col];
+        for r in (col + 1)..N {
+            let factor = a[r][col] / pivot;
+            if factor != 0.0 {
+                for k in col..N {
+                    a[r][k] -= factor * a[col][k];
+                }
+                rhs[r] -= factor * rhs[col];
+            }
+        }
+    }
+    for i in (0..N).rev() {
+        let mut s = rhs[i];
+        for k in (i + 1)..N {
+            s -= a[i][k] * rhs[k];
+        }
+        rhs[i] = s / a[i][i];
+    }
+    Ok(())
+}
+
 /// The model linearized at an operating point `(q, q̇ = 0, u)` — not necessarily an
 /// equilibrium — with the generalized force left there.
 #[derive(Debug, Clone, PartialEq)]
@@ -320,6 +412,32 @@ mod tests {
         assert!(
             (b[0] - 1.0).abs() < 1e-15 && (b[1] - 1.0).abs() < 1e-15,
             "{b:?}"
+        );
+    }
+
+    #[test]
+    fn the_array_solver_agrees_with_the_slice_solver() {
+        for m in [[[4.0, 1.0], [1.0, 3.0]], [[1.0, 2.0], [2.0, 1.0]]] {
+            let mut x = [1.0, 2.0];
+            solve_mass_array(&m, &mut x, &["a", "b"], &[0.0, 0.0])
+                .unwrap_or_else(|e| panic!("{e}"));
+            let mut flat = vec![m[0][0], m[0][1], m[1][0], m[1][1]];
+            let mut y = vec![1.0, 2.0];
+            solve_mass(&mut flat, &mut y, &mut [0.0; 2], &["a", "b"], &[0.0, 0.0])
+                .unwrap_or_else(|e| panic!("{e}"));
+            assert!(
+                (x[0] - y[0]).abs() < 1e-15 && (x[1] - y[1]).abs() < 1e-15,
+                "{x:?} {y:?}"
+            );
+        }
+        let err = solve_mass_array(
+            &[[1.0, 1.0], [1.0, 1.0]],
+            &mut [1.0, 2.0],
+            &["x", "theta"],
+            &[0.5, 0.25],
+        );
+        assert!(
+            matches!(err, Err(Error::SingularMassMatrix { coordinate, .. }) if coordinate == "theta")
         );
     }
 

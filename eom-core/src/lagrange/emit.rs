@@ -269,17 +269,14 @@ pub fn emit_impl(d: &mut Derivation, ty: &str, krate: &str) -> String {
     e.read_state(true, true, true, true);
     let roots = e.tape(&nonlinear.accelerations, "__t");
     let upper = n * (n + 1) / 2;
-    let _ = writeln!(e.out, "let mut __mass = [0.0f64; {}];", n * n);
-    e.symmetric_fill("__mass", &roots[..upper], n, &|i, j| {
-        format!("{}", i * n + j)
-    });
+    let _ = writeln!(e.out, "let mut __mass = [[0.0f64; {n}]; {n}];");
+    e.symmetric_fill("__mass", &roots[..upper], n, &|i, j| format!("{i}][{j}"));
     let _ = writeln!(
         e.out,
         "let mut __rhs: [f64; {n}] = [{}];",
         roots[upper..].join(", ")
     );
-    let _ = writeln!(e.out, "let mut __diagonal = [0.0f64; {n}];");
-    e.line("__eom::__private::solve_mass(&mut __mass, &mut __rhs, &mut __diagonal, Self::COORDINATES, q)?;");
+    e.line("__eom::__private::solve_mass_array(&__mass, &mut __rhs, Self::COORDINATES, q)?;");
     e.line("::core::result::Result::Ok(__eom::nalgebra::DVector::from_column_slice(&__rhs))");
     e.line("}");
 
