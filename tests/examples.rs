@@ -1,0 +1,106 @@
+//! The examples, run as tests: each example's `run` writes into a temporary folder, and its key
+//! numbers are checked against CASES.md, and its plots against being there and non-trivial.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+#[allow(dead_code)]
+#[path = "../examples/three_dof_chain.rs"]
+mod three_dof_chain;
+
+use std::path::{Path, PathBuf};
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol
+}
+
+/// Every plot exists, is a PNG, and is more than a blank canvas (a white 800×500 PNG compresses
+/// to a few kB; a plot with axes, text and curves does not).
+fn check_plots(plots: &[PathBuf], expected: usize) {
+    assert_eq!(plots.len(), expected, "{plots:?}");
+    for p in plots {
+        let bytes = std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n"), "{} is no PNG", p.display());
+        assert!(bytes.len() > 15_000, "{} is nearly empty ({} bytes)", p.display(), bytes.len());
+    }
+}
+
+fn check_files(dir: &Path, names: &[&str]) {
+    for n in names {
+        let p = dir.join(n);
+        let len = std::fs::metadata(&p).map(|m| m.len()).unwrap_or(0);
+        assert!(len > 0, "{} missing or empty", p.display());
+    }
+}
+
+#[test]
+fn three_dof_chain_reproduces_hatch_chapter_12() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = three_dof_chain::run(dir.path()).unwrap();
+    let (s2, s3, s6) = (2f64.sqrt(), 3f64.sqrt(), 6f64.sqrt());
+    // HATCH12-TDOF-EIG: ω = [0, 1, √3], f = ω/2π, xn with Hatch's signs (1e-12).
+    for (w, x) in r.natural_frequencies.iter().zip([0.0, 1.0, s3]) {
+        assert!(close(*w, x, 1e-12), "ω = {w} vs {x}");
+    }
+    for (f, x) in r.natural_frequencies_hz.iter().zip([0.0, 0.1591549, 0.2756644]) {
+        assert!(close(*f, x, 1e-7));
+    }
+    let xn = [
+        [1.0 / s3, 1.0 / s2, 1.0 / s6],
+        [1.0 / s3, 0.0, -2.0 / s6],
+        [1.0 / s3, -1.0 / s2, 1.0 / s6],
+    ];
+    for i in 0..3 {
+        for j in 0..3 {
+            assert!(close(r.mode_shapes[i][j], xn[i][j], 1e-12), "xn[{i}][{j}]");
+        }
+    }
+    // HATCH12-TDOF-LOADS (1e-12).
+    let fp = [-1.0 / s3, 3.0 / s2, -1.0 / s6];
+    let zp0 = [0.0, -1.0 / s2, 3.0 / s6];
+    let dzp0 = [-1.0 / s3, 1.0 / s2, -7.0 / s6];
+    for i in 0..3 {
+        assert!(close(r.modal_force[i], fp[i], 1e-12));
+        assert!(close(r.principal_initial_displacement[i], zp0[i], 1e-12));
+        assert!(close(r.principal_initial_velocity[i], dzp0[i], 1e-12));
+    }
+    assert!(close(r.damping_ratios[1], 0.02, 1e-12) && close(r.damping_ratios[2], 0.02, 1e-12));
+    // HATCH12-TDOF-Z002: the printed closed-form samples are z = xn zp with CASES.md's damped
+    // modal step-plus-IC solution (1e-8).
+    let w = [0.0, 1.0, s3];
+    for (k, &t) in r.sample_times.iter().enumerate() {
+        let mut zp = [fp[0] * t * t / 2.0 + dzp0[0] * t, 0.0, 0.0];
+        for m in 1..3 {
+            let wd = w[m] * (1.0 - 0.02f64 * 0.02).sqrt();
+            let st = fp[m] / (w[m] * w[m]);
+            zp[m] = st
+                + (-0.02 * w[m] * t).exp()
+                    * ((zp0[m] - st) * (wd * t).cos()
+                        + (dzp0[m] + 0.02 * w[m] * (zp0[m] - st)) / wd * (wd * t).sin());
+        }
+        for i in 0..3 {
+            let z: f64 = (0..3).map(|m| xn[i][m] * zp[m]).sum();
+            assert!(
+                close(r.closed_form[k][i], z, 1e-8),
+                "z{} at t = {t}: {} vs {z}",
+                i + 1,
+                r.closed_form[k][i]
+            );
+            // The acceptance criterion: closed form and integrator agree within 1e-6.
+            assert!(close(r.closed_form[k][i], r.integrator[k][i], 1e-6));
+        }
+    }
+    assert_eq!(r.sample_times, [0.5, 1.0, 2.0, 5.0, 10.0]);
+    assert!(r.max_difference < 1e-6, "{:e}", r.max_difference);
+    assert!(r.max_difference_grid < 1e-6, "{:e}", r.max_difference_grid);
+    // ode45's defaults stay within CASES.md's 2e-2.
+    assert!(r.max_difference_ode45_defaults < 2e-2);
+    // The book's typo changes mode 3 visibly.
+    assert!((r.book_mode3_at_10s[0] - r.book_mode3_at_10s[1]).abs() > 1e-2);
+    check_plots(&r.plots, 6);
+    check_files(
+        dir.path(),
+        &["closed_form.csv", "dormand_prince.csv", "report.json"],
+    );
+    let csv = std::fs::read_to_string(dir.path().join("closed_form.csv")).unwrap();
+    assert!(csv.starts_with("t,z1,z2,z3,dz1,dz2,dz3,eta1,eta2,eta3,"));
+    assert_eq!(csv.lines().count(), 1002);
+}
