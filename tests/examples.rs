@@ -5,6 +5,9 @@
 #[allow(dead_code)]
 #[path = "../examples/three_dof_chain.rs"]
 mod three_dof_chain;
+#[allow(dead_code)]
+#[path = "../examples/vibration_absorber.rs"]
+mod vibration_absorber;
 
 use std::path::{Path, PathBuf};
 
@@ -103,4 +106,36 @@ fn three_dof_chain_reproduces_hatch_chapter_12() {
     let csv = std::fs::read_to_string(dir.path().join("closed_form.csv")).unwrap();
     assert!(csv.starts_with("t,z1,z2,z3,dz1,dz2,dz3,eta1,eta2,eta3,"));
     assert_eq!(csv.lines().count(), 1002);
+}
+
+#[test]
+fn vibration_absorber_reproduces_meir_absorber() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = vibration_absorber::run(dir.path()).unwrap();
+    let mu = 0.2;
+    // r⁴ − 2.2 r² + 1 = 0.
+    for (w, x) in r.natural_frequency_ratios.iter().zip([0.8010883, 1.2483019]) {
+        assert!(close(*w, x, 1e-7), "{w} vs {x}");
+    }
+    // The closed-form amplitudes (relative 1e-9; X1 = 0 and X2 = −1/μ at r = 1).
+    for (k, &ratio) in r.sample_ratios.iter().enumerate() {
+        let s = ratio * ratio;
+        let d = (1.0 + mu - s) * (1.0 - s) - mu;
+        let (x1, x2) = ((1.0 - s) / d, 1.0 / d);
+        assert!(close(r.main_mass[k], x1, 1e-9 * x1.abs().max(1.0)), "X1 at r = {ratio}");
+        assert!(close(r.absorber[k], x2, 1e-9 * x2.abs()), "X2 at r = {ratio}");
+    }
+    assert!(r.main_mass[3].abs() < 1e-12 && close(r.absorber[3], -1.0 / mu, 1e-12));
+    // Band edges: |1 − s| = |D(s)| gives s = 1 + μ and s² − (3 + μ)s + 2 = 0.
+    let disc = ((3.0 + mu) * (3.0 + mu) - 8.0f64).sqrt();
+    let edges = [
+        ((3.0 + mu - disc) / 2.0f64).sqrt(),
+        (1.0 + mu).sqrt(),
+        ((3.0 + mu + disc) / 2.0f64).sqrt(),
+    ];
+    for (e, x) in r.band_edges.iter().zip(edges) {
+        assert!(close(*e, x, 1e-9), "band edge {e} vs {x}");
+    }
+    check_plots(&r.plots, 1);
+    check_files(dir.path(), &["frf.csv", "frf_with_absorber.csv", "report.json"]);
 }

@@ -131,6 +131,30 @@ fn tick(x: f64) -> String {
     if r.abs() < 1e-12 { "0".into() } else { format!("{r}") }
 }
 
+/// Splits a polyline into the runs that lie inside `[lo, hi]` in y, each run extended by the
+/// neighbouring outside points clamped to the edge.
+fn runs(points: &[(f64, f64)], lo: f64, hi: f64) -> Vec<Vec<(f64, f64)>> {
+    let inside = |p: &(f64, f64)| p.1.is_finite() && (lo..=hi).contains(&p.1);
+    let clamp = |p: (f64, f64)| (p.0, if p.1.is_nan() { lo } else { p.1.clamp(lo, hi) });
+    let mut out = Vec::new();
+    let mut run: Vec<(f64, f64)> = Vec::new();
+    for (k, p) in points.iter().enumerate() {
+        if inside(p) {
+            if run.is_empty() && k > 0 {
+                run.push(clamp(points[k - 1]));
+            }
+            run.push(*p);
+        } else if !run.is_empty() {
+            run.push(clamp(*p));
+            out.push(std::mem::take(&mut run));
+        }
+    }
+    if !run.is_empty() {
+        out.push(run);
+    }
+    out
+}
+
 /// How a series is drawn.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Style {
@@ -307,7 +331,6 @@ impl Figure {
                 (y0 - pad, y1 + pad)
             }
         };
-        let clip = |(x, y): (f64, f64)| (x, y.clamp(y0, y1));
         let mut chart = ChartBuilder::on(area)
             .margin(10)
             .margin_right(28)
@@ -339,14 +362,26 @@ impl Figure {
         for s in &panel.series {
             let color = s.color;
             let stroke = color.stroke_width(2);
-            let pts: Vec<(f64, f64)> = s.points.iter().copied().map(clip).collect();
             let drawn = match s.style {
-                Style::Line => chart.draw_series(LineSeries::new(pts, stroke))?,
-                Style::Dashed => chart.draw_series(DashedLineSeries::new(pts, 8, 5, stroke))?,
-                Style::Markers => chart.draw_series(
-                    pts.into_iter()
-                        .map(move |p| Circle::new(p, 3, color.stroke_width(1))),
-                )?,
+                Style::Markers => {
+                    let inside = s.points.iter().copied().filter(|p| (y0..=y1).contains(&p.1));
+                    chart.draw_series(inside.map(move |p| Circle::new(p, 3, color.stroke_width(1))))?
+                }
+                style => {
+                    // Runs of points inside the y range, each extended by its out-of-range
+                    // neighbours clamped to the edge, so a curve leaving the chart ends there.
+                    let runs = runs(&s.points, y0, y1);
+                    if style == Style::Dashed {
+                        chart.draw_series(
+                            runs.into_iter()
+                                .flat_map(move |run| DashedLineSeries::new(run, 8, 5, stroke)),
+                        )?
+                    } else {
+                        chart.draw_series(
+                            runs.into_iter().map(move |run| PathElement::new(run, stroke)),
+                        )?
+                    }
+                }
             };
             let label = drawn.label(s.label.as_str());
             match s.style {
