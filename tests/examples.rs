@@ -8,6 +8,9 @@ mod three_dof_chain;
 #[allow(dead_code)]
 #[path = "../examples/vibration_absorber.rs"]
 mod vibration_absorber;
+#[allow(dead_code)]
+#[path = "../examples/nonproportional_damping.rs"]
+mod nonproportional_damping;
 
 use std::path::{Path, PathBuf};
 
@@ -138,4 +141,43 @@ fn vibration_absorber_reproduces_meir_absorber() {
     }
     check_plots(&r.plots, 1);
     check_files(dir.path(), &["frf.csv", "frf_with_absorber.csv", "report.json"]);
+}
+
+#[test]
+fn nonproportional_damping_reproduces_meir_ex712() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = nonproportional_damping::run(dir.path()).unwrap();
+    assert!(!r.proportional);
+    // Eigenvalues −0.8895964 ± 2.4153437i, −0.1104036 ± 0.5382246i (20 digits in CASES.md).
+    let expected = [
+        (-0.110_403_617_478_488_4, 0.538_224_562_849_862_5),
+        (-0.889_596_382_521_511_6, 2.415_343_661_364_314),
+    ];
+    for (re, im) in expected {
+        for sign in [1.0, -1.0] {
+            assert!(
+                r.eigenvalues
+                    .iter()
+                    .any(|l| close(l[0], re, 1e-10) && close(l[1], sign * im, 1e-10)),
+                "{re} {sign}·{im}i missing from {:?}",
+                r.eigenvalues
+            );
+        }
+    }
+    let mut zeta = r.damping_ratios.clone();
+    zeta.sort_by(f64::total_cmp);
+    assert!(close(zeta[0], 0.20094166, 1e-7) && close(zeta[3], 0.345614, 1e-6));
+    let mut wn = r.natural_frequencies.clone();
+    wn.sort_by(f64::total_cmp);
+    assert!(close(wn[0], 0.5494312, 1e-7) && close(wn[3], 2.5739593, 1e-7));
+    // Exact discretization against the complex-mode closed form (1e-8 absolute).
+    assert_eq!(r.sample_times.len(), 12);
+    assert!(r.max_difference < 1e-8, "{:e}", r.max_difference);
+    // Settles at K⁻¹ [0, 4]ᵀ = [4, 5].
+    assert!(close(r.settled[0], 4.0, 1e-9) && close(r.settled[1], 5.0, 1e-9));
+    // The peaks lie where the plot shows them: overshoot after the ramp ends.
+    assert!(r.peaks[0][0] > 4.0 && r.peaks[1][0] > 5.0);
+    assert!(r.peaks[0][1] > 4.0 && r.peaks[0][1] < 12.0);
+    check_plots(&r.plots, 1);
+    check_files(dir.path(), &["ramp_response.csv", "report.json"]);
 }

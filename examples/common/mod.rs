@@ -132,20 +132,21 @@ fn tick(x: f64) -> String {
 }
 
 /// Splits a polyline into the runs that lie inside `[lo, hi]` in y, each run extended by the
-/// neighbouring outside points clamped to the edge.
+/// neighbouring outside points clamped to the edge; a NaN y is a gap.
 fn runs(points: &[(f64, f64)], lo: f64, hi: f64) -> Vec<Vec<(f64, f64)>> {
-    let inside = |p: &(f64, f64)| p.1.is_finite() && (lo..=hi).contains(&p.1);
-    let clamp = |p: (f64, f64)| (p.0, if p.1.is_nan() { lo } else { p.1.clamp(lo, hi) });
+    // A NaN y breaks the line without an edge point.
+    let inside = |p: &(f64, f64)| (lo..=hi).contains(&p.1);
+    let clamp = |p: (f64, f64)| (!p.1.is_nan()).then(|| (p.0, p.1.clamp(lo, hi)));
     let mut out = Vec::new();
     let mut run: Vec<(f64, f64)> = Vec::new();
     for (k, p) in points.iter().enumerate() {
         if inside(p) {
             if run.is_empty() && k > 0 {
-                run.push(clamp(points[k - 1]));
+                run.extend(clamp(points[k - 1]));
             }
             run.push(*p);
         } else if !run.is_empty() {
-            run.push(clamp(*p));
+            run.extend(clamp(*p));
             out.push(std::mem::take(&mut run));
         }
     }
