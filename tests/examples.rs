@@ -11,6 +11,9 @@ mod vibration_absorber;
 #[allow(dead_code)]
 #[path = "../examples/nonproportional_damping.rs"]
 mod nonproportional_damping;
+#[allow(dead_code)]
+#[path = "../examples/torsional_rigid_body.rs"]
+mod torsional_rigid_body;
 
 use std::path::{Path, PathBuf};
 
@@ -180,4 +183,55 @@ fn nonproportional_damping_reproduces_meir_ex712() {
     assert!(r.peaks[0][1] > 4.0 && r.peaks[0][1] < 12.0);
     check_plots(&r.plots, 1);
     check_files(dir.path(), &["ramp_response.csv", "report.json"]);
+}
+
+#[test]
+fn torsional_rigid_body_reproduces_meir_torsion_rbm() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = torsional_rigid_body::run(dir.path()).unwrap();
+    let (i1, i2, i3, k1, k2) = (1.0, 2.0, 3.0, 1.0, 2.0);
+    assert_eq!(r.rigid_body_modes, 1);
+    assert!(r.eigenvalues[0].abs() < 1e-10);
+    // The rigid-body shape is [1, 1, 1] (mass-normalized: 1/√ΣI).
+    for row in &r.mode_shapes {
+        assert!(close(row[0], 1.0 / 6f64.sqrt(), 1e-10));
+    }
+    // C, M', K' of CASES.md.
+    let c = [[1.0, 0.0], [0.0, 1.0], [-i1 / i3, -i2 / i3]];
+    let m = [[i1 * (i1 + i3) / i3, i1 * i2 / i3], [i1 * i2 / i3, i2 * (i2 + i3) / i3]];
+    let k12 = (-k1 * i3 * i3 + k2 * i1 * (i2 + i3)) / (i3 * i3);
+    let k = [
+        [(k1 * i3 * i3 + k2 * i1 * i1) / (i3 * i3), k12],
+        [k12, (k1 * i3 * i3 + k2 * (i2 + i3) * (i2 + i3)) / (i3 * i3)],
+    ];
+    for a in 0..2 {
+        for b in 0..2 {
+            assert!(close(r.reduced_mass[a][b], m[a][b], 1e-10), "M'[{a}][{b}]");
+            assert!(close(r.reduced_stiffness[a][b], k[a][b], 1e-10), "K'[{a}][{b}]");
+        }
+    }
+    for a in 0..3 {
+        for b in 0..2 {
+            assert!(close(r.constraint[a][b], c[a][b], 1e-12));
+        }
+    }
+    // The reduced ω² are the nonzero ω² of the full model, and those of det(K' − λM') = 0.
+    let (a, b, cc) = (
+        m[0][0] * m[1][1] - m[0][1] * m[0][1],
+        -(k[0][0] * m[1][1] + k[1][1] * m[0][0] - 2.0 * k[0][1] * m[0][1]),
+        k[0][0] * k[1][1] - k[0][1] * k[0][1],
+    );
+    let disc = (b * b - 4.0 * a * cc).sqrt();
+    let lambda = [(-b - disc) / (2.0 * a), (-b + disc) / (2.0 * a)];
+    for j in 0..2 {
+        assert!(close(r.reduced_eigenvalues[j], lambda[j], 1e-10));
+        assert!(close(r.eigenvalues[j + 1], lambda[j], 1e-10));
+    }
+    // The torque step: the inertia-weighted mean rotation is exactly τt²/(2ΣI), and the
+    // vibration about it carries no angular momentum.
+    assert!(r.rigid_rotation_error < 1e-10, "{:e}", r.rigid_rotation_error);
+    assert!(r.vibration_momentum < 1e-10, "{:e}", r.vibration_momentum);
+    assert!(r.vibration_amplitude > 0.1 && r.vibration_amplitude < 3.0);
+    check_plots(&r.plots, 1);
+    check_files(dir.path(), &["torque_step.csv", "report.json"]);
 }
