@@ -14,6 +14,9 @@ mod nonproportional_damping;
 #[allow(dead_code)]
 #[path = "../examples/torsional_rigid_body.rs"]
 mod torsional_rigid_body;
+#[allow(dead_code)]
+#[path = "../examples/double_pendulum.rs"]
+mod double_pendulum;
 
 use std::path::{Path, PathBuf};
 
@@ -234,4 +237,47 @@ fn torsional_rigid_body_reproduces_meir_torsion_rbm() {
     assert!(r.vibration_amplitude > 0.1 && r.vibration_amplitude < 3.0);
     check_plots(&r.plots, 1);
     check_files(dir.path(), &["torque_step.csv", "report.json"]);
+}
+
+#[test]
+fn double_pendulum_reproduces_meir_dp_lagrange() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = double_pendulum::run(dir.path()).unwrap();
+    // M = m [[L1², L1 L2/2], [L1 L2/2, L2²/3]], K = m g diag(L1, L2/2), B = [L1, L2].
+    let m = [[1.0, 0.5], [0.5, 1.0 / 3.0]];
+    let k = [[9.81, 0.0], [0.0, 4.905]];
+    for i in 0..2 {
+        for j in 0..2 {
+            assert!(close(r.mass[i][j], m[i][j], 1e-12));
+            assert!(close(r.stiffness[i][j], k[i][j], 1e-12));
+        }
+        assert!(close(r.input[i][0], 1.0, 1e-12));
+    }
+    for (w, x) in r.natural_frequencies.iter().zip([2.5078280, 9.5817952]) {
+        assert!(close(*w, x, 1e-7), "{w} vs {x}");
+    }
+    for (f, x) in r.natural_frequencies_hz.iter().zip([0.3991332, 1.5249901]) {
+        assert!(close(*f, x, 1e-7));
+    }
+    for (q, x) in r.mode_ratios.iter().zip([1.1196330, -1.7862996]) {
+        assert!(close(*q, x, 1e-7));
+    }
+    // Small amplitude: the linear model is the nonlinear one to within a few per cent of the
+    // amplitude over 10 s; large amplitude: it is not. Energy conserved by the tight integrator.
+    let (small, large) = (&r.comparisons[0], &r.comparisons[1]);
+    assert!(small.relative_deviation < 0.02, "{}", small.relative_deviation);
+    assert!(large.relative_deviation > 0.3, "{}", large.relative_deviation);
+    for c in &r.comparisons {
+        assert!(c.relative_energy_drift < 1e-8, "{:e}", c.relative_energy_drift);
+    }
+    // E(0) = m g [L1 (1 − cos a) + L2/2 (1 − cos a)] for θ(0) = a·[1, 1] at rest.
+    for c in &r.comparisons {
+        let e = 9.81 * 1.5 * (1.0 - c.amplitude.cos());
+        assert!(close(c.energy, e, 1e-12));
+    }
+    check_plots(&r.plots, 3);
+    check_files(
+        dir.path(),
+        &["response_small.csv", "response_large.csv", "report.json"],
+    );
 }

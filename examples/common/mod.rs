@@ -125,10 +125,16 @@ fn clean(x: f64) -> f64 {
     if x.abs() < 1e-13 { 0.0 } else { x }
 }
 
-/// A tick label: the value rounded to 6 significant decimals, without trailing zeros.
-fn tick(x: f64) -> String {
-    let r = (x * 1e6).round() / 1e6;
-    if r.abs() < 1e-12 { "0".into() } else { format!("{r}") }
+/// A tick label on an axis spanning `span`: 0 for values below 1e-9 of the span, scientific
+/// notation for tiny or huge spans, else the value rounded to 6 decimals without trailing zeros.
+fn tick(x: f64, span: f64) -> String {
+    if x.abs() <= 1e-9 * span {
+        "0".into()
+    } else if span < 1e-3 || span >= 1e6 {
+        format!("{x:.1e}")
+    } else {
+        format!("{}", (x * 1e6).round() / 1e6)
+    }
 }
 
 /// Splits a polyline into the runs that lie inside `[lo, hi]` in y, each run extended by the
@@ -343,8 +349,8 @@ impl Figure {
             .x_desc(self.x_label.as_str())
             .y_desc(panel.y_label.as_str())
             .label_style((FAMILY, 14))
-            .x_label_formatter(&|x| tick(*x))
-            .y_label_formatter(&|y| tick(*y))
+            .x_label_formatter(&|x| tick(*x, x1 - x0))
+            .y_label_formatter(&|y| tick(*y, y1 - y0))
             .axis_desc_style((FAMILY, 16))
             .light_line_style(RGBColor(235, 235, 235))
             .draw()?;
