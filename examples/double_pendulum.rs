@@ -123,7 +123,9 @@ pub fn run(out: &Path) -> BoxResult<Report> {
     let mut plots = Vec::new();
     let mut data = Vec::new();
     let mut energy_series = Vec::new();
-    println!("Free response from θ(0) = a·[1, 1] rad, θ̇(0) = 0, linear (modes) vs nonlinear (Dormand–Prince, rtol 1e-11):");
+    println!(
+        "Free response from θ(0) = a·[1, 1] rad, θ̇(0) = 0, linear (modes) vs nonlinear (Dormand–Prince, rtol 1e-11):"
+    );
     for (n, &a) in AMPLITUDES.iter().enumerate() {
         let q0 = [a, a];
         let lin = modal.response(&q0, &[0.0; 2], &[], &times)?;
@@ -163,7 +165,14 @@ pub fn run(out: &Path) -> BoxResult<Report> {
         data.push(common::write_table(
             out,
             &format!("response_{tag}.csv"),
-            &["t", "theta1 linear", "theta2 linear", "theta1 nonlinear", "theta2 nonlinear", "energy"],
+            &[
+                "t",
+                "theta1 linear",
+                "theta2 linear",
+                "theta1 nonlinear",
+                "theta2 nonlinear",
+                "energy",
+            ],
             &rows,
         )?);
         let panels: Vec<Panel> = (0..2)
@@ -202,8 +211,10 @@ pub fn run(out: &Path) -> BoxResult<Report> {
         Figure::new(
             "Double pendulum: energy of the nonlinear runs (no force, no damping)",
             "time (s)",
-            vec![Panel::new("relative energy change (E − E(0))/E(0)", energy_series)
-                .legend(SeriesLabelPosition::LowerLeft)],
+            vec![
+                Panel::new("relative energy change (E − E(0))/E(0)", energy_series)
+                    .legend(SeriesLabelPosition::LowerLeft),
+            ],
         )
         .save(out, "energy.png")?,
     );

@@ -127,7 +127,8 @@ pub fn run(out: &Path) -> BoxResult<Report> {
     println!("M =\n{}", fmt_matrix(model.mass(), 4, "  "));
     println!("C =\n{}", fmt_matrix(model.damping(), 4, "  "));
     println!("K =\n{}", fmt_matrix(model.stiffness(), 4, "  "));
-    let cmk = model.damping() * model.mass().clone().try_inverse().ok_or("M is singular")?
+    let cmk = model.damping()
+        * model.mass().clone().try_inverse().ok_or("M is singular")?
         * model.stiffness();
     let proportional = model.is_proportionally_damped()?;
     println!(
@@ -171,11 +172,21 @@ pub fn run(out: &Path) -> BoxResult<Report> {
         u[0] = 0.0;
         u[1] = ramp_hold(t);
     };
-    let exact = simulate_exact(&model, &[0.0; 2], &[0.0; 2], STEP, steps, Hold::First, input)?;
+    let exact = simulate_exact(
+        &model,
+        &[0.0; 2],
+        &[0.0; 2],
+        STEP,
+        steps,
+        Hold::First,
+        input,
+    )?;
     let mut exact_s = Vec::new();
     let mut modal_s = Vec::new();
     let mut max_difference = 0.0f64;
-    println!("Ramp response Q2 = t·u(t) − (t−4)·u(t−4), x(0) = 0 (exact = matrix exponential, cm = complex modes):");
+    println!(
+        "Ramp response Q2 = t·u(t) − (t−4)·u(t−4), x(0) = 0 (exact = matrix exponential, cm = complex modes):"
+    );
     println!(
         "  {:>5}  {:>12} {:>12}  {:>12} {:>12}  {:>12} {:>12}",
         "t", "q1 exact", "q1 cm", "q2 exact", "q2 cm", "q̇1 exact", "q̇2 exact"
@@ -226,7 +237,13 @@ pub fn run(out: &Path) -> BoxResult<Report> {
     })?];
     let colors = common::PALETTE;
     let t = &exact.times;
-    let levels = vec![(0.0, 4.0), (40.0, 4.0), (40.0, f64::NAN), (0.0, 5.0), (40.0, 5.0)];
+    let levels = vec![
+        (0.0, 4.0),
+        (40.0, 4.0),
+        (40.0, f64::NAN),
+        (0.0, 5.0),
+        (40.0, 5.0),
+    ];
     let marks = |i: usize| -> Vec<(f64, f64)> {
         SAMPLE_TIMES
             .iter()
@@ -234,32 +251,48 @@ pub fn run(out: &Path) -> BoxResult<Report> {
             .map(|(t, x)| (*t, x[i]))
             .collect()
     };
-    let plots = vec![Figure::new(
-        "Non-proportional damping (Ex. 7.12): ramp-and-hold response",
-        "time (units of √(m/k))",
-        vec![
-            Panel::new(
-                "displacement (units of Q0/k)",
-                vec![
-                    Series::line("q1 (exact discretization)", xy(t, exact.displacement_history(0)), colors[0]),
-                    Series::line("q2 (exact discretization)", xy(t, exact.displacement_history(1)), colors[1]),
-                    Series::line("complex-mode closed form", [marks(0), marks(1)].concat(), colors[5]).styled(Style::Markers),
-                    Series::line("static K⁻¹[0, 4]: 4 and 5", levels, colors[5]).styled(Style::Dashed),
-                ],
-            )
-            .legend(SeriesLabelPosition::LowerRight),
-            Panel::new(
-                "force Q2 (units of Q0)",
-                vec![Series::line(
-                    "Q2 = t·u(t) − (t−4)·u(t−4)",
-                    xy(t, t.iter().map(|&s| ramp_hold(s))),
-                    colors[2],
-                )],
-            )
-            .legend(SeriesLabelPosition::LowerRight),
-        ],
-    )
-    .save(out, "ramp_response.png")?];
+    let plots = vec![
+        Figure::new(
+            "Non-proportional damping (Ex. 7.12): ramp-and-hold response",
+            "time (units of √(m/k))",
+            vec![
+                Panel::new(
+                    "displacement (units of Q0/k)",
+                    vec![
+                        Series::line(
+                            "q1 (exact discretization)",
+                            xy(t, exact.displacement_history(0)),
+                            colors[0],
+                        ),
+                        Series::line(
+                            "q2 (exact discretization)",
+                            xy(t, exact.displacement_history(1)),
+                            colors[1],
+                        ),
+                        Series::line(
+                            "complex-mode closed form",
+                            [marks(0), marks(1)].concat(),
+                            colors[5],
+                        )
+                        .styled(Style::Markers),
+                        Series::line("static K⁻¹[0, 4]: 4 and 5", levels, colors[5])
+                            .styled(Style::Dashed),
+                    ],
+                )
+                .legend(SeriesLabelPosition::LowerRight),
+                Panel::new(
+                    "force Q2 (units of Q0)",
+                    vec![Series::line(
+                        "Q2 = t·u(t) − (t−4)·u(t−4)",
+                        xy(t, t.iter().map(|&s| ramp_hold(s))),
+                        colors[2],
+                    )],
+                )
+                .legend(SeriesLabelPosition::LowerRight),
+            ],
+        )
+        .save(out, "ramp_response.png")?,
+    ];
 
     let report = Report {
         eigenvalues: modes.eigenvalues().iter().map(|l| [l.re, l.im]).collect(),

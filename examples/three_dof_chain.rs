@@ -120,7 +120,9 @@ pub fn run(out: &Path) -> BoxResult<Report> {
     let ratios = DVector::from_fn(3, |r, _| if r == 0 { 0.0 } else { ZETA });
     let model = undamped.with_modal_damping(&ratios)?;
 
-    println!("== Hatch ch. 12: three-mass free-free chain (HATCH12-TDOF), m = k = 1, ζ = {ZETA} ==");
+    println!(
+        "== Hatch ch. 12: three-mass free-free chain (HATCH12-TDOF), m = k = 1, ζ = {ZETA} =="
+    );
     println!("Derived by #[lagrangian] at compile time:");
     print!("{}", ThreeMassChain::symbolic().linear_matrices());
     println!("M =\n{}", fmt_matrix(undamped.mass(), 4, "  "));
@@ -173,7 +175,9 @@ pub fn run(out: &Path) -> BoxResult<Report> {
     let input = |_t: f64, u: &mut [f64]| u.copy_from_slice(&FORCE);
     let dp_s = simulate_dormand_prince(&model, &tight, &Z0, &V0, input, 0.0, &SAMPLE_TIMES)?;
     let max_difference = max_abs_diff(&closed_s, &dp_s);
-    println!("Step response z(t), closed form (cf) vs Dormand–Prince rtol = atol = {TIGHT:e} (dp):");
+    println!(
+        "Step response z(t), closed form (cf) vs Dormand–Prince rtol = atol = {TIGHT:e} (dp):"
+    );
     println!(
         "  {:>5}  {:>13} {:>13}  {:>13} {:>13}  {:>13} {:>13}",
         "t (s)", "z1 cf", "z1 dp", "z2 cf", "z2 dp", "z3 cf", "z3 dp"

@@ -110,20 +110,37 @@ pub fn run(out: &Path) -> BoxResult<Report> {
             modes.eigenvalues()[r],
             w[r],
             hz[r],
-            fmt_vec(&modes.mode_shapes().column(r).iter().copied().collect::<Vec<_>>(), 7)
+            fmt_vec(
+                &modes
+                    .mode_shapes()
+                    .column(r)
+                    .iter()
+                    .copied()
+                    .collect::<Vec<_>>(),
+                7
+            )
         );
     }
     let reduction = model.rigid_body_reduction()?;
     let reduced = reduction.model();
     let reduced_modes = reduced.modes()?;
     println!("Zero angular momentum I1 θ1 + I2 θ2 + I3 θ3 = 0, θ = C θ' (θ3 eliminated):");
-    println!("C =\n{}", fmt_matrix(reduction.constraint_matrix(), 7, "  "));
+    println!(
+        "C =\n{}",
+        fmt_matrix(reduction.constraint_matrix(), 7, "  ")
+    );
     println!("M' = Cᵀ M C =\n{}", fmt_matrix(reduced.mass(), 7, "  "));
-    println!("K' = Cᵀ K C =\n{}", fmt_matrix(reduced.stiffness(), 7, "  "));
+    println!(
+        "K' = Cᵀ K C =\n{}",
+        fmt_matrix(reduced.stiffness(), 7, "  ")
+    );
     println!(
         "  reduced ω² = {} (the full model's nonzero ω²: {})",
         fmt_dvec(reduced_modes.eigenvalues(), 7),
-        fmt_vec(&modes.eigenvalues().as_slice()[modes.rigid_body_modes()..], 7)
+        fmt_vec(
+            &modes.eigenvalues().as_slice()[modes.rigid_body_modes()..],
+            7
+        )
     );
 
     // A torque step on disk 1 from rest, 0–20 s.
@@ -134,7 +151,10 @@ pub fn run(out: &Path) -> BoxResult<Report> {
         &[Load::step([TORQUE, 0.0, 0.0])],
         &times,
     )?;
-    let rigid: Vec<f64> = times.iter().map(|t| TORQUE * t * t / (2.0 * total)).collect();
+    let rigid: Vec<f64> = times
+        .iter()
+        .map(|t| TORQUE * t * t / (2.0 * total))
+        .collect();
     let mut rigid_rotation_error = 0.0f64;
     let mut vibration_momentum = 0.0f64;
     let mut vibration_amplitude = 0.0f64;
@@ -167,8 +187,12 @@ pub fn run(out: &Path) -> BoxResult<Report> {
         })
         .collect();
     absolute.push(
-        Series::line("rigid rotation τt²/(2ΣI)", xy(&times, rigid.iter().copied()), colors[5])
-            .styled(Style::Dashed),
+        Series::line(
+            "rigid rotation τt²/(2ΣI)",
+            xy(&times, rigid.iter().copied()),
+            colors[5],
+        )
+        .styled(Style::Dashed),
     );
     let relative: Vec<Series> = (0..3)
         .map(|i| {
@@ -176,23 +200,29 @@ pub fn run(out: &Path) -> BoxResult<Report> {
                 format!("θ{} − θ_rb", i + 1),
                 xy(
                     &times,
-                    response.displacements.iter().zip(&rigid).map(|(q, rb)| q[i] - rb),
+                    response
+                        .displacements
+                        .iter()
+                        .zip(&rigid)
+                        .map(|(q, rb)| q[i] - rb),
                 ),
                 colors[i],
             )
         })
         .collect();
-    let plots = vec![Figure::new(
-        "Torque step on disk 1, free-free shaft: rigid rotation and vibration",
-        "time (s)",
-        vec![
-            Panel::new("rotation (rad)", absolute).legend(SeriesLabelPosition::UpperLeft),
-            Panel::new("vibration about it (rad)", relative)
-                .y_range(-0.8, 2.3)
-                .legend(SeriesLabelPosition::UpperRight),
-        ],
-    )
-    .save(out, "torque_step.png")?];
+    let plots = vec![
+        Figure::new(
+            "Torque step on disk 1, free-free shaft: rigid rotation and vibration",
+            "time (s)",
+            vec![
+                Panel::new("rotation (rad)", absolute).legend(SeriesLabelPosition::UpperLeft),
+                Panel::new("vibration about it (rad)", relative)
+                    .y_range(-0.8, 2.3)
+                    .legend(SeriesLabelPosition::UpperRight),
+            ],
+        )
+        .save(out, "torque_step.png")?,
+    ];
 
     let report = Report {
         eigenvalues: modes.eigenvalues().iter().copied().collect(),

@@ -124,14 +124,25 @@ pub fn run(out: &Path) -> BoxResult<Report> {
             w[r],
             w[r] / wn,
             hz[r],
-            fmt_vec(&modes.mode_shapes().column(r).iter().copied().collect::<Vec<_>>(), 7)
+            fmt_vec(
+                &modes
+                    .mode_shapes()
+                    .column(r)
+                    .iter()
+                    .copied()
+                    .collect::<Vec<_>>(),
+                7
+            )
         );
     }
 
     let mut main_mass = Vec::new();
     let mut absorber = Vec::new();
     println!("Amplitudes per static deflection F1/k1 (negative: out of phase with the force):");
-    println!("  {:>5}  {:>13}  {:>13}  {:>13}", "r", "X1 k1/F1", "X2 k1/F1", "alone");
+    println!(
+        "  {:>5}  {:>13}  {:>13}  {:>13}",
+        "r", "X1 k1/F1", "X2 k1/F1", "alone"
+    );
     for &r in &SAMPLE_RATIOS {
         let x = amplitudes(&with, k1, r * wn)?;
         let alone = if (r - 1.0).abs() < 1e-12 {
@@ -155,13 +166,21 @@ pub fn run(out: &Path) -> BoxResult<Report> {
 
     // The FRF on a grid that steps around r = 1 (where the main mass alone is singular).
     let r_max = 2.5;
-    let ratios: Vec<f64> = (0..1000).map(|k| (k as f64 + 0.5) * r_max / 1000.0).collect();
+    let ratios: Vec<f64> = (0..1000)
+        .map(|k| (k as f64 + 0.5) * r_max / 1000.0)
+        .collect();
     let omegas: Vec<f64> = ratios.iter().map(|r| r * wn).collect();
     let h_with = frf_direct(&with, &omegas, FrfKind::Receptance)?;
     let h_without = frf_direct(&without, &omegas, FrfKind::Receptance)?;
-    let x1: Vec<f64> = (0..ratios.len()).map(|k| h_with.entry(k, 0, 0).re * k1).collect();
-    let x2: Vec<f64> = (0..ratios.len()).map(|k| h_with.entry(k, 1, 0).re * k1).collect();
-    let x0: Vec<f64> = (0..ratios.len()).map(|k| h_without.entry(k, 0, 0).re * k1).collect();
+    let x1: Vec<f64> = (0..ratios.len())
+        .map(|k| h_with.entry(k, 0, 0).re * k1)
+        .collect();
+    let x2: Vec<f64> = (0..ratios.len())
+        .map(|k| h_with.entry(k, 1, 0).re * k1)
+        .collect();
+    let x0: Vec<f64> = (0..ratios.len())
+        .map(|k| h_without.entry(k, 0, 0).re * k1)
+        .collect();
     let rows: Vec<Vec<f64>> = (0..ratios.len())
         .map(|k| vec![ratios[k], x1[k], x2[k], x0[k]])
         .collect();
@@ -171,37 +190,49 @@ pub fn run(out: &Path) -> BoxResult<Report> {
         &["r", "X1k1/F1", "X2k1/F1", "X1k1/F1 without absorber"],
         &rows,
     )?];
-    data.push(common::write_file(out, "frf_with_absorber.csv", |w| h_with.write_csv(w))?);
+    data.push(common::write_file(out, "frf_with_absorber.csv", |w| {
+        h_with.write_csv(w)
+    })?);
 
     let colors = common::PALETTE;
     let bands = vec![(band_edges[0], band_edges[1]), (band_edges[2], r_max)];
-    let plots = vec![Figure::new(
-        "Vibration absorber, μ = 0.2, ωa = ωn: main-mass response",
-        "frequency ratio r = ω/ωn",
-        vec![
-            Panel::new(
-                "|X1 k1 / F1|",
-                vec![
-                    Series::line("main mass alone", xy(&ratios, x0.iter().map(|v| v.abs())), colors[5])
+    let plots = vec![
+        Figure::new(
+            "Vibration absorber, μ = 0.2, ωa = ωn: main-mass response",
+            "frequency ratio r = ω/ωn",
+            vec![
+                Panel::new(
+                    "|X1 k1 / F1|",
+                    vec![
+                        Series::line(
+                            "main mass alone",
+                            xy(&ratios, x0.iter().map(|v| v.abs())),
+                            colors[5],
+                        )
                         .styled(Style::Dashed),
-                    Series::line("with absorber", xy(&ratios, x1.iter().map(|v| v.abs())), colors[0]),
-                ],
-            )
-            .y_range(0.0, 6.0)
-            .bands("satisfactory: |X1 k1/F1| ≤ 1", bands.clone()),
-            Panel::new(
-                "|X2 k1 / F1|",
-                vec![Series::line(
-                    "absorber mass",
-                    xy(&ratios, x2.iter().map(|v| v.abs())),
-                    colors[1],
-                )],
-            )
-            .y_range(0.0, 15.0)
-            .bands("satisfactory band", bands),
-        ],
-    )
-    .save(out, "absorber_frf.png")?];
+                        Series::line(
+                            "with absorber",
+                            xy(&ratios, x1.iter().map(|v| v.abs())),
+                            colors[0],
+                        ),
+                    ],
+                )
+                .y_range(0.0, 6.0)
+                .bands("satisfactory: |X1 k1/F1| ≤ 1", bands.clone()),
+                Panel::new(
+                    "|X2 k1 / F1|",
+                    vec![Series::line(
+                        "absorber mass",
+                        xy(&ratios, x2.iter().map(|v| v.abs())),
+                        colors[1],
+                    )],
+                )
+                .y_range(0.0, 15.0)
+                .bands("satisfactory band", bands),
+            ],
+        )
+        .save(out, "absorber_frf.png")?,
+    ];
 
     let report = Report {
         natural_frequency_ratios: w.iter().map(|v| v / wn).collect(),

@@ -3,20 +3,20 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 #[allow(dead_code)]
-#[path = "../examples/three_dof_chain.rs"]
-mod three_dof_chain;
-#[allow(dead_code)]
-#[path = "../examples/vibration_absorber.rs"]
-mod vibration_absorber;
+#[path = "../examples/double_pendulum.rs"]
+mod double_pendulum;
 #[allow(dead_code)]
 #[path = "../examples/nonproportional_damping.rs"]
 mod nonproportional_damping;
 #[allow(dead_code)]
+#[path = "../examples/three_dof_chain.rs"]
+mod three_dof_chain;
+#[allow(dead_code)]
 #[path = "../examples/torsional_rigid_body.rs"]
 mod torsional_rigid_body;
 #[allow(dead_code)]
-#[path = "../examples/double_pendulum.rs"]
-mod double_pendulum;
+#[path = "../examples/vibration_absorber.rs"]
+mod vibration_absorber;
 
 use std::path::{Path, PathBuf};
 
@@ -30,8 +30,17 @@ fn check_plots(plots: &[PathBuf], expected: usize) {
     assert_eq!(plots.len(), expected, "{plots:?}");
     for p in plots {
         let bytes = std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-        assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n"), "{} is no PNG", p.display());
-        assert!(bytes.len() > 15_000, "{} is nearly empty ({} bytes)", p.display(), bytes.len());
+        assert!(
+            bytes.starts_with(b"\x89PNG\r\n\x1a\n"),
+            "{} is no PNG",
+            p.display()
+        );
+        assert!(
+            bytes.len() > 15_000,
+            "{} is nearly empty ({} bytes)",
+            p.display(),
+            bytes.len()
+        );
     }
 }
 
@@ -52,7 +61,11 @@ fn three_dof_chain_reproduces_hatch_chapter_12() {
     for (w, x) in r.natural_frequencies.iter().zip([0.0, 1.0, s3]) {
         assert!(close(*w, x, 1e-12), "ω = {w} vs {x}");
     }
-    for (f, x) in r.natural_frequencies_hz.iter().zip([0.0, 0.1591549, 0.2756644]) {
+    for (f, x) in r
+        .natural_frequencies_hz
+        .iter()
+        .zip([0.0, 0.1591549, 0.2756644])
+    {
         assert!(close(*f, x, 1e-7));
     }
     let xn = [
@@ -123,7 +136,11 @@ fn vibration_absorber_reproduces_meir_absorber() {
     let r = vibration_absorber::run(dir.path()).unwrap();
     let mu = 0.2;
     // r⁴ − 2.2 r² + 1 = 0.
-    for (w, x) in r.natural_frequency_ratios.iter().zip([0.8010883, 1.2483019]) {
+    for (w, x) in r
+        .natural_frequency_ratios
+        .iter()
+        .zip([0.8010883, 1.2483019])
+    {
         assert!(close(*w, x, 1e-7), "{w} vs {x}");
     }
     // The closed-form amplitudes (relative 1e-9; X1 = 0 and X2 = −1/μ at r = 1).
@@ -131,8 +148,14 @@ fn vibration_absorber_reproduces_meir_absorber() {
         let s = ratio * ratio;
         let d = (1.0 + mu - s) * (1.0 - s) - mu;
         let (x1, x2) = ((1.0 - s) / d, 1.0 / d);
-        assert!(close(r.main_mass[k], x1, 1e-9 * x1.abs().max(1.0)), "X1 at r = {ratio}");
-        assert!(close(r.absorber[k], x2, 1e-9 * x2.abs()), "X2 at r = {ratio}");
+        assert!(
+            close(r.main_mass[k], x1, 1e-9 * x1.abs().max(1.0)),
+            "X1 at r = {ratio}"
+        );
+        assert!(
+            close(r.absorber[k], x2, 1e-9 * x2.abs()),
+            "X2 at r = {ratio}"
+        );
     }
     assert!(r.main_mass[3].abs() < 1e-12 && close(r.absorber[3], -1.0 / mu, 1e-12));
     // Band edges: |1 − s| = |D(s)| gives s = 1 + μ and s² − (3 + μ)s + 2 = 0.
@@ -146,7 +169,10 @@ fn vibration_absorber_reproduces_meir_absorber() {
         assert!(close(*e, x, 1e-9), "band edge {e} vs {x}");
     }
     check_plots(&r.plots, 1);
-    check_files(dir.path(), &["frf.csv", "frf_with_absorber.csv", "report.json"]);
+    check_files(
+        dir.path(),
+        &["frf.csv", "frf_with_absorber.csv", "report.json"],
+    );
 }
 
 #[test]
@@ -201,7 +227,10 @@ fn torsional_rigid_body_reproduces_meir_torsion_rbm() {
     }
     // C, M', K' of CASES.md.
     let c = [[1.0, 0.0], [0.0, 1.0], [-i1 / i3, -i2 / i3]];
-    let m = [[i1 * (i1 + i3) / i3, i1 * i2 / i3], [i1 * i2 / i3, i2 * (i2 + i3) / i3]];
+    let m = [
+        [i1 * (i1 + i3) / i3, i1 * i2 / i3],
+        [i1 * i2 / i3, i2 * (i2 + i3) / i3],
+    ];
     let k12 = (-k1 * i3 * i3 + k2 * i1 * (i2 + i3)) / (i3 * i3);
     let k = [
         [(k1 * i3 * i3 + k2 * i1 * i1) / (i3 * i3), k12],
@@ -210,7 +239,10 @@ fn torsional_rigid_body_reproduces_meir_torsion_rbm() {
     for a in 0..2 {
         for b in 0..2 {
             assert!(close(r.reduced_mass[a][b], m[a][b], 1e-10), "M'[{a}][{b}]");
-            assert!(close(r.reduced_stiffness[a][b], k[a][b], 1e-10), "K'[{a}][{b}]");
+            assert!(
+                close(r.reduced_stiffness[a][b], k[a][b], 1e-10),
+                "K'[{a}][{b}]"
+            );
         }
     }
     for a in 0..3 {
@@ -232,7 +264,11 @@ fn torsional_rigid_body_reproduces_meir_torsion_rbm() {
     }
     // The torque step: the inertia-weighted mean rotation is exactly τt²/(2ΣI), and the
     // vibration about it carries no angular momentum.
-    assert!(r.rigid_rotation_error < 1e-10, "{:e}", r.rigid_rotation_error);
+    assert!(
+        r.rigid_rotation_error < 1e-10,
+        "{:e}",
+        r.rigid_rotation_error
+    );
     assert!(r.vibration_momentum < 1e-10, "{:e}", r.vibration_momentum);
     assert!(r.vibration_amplitude > 0.1 && r.vibration_amplitude < 3.0);
     check_plots(&r.plots, 1);
@@ -265,10 +301,22 @@ fn double_pendulum_reproduces_meir_dp_lagrange() {
     // Small amplitude: the linear model is the nonlinear one to within a few per cent of the
     // amplitude over 10 s; large amplitude: it is not. Energy conserved by the tight integrator.
     let (small, large) = (&r.comparisons[0], &r.comparisons[1]);
-    assert!(small.relative_deviation < 0.02, "{}", small.relative_deviation);
-    assert!(large.relative_deviation > 0.3, "{}", large.relative_deviation);
+    assert!(
+        small.relative_deviation < 0.02,
+        "{}",
+        small.relative_deviation
+    );
+    assert!(
+        large.relative_deviation > 0.3,
+        "{}",
+        large.relative_deviation
+    );
     for c in &r.comparisons {
-        assert!(c.relative_energy_drift < 1e-8, "{:e}", c.relative_energy_drift);
+        assert!(
+            c.relative_energy_drift < 1e-8,
+            "{:e}",
+            c.relative_energy_drift
+        );
     }
     // E(0) = m g [L1 (1 − cos a) + L2/2 (1 − cos a)] for θ(0) = a·[1, 1] at rest.
     for c in &r.comparisons {

@@ -104,7 +104,10 @@ pub fn fmt_matrix(m: &DMatrix<f64>, prec: usize, indent: &str) -> String {
 
 /// A vector as `[a, b, c]` with `prec` decimals.
 pub fn fmt_vec(v: &[f64], prec: usize) -> String {
-    let cells: Vec<String> = v.iter().map(|x| format!("{:.*}", prec, clean(*x))).collect();
+    let cells: Vec<String> = v
+        .iter()
+        .map(|x| format!("{:.*}", prec, clean(*x)))
+        .collect();
     format!("[{}]", cells.join(", "))
 }
 
@@ -371,8 +374,14 @@ impl Figure {
             let stroke = color.stroke_width(2);
             let drawn = match s.style {
                 Style::Markers => {
-                    let inside = s.points.iter().copied().filter(|p| (y0..=y1).contains(&p.1));
-                    chart.draw_series(inside.map(move |p| Circle::new(p, 3, color.stroke_width(1))))?
+                    let inside = s
+                        .points
+                        .iter()
+                        .copied()
+                        .filter(|p| (y0..=y1).contains(&p.1));
+                    chart.draw_series(
+                        inside.map(move |p| Circle::new(p, 3, color.stroke_width(1))),
+                    )?
                 }
                 style => {
                     // Runs of points inside the y range, each extended by its out-of-range
@@ -385,7 +394,8 @@ impl Figure {
                         )?
                     } else {
                         chart.draw_series(
-                            runs.into_iter().map(move |run| PathElement::new(run, stroke)),
+                            runs.into_iter()
+                                .map(move |run| PathElement::new(run, stroke)),
                         )?
                     }
                 }
