@@ -212,7 +212,7 @@ pub fn run(out: &Path) -> BoxResult<Report> {
         .collect();
     let plots = vec![
         Figure::new(
-            "Torque step on disk 1, free-free shaft: rigid rotation and vibration",
+            "A torque step on disk 1 of a free-free shaft: rigid rotation and vibration",
             "time (s)",
             vec![
                 Panel::new("rotation (rad)", absolute).legend(SeriesLabelPosition::UpperLeft),

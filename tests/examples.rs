@@ -1,6 +1,11 @@
 //! The examples, run as tests: each example's `run` writes into a temporary folder, and its key
 //! numbers are checked against CASES.md, and its plots against being there and non-trivial.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
+// Matrix entries are compared by index, as the formulas of CASES.md are written.
+#![allow(clippy::needless_range_loop)]
+// Each example is a standalone program that brings its own `examples/common/mod.rs`; included
+// here side by side, that file is compiled once per example.
+#![allow(clippy::duplicate_mod)]
 
 #[allow(dead_code)]
 #[path = "../examples/double_pendulum.rs"]

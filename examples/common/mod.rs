@@ -133,7 +133,7 @@ fn clean(x: f64) -> f64 {
 fn tick(x: f64, span: f64) -> String {
     if x.abs() <= 1e-9 * span {
         "0".into()
-    } else if span < 1e-3 || span >= 1e6 {
+    } else if !(1e-3..1e6).contains(&span) {
         format!("{x:.1e}")
     } else {
         format!("{}", (x * 1e6).round() / 1e6)
