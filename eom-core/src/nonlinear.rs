@@ -161,6 +161,8 @@ pub fn solve_mass(
     Ok(())
 }
 
+// Dense factorizations read best with explicit indices.
+#[allow(clippy::needless_range_loop)]
 /// [`solve_mass`] for a size known at compile time (the generated code's): `M x = b` with `M`
 /// symmetric (both triangles filled), Cholesky first, Gaussian elimination with partial pivoting
 /// if a pivot is not positive, on stack arrays — no allocation. `rhs` becomes x.
