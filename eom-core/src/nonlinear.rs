@@ -10,6 +10,7 @@ pub const SINGULAR_PIVOT: f64 = f64::EPSILON;
 
 /// Every entry of `values` finite and `values.len() == names.len()`; errors name the entry
 /// (`what` is `"coordinate"`, `"velocity"` or `"input"`).
+#[inline]
 pub fn check_vector(what: &'static str, names: &[&str], values: &[f64]) -> Result<(), Error> {
     if values.len() != names.len() {
         return Err(Error::DimensionMismatch {
@@ -34,6 +35,7 @@ pub fn check_vector(what: &'static str, names: &[&str], values: &[f64]) -> Resul
 }
 
 /// A finite time, or an error.
+#[inline]
 pub fn check_time(t: f64) -> Result<(), Error> {
     if t.is_finite() {
         Ok(())
@@ -166,6 +168,7 @@ pub fn solve_mass(
 /// [`solve_mass`] for a size known at compile time (the generated code's): `M x = b` with `M`
 /// symmetric (both triangles filled), Cholesky first, Gaussian elimination with partial pivoting
 /// if a pivot is not positive, on stack arrays — no allocation. `rhs` becomes x.
+#[inline]
 pub fn solve_mass_array<const N: usize>(
     mass: &[[f64; N]; N],
     rhs: &mut [f64; N],

@@ -255,6 +255,7 @@ fn describe(errors: &[crate::lower::LowerError]) -> Error {
 }
 
 /// Every parameter finite, or an error naming the first that is not.
+#[inline]
 pub fn check_parameters(names: &[&str], values: &[f64]) -> Result<(), Error> {
     for (name, &value) in names.iter().zip(values) {
         if !value.is_finite() {
@@ -269,6 +270,7 @@ pub fn check_parameters(names: &[&str], values: &[f64]) -> Result<(), Error> {
 
 /// `|f_i| ≤ EQUILIBRIUM_TOLERANCE · s_i` for every coordinate, or an error naming the first
 /// that fails with its residual and scale.
+#[inline]
 pub fn check_equilibrium(
     coordinates: &[&str],
     residual: &[f64],
