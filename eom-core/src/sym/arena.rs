@@ -665,26 +665,6 @@ impl Arena {
         }
     }
 
-    /// True when `e` contains the symbol `s`.
-    pub fn depends_on(&self, e: ExprId, s: SymbolId) -> bool {
-        let target = self.symbol_exprs[s.index()];
-        if e < target {
-            return false;
-        }
-        let mut stack = vec![e];
-        let mut seen = rustc_hash::FxHashSet::default();
-        while let Some(x) = stack.pop() {
-            if x == target {
-                return true;
-            }
-            if x < target || !seen.insert(x) {
-                continue;
-            }
-            stack.extend(self.children(x));
-        }
-        false
-    }
-
     /// Distributes products over sums and expands positive integer powers of sums (up to the
     /// 8th), collecting like terms: the polynomial normal form used to present the linearized
     /// matrices.
