@@ -241,12 +241,7 @@ pub fn run(out: &Path) -> BoxResult<Report> {
         data,
     };
     let json = common::write_json(out, "report.json", &report)?;
-    println!("Wrote to {}:", out.display());
-    for p in report.data.iter().chain(&report.plots).chain([&json]) {
-        if let Some(name) = p.file_name() {
-            println!("  {}", name.to_string_lossy());
-        }
-    }
+    common::print_written(out, report.data.iter().chain(&report.plots).chain([&json]));
     Ok(report)
 }
 

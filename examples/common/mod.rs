@@ -59,6 +59,16 @@ pub fn write_file(
     Ok(path)
 }
 
+/// Says where the files went: the folder, then each file's name.
+pub fn print_written<'a>(dir: &Path, files: impl IntoIterator<Item = &'a PathBuf>) {
+    println!("Wrote to {}:", dir.display());
+    for p in files {
+        if let Some(name) = p.file_name() {
+            println!("  {}", name.to_string_lossy());
+        }
+    }
+}
+
 /// Writes `value` as pretty JSON into `dir/name`.
 pub fn write_json<T: Serialize>(dir: &Path, name: &str, value: &T) -> BoxResult<PathBuf> {
     let text = serde_json::to_string_pretty(value)?;
