@@ -42,8 +42,8 @@ pub mod state_space;
 pub mod __private {
     pub use crate::lagrange::runtime::{check_equilibrium, check_parameters};
     pub use crate::nonlinear::{
-        assemble_operating_point, check_time, check_vector, newton_equilibrium, solve_mass,
-        solve_mass_array,
+        all_finite, assemble_operating_point, check_time, check_vector, newton_equilibrium,
+        solve_mass, solve_mass_array,
     };
 }
 

@@ -8,6 +8,17 @@ use nalgebra::{DMatrix, DVector};
 /// Relative pivot below which the mass matrix counts as singular: `pivot ≤ ε·n·max|M_ii|`.
 pub const SINGULAR_PIVOT: f64 = f64::EPSILON;
 
+/// Whether every value is finite, without a branch per value: `Σ 0·x` is 0 when every `x` is
+/// finite and NaN as soon as one is NaN or infinite. The generated code tests this first and
+/// calls the checks that name the value at fault only when it fails.
+#[inline]
+pub fn all_finite(values: &[f64]) -> bool {
+    values
+        .iter()
+        .fold(0.0f64, |acc, &x| acc + x * 0.0)
+        .is_finite()
+}
+
 /// Every entry of `values` finite and `values.len() == names.len()`; errors name the entry
 /// (`what` is `"coordinate"`, `"velocity"` or `"input"`).
 #[inline]

@@ -5,7 +5,7 @@
 //!
 //! Invariant of the slicing below: a tape has exactly the roots it was compiled from (`2n` then
 //! one per entry for a linearization, `n(n+1)/2 + n` for the accelerations), and the generated
-//! code indexes `q`, `dq`, `u` only after `check_vector` has checked their lengths.
+//! code indexes `q`, `dq`, `u` only after their lengths are checked (`read_inputs`).
 
 use super::derive::Derivation;
 use super::program::{LinearizationProgram, MatrixKind, NonlinearProgram, Variable, variables};
@@ -41,41 +41,64 @@ impl Emitter<'_> {
         roots
     }
 
-    fn read_parameters(&mut self) {
+    /// Binds the parameters and the `q`, `dq`, `u`, `t` asked for, after checking them: one
+    /// branch-free test (lengths, and `Σ 0·x` finite, which holds exactly when every value is
+    /// finite) on the hot path; only when it fails, the checks that name the value at fault.
+    fn read_inputs(&mut self, q: bool, dq: bool, u: bool, t: bool) {
+        let n = self.d.coordinates.len();
+        let r = self.d.inputs.len();
         for (k, p) in self.d.parameters.iter().enumerate() {
             let _ = writeln!(self.out, "let __p{k}: f64 = self.{p};");
         }
-        let values: Vec<String> = (0..self.d.parameters.len())
+        let parameters: Vec<String> = (0..self.d.parameters.len())
             .map(|k| format!("__p{k}"))
             .collect();
-        let _ = writeln!(
-            self.out,
-            "__eom::__private::check_parameters(Self::PARAMETERS, &[{}])?;",
-            values.join(", ")
-        );
-    }
-
-    /// Checks and binds `q`, `dq`, `u`, `t` as asked.
-    fn read_state(&mut self, q: bool, dq: bool, u: bool, t: bool) {
-        let n = self.d.coordinates.len();
-        let r = self.d.inputs.len();
+        let mut scalars = parameters.clone();
         if t {
-            self.line("__eom::__private::check_time(t)?; let __time: f64 = t;");
+            scalars.push("t".to_string());
         }
-        for (flag, what, names, slice, prefix, count) in [
+        let vectors = [
             (q, "coordinate", "Self::COORDINATES", "q", "__q", n),
             (dq, "velocity", "Self::COORDINATES", "dq", "__v", n),
             (u, "input", "Self::INPUTS", "u", "__u", r),
-        ] {
-            if !flag {
-                continue;
+        ];
+        let mut fast = vec![format!(
+            "__eom::__private::all_finite(&[{}])",
+            scalars.join(", ")
+        )];
+        for &(flag, _, _, slice, _, count) in &vectors {
+            if flag {
+                fast.push(format!(
+                    "{slice}.len() == {count} && __eom::__private::all_finite({slice})"
+                ));
             }
-            let _ = writeln!(
-                self.out,
-                "__eom::__private::check_vector({what:?}, {names}, {slice})?;"
-            );
-            for i in 0..count {
-                let _ = writeln!(self.out, "let {prefix}{i}: f64 = {slice}[{i}];");
+        }
+        let _ = writeln!(self.out, "if !({}) {{", fast.join(" && "));
+        let _ = writeln!(
+            self.out,
+            "__eom::__private::check_parameters(Self::PARAMETERS, &[{}])?;",
+            parameters.join(", ")
+        );
+        if t {
+            self.line("__eom::__private::check_time(t)?;");
+        }
+        for &(flag, what, names, slice, _, _) in &vectors {
+            if flag {
+                let _ = writeln!(
+                    self.out,
+                    "__eom::__private::check_vector({what:?}, {names}, {slice})?;"
+                );
+            }
+        }
+        self.line("}");
+        if t {
+            self.line("let __time: f64 = t;");
+        }
+        for &(flag, _, _, slice, prefix, count) in &vectors {
+            if flag {
+                for i in 0..count {
+                    let _ = writeln!(self.out, "let {prefix}{i}: f64 = {slice}[{i}];");
+                }
             }
         }
     }
@@ -170,7 +193,7 @@ pub fn emit_impl(d: &mut Derivation, ty: &str, krate: &str) -> String {
 
     // equilibrium()
     e.line("fn equilibrium(&self) -> ::core::result::Result<__eom::nalgebra::DVector<f64>, __eom::Error> {");
-    e.read_parameters();
+    e.read_inputs(false, false, false, false);
     if let Some(tape) = &nonlinear.equilibrium {
         let roots = e.tape(tape, "__e");
         let _ = writeln!(
@@ -188,8 +211,7 @@ pub fn emit_impl(d: &mut Derivation, ty: &str, krate: &str) -> String {
 
     // linearize_at()
     e.line("fn linearize_at(&self, q: &[f64], u: &[f64]) -> ::core::result::Result<__eom::OperatingPoint, __eom::Error> {");
-    e.read_parameters();
-    e.read_state(true, false, true, false);
+    e.read_inputs(true, false, true, false);
     let roots = e.tape(&nonlinear.operating_point.tape, "__t");
     e.assemble_linear(&nonlinear.operating_point, &roots);
     let _ = writeln!(
@@ -204,7 +226,7 @@ pub fn emit_impl(d: &mut Derivation, ty: &str, krate: &str) -> String {
     e.line("fn linearize(&self) -> ::core::result::Result<__eom::LinearModel, __eom::Error> {");
     match LinearizationProgram::new(d) {
         Some(program) => {
-            e.read_parameters();
+            e.read_inputs(false, false, false, false);
             let roots = e.tape(&program.tape, "__t");
             let _ = writeln!(
                 e.out,
@@ -228,8 +250,7 @@ pub fn emit_impl(d: &mut Derivation, ty: &str, krate: &str) -> String {
 
     // mass_matrix_at()
     e.line("fn mass_matrix_at(&self, q: &[f64]) -> ::core::result::Result<__eom::nalgebra::DMatrix<f64>, __eom::Error> {");
-    e.read_parameters();
-    e.read_state(true, false, false, false);
+    e.read_inputs(true, false, false, false);
     let roots = e.tape(&nonlinear.mass, "__t");
     let _ = writeln!(
         e.out,
@@ -241,8 +262,7 @@ pub fn emit_impl(d: &mut Derivation, ty: &str, krate: &str) -> String {
 
     // forcing_at()
     e.line("fn forcing_at(&self, t: f64, q: &[f64], dq: &[f64], u: &[f64]) -> ::core::result::Result<__eom::nalgebra::DVector<f64>, __eom::Error> {");
-    e.read_parameters();
-    e.read_state(true, true, true, true);
+    e.read_inputs(true, true, true, true);
     let roots = e.tape(&nonlinear.forcing, "__t");
     let _ = writeln!(
         e.out,
@@ -253,8 +273,7 @@ pub fn emit_impl(d: &mut Derivation, ty: &str, krate: &str) -> String {
 
     // generalized_forces()
     e.line("fn generalized_forces(&self, t: f64, q: &[f64], dq: &[f64], u: &[f64]) -> ::core::result::Result<__eom::nalgebra::DVector<f64>, __eom::Error> {");
-    e.read_parameters();
-    e.read_state(true, true, true, true);
+    e.read_inputs(true, true, true, true);
     let roots = e.tape(&nonlinear.generalized_forces, "__t");
     let _ = writeln!(
         e.out,
@@ -265,8 +284,7 @@ pub fn emit_impl(d: &mut Derivation, ty: &str, krate: &str) -> String {
 
     // accelerations()
     e.line("fn accelerations(&self, t: f64, q: &[f64], dq: &[f64], u: &[f64]) -> ::core::result::Result<__eom::nalgebra::DVector<f64>, __eom::Error> {");
-    e.read_parameters();
-    e.read_state(true, true, true, true);
+    e.read_inputs(true, true, true, true);
     let roots = e.tape(&nonlinear.accelerations, "__t");
     let upper = n * (n + 1) / 2;
     let _ = writeln!(e.out, "let mut __mass = [[0.0f64; {n}]; {n}];");
@@ -284,8 +302,7 @@ pub fn emit_impl(d: &mut Derivation, ty: &str, krate: &str) -> String {
     e.line(
         "fn energy(&self, q: &[f64], dq: &[f64]) -> ::core::result::Result<f64, __eom::Error> {",
     );
-    e.read_parameters();
-    e.read_state(true, true, false, false);
+    e.read_inputs(true, true, false, false);
     let roots = e.tape(&nonlinear.energy, "__t");
     let _ = writeln!(e.out, "::core::result::Result::Ok({})", roots[0]);
     e.line("}");
