@@ -9,6 +9,8 @@ pub mod program;
 pub mod runtime;
 pub mod spec;
 pub mod text;
+#[cfg(feature = "numeric")]
+pub mod worker;
 
 pub use derive::{Derivation, ExprMatrix, LinearizedMatrices};
 pub use spec::ModelSpec;

@@ -18,6 +18,7 @@ use super::program::{
 };
 use super::spec::ModelSpec;
 use super::text::SymbolicText;
+use super::worker::on_derivation_thread;
 use crate::nonlinear::{
     OperatingPoint, assemble_operating_point, check_time, check_vector, solve_mass,
 };
@@ -43,15 +44,8 @@ impl RuntimeModel {
         // stack holds the deepest input the language accepts.
         let attribute = attribute.to_string();
         let parameters: Vec<String> = parameters.iter().map(|p| (*p).to_string()).collect();
-        let worker = std::thread::Builder::new()
-            .name("eom-derive".to_string())
-            .stack_size(DERIVATION_STACK)
-            .spawn(move || derive_from_text(&attribute, &parameters))
-            .map_err(|e| Error::Derivation {
-                message: format!("could not start the derivation thread: {e}"),
-            })?;
-        let derivation = worker.join().map_err(|_| Error::Derivation {
-            message: "the derivation panicked (a bug in eom: please report the model)".to_string(),
+        let derivation = on_derivation_thread(attribute.len(), move || {
+            derive_from_text(&attribute, &parameters)
         })??;
         let program = LinearizationProgram::new(&derivation);
         Ok(RuntimeModel {
@@ -212,9 +206,6 @@ impl NonlinearRuntime {
         assemble_operating_point(&values, &self.program.operating_point.entries, &c, &i, q, u)
     }
 }
-
-/// Stack of the derivation thread: room for [`MAX_NESTING`](crate::lower::MAX_NESTING) levels.
-const DERIVATION_STACK: usize = 1 << 30;
 
 fn derive_from_text(attribute: &str, parameters: &[String]) -> Result<Derivation, Error> {
     let tokens: proc_macro2::TokenStream = attribute.parse().map_err(|e| Error::Derivation {
