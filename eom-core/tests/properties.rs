@@ -243,4 +243,50 @@ proptest! {
         let second = { let p = parse(&text); p.arena.to_text(p.expr) };
         prop_assert_eq!(first, second);
     }
+
+    #[test]
+    fn expanded_flag_means_expand_changes_nothing(text in expression()) {
+        let mut p = parse(&text);
+        let mut nodes = vec![p.expr];
+        let mut k = 0;
+        while k < nodes.len() {
+            let children = p.arena.children(nodes[k]);
+            nodes.extend(children);
+            k += 1;
+        }
+        for e in nodes {
+            if p.arena.is_expanded(e) {
+                // Rebuilt without the flag's shortcut: the full expansion of every child.
+                let again = p.arena.substitute(e, &Substitution::default());
+                prop_assert_eq!(again, e);
+                let expanded = p.arena.expand(e);
+                prop_assert_eq!(expanded, e, "{} is flagged expanded", p.arena.to_text(e));
+            }
+        }
+        let expanded = p.arena.expand(p.expr);
+        prop_assert!(p.arena.is_expanded(expanded), "the expansion of {text} is not flagged expanded: {}", p.arena.to_text(expanded));
+    }
+
+    #[test]
+    fn symbol_masks_hold_every_symbol_of_a_node(text in expression()) {
+        let mut p = parse(&text);
+        let expanded = p.arena.expand(p.expr);
+        for root in [p.expr, expanded] {
+            let mut stack = vec![root];
+            let mut symbols = Vec::new();
+            while let Some(e) = stack.pop() {
+                if let Some(s) = p.arena.as_symbol(e) {
+                    symbols.push(s);
+                }
+                stack.extend(p.arena.children(e));
+            }
+            for s in symbols {
+                prop_assert!(p.arena.may_contain(root, s), "{}: mask misses {}", text, p.arena.symbol_name(s));
+            }
+        }
+        // A symbol that is absent: its derivative is 0 and the mask may say so.
+        let absent = p.arena.symbol("absent_symbol");
+        let s = p.arena.as_symbol(absent).unwrap_or_else(|| panic!("a symbol"));
+        prop_assert_eq!(p.arena.diff(p.expr, s), p.arena.zero());
+    }
 }

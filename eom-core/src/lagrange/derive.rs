@@ -495,6 +495,9 @@ impl Derivation {
             let mut out = vec![vec![zero; n]; n];
             for i in 0..n {
                 for j in 0..n {
+                    if m[i][j] == zero && m[j][i] == zero {
+                        continue;
+                    }
                     let other = if skew { a.neg(m[j][i]) } else { m[j][i] };
                     let s = a.add2(m[i][j], other);
                     let s = a.scale(s, half.checked_mul(sign).unwrap_or(half));
@@ -516,26 +519,17 @@ impl Derivation {
                     .collect()
             })
             .collect();
-        let mass = self
-            .mass_matrix
-            .clone()
-            .iter()
-            .map(|row| {
-                row.iter()
-                    .map(|&e| {
-                        let s = a.substitute(e, &at);
-                        if expand { a.expand(s) } else { s }
-                    })
-                    .collect()
-            })
+        // M and the residual at the operating point, in one substitution (one memo).
+        let mut flat: Vec<ExprId> = self.mass_matrix.iter().flatten().copied().collect();
+        flat.extend(&f_rest);
+        let flat: Vec<ExprId> = a
+            .substitute_all(&flat, &at)
+            .into_iter()
+            .map(|s| if expand { a.expand(s) } else { s })
             .collect();
-        let residual: Vec<ExprId> = f_rest
-            .iter()
-            .map(|&e| {
-                let s = a.substitute(e, &at);
-                if expand { a.expand(s) } else { s }
-            })
-            .collect();
+        let (mass_flat, residual) = flat.split_at(n * n);
+        let mass: ExprMatrix = mass_flat.chunks(n.max(1)).map(<[ExprId]>::to_vec).collect();
+        let residual = residual.to_vec();
         let residual_scale = residual.iter().map(|&e| magnitude(a, e)).collect();
         LinearizedMatrices {
             mass,

@@ -6,10 +6,29 @@ use super::node::{ExprId, Func, Node, SymbolId};
 use super::rational::Rational;
 use rustc_hash::FxHashMap;
 
+/// Node flag: the node is its own expansion.
+const EXPANDED: u8 = 1;
+/// Node flag: the node contains `sin` or `cos`.
+const HAS_TRIG: u8 = 2;
+/// The largest integer power of a sum that `expand` multiplies out.
+const MAX_EXPANDED_POWER: i128 = 8;
+
+/// The bit of symbol `s` in the per-node symbol masks.
+pub fn symbol_bit(s: SymbolId) -> u64 {
+    1u64 << (s.0 % 64)
+}
+
 /// Owner of every expression node and symbol.
 #[derive(Debug, Clone)]
 pub struct Arena {
     nodes: Vec<Node>,
+    /// Per node, the symbols it contains as a 64-bit Bloom mask (bit `s mod 64` for symbol s):
+    /// a clear bit proves the symbol absent, so derivatives and substitutions skip the node.
+    masks: Vec<u64>,
+    /// Per node, [`EXPANDED`] and [`HAS_TRIG`].
+    flags: Vec<u8>,
+    /// `expand` of every node expanded so far.
+    expand_cache: FxHashMap<ExprId, ExprId>,
     index: FxHashMap<Node, ExprId>,
     symbols: Vec<String>,
     symbol_index: FxHashMap<String, SymbolId>,
@@ -18,7 +37,7 @@ pub struct Arena {
     pub(crate) diff_cache: FxHashMap<(ExprId, SymbolId), ExprId>,
     /// Whether sums apply the trigonometric identities of [`Arena::simplify_trig`] (off during
     /// ordinary construction: they cost more than they save inside the derivation).
-    combine_trig: bool,
+    pub(super) combine_trig: bool,
     zero: ExprId,
     one: ExprId,
     minus_one: ExprId,
@@ -37,6 +56,9 @@ impl Arena {
     pub fn new() -> Self {
         let mut arena = Arena {
             nodes: Vec::new(),
+            masks: Vec::new(),
+            flags: Vec::new(),
+            expand_cache: FxHashMap::default(),
             index: FxHashMap::default(),
             symbols: Vec::new(),
             symbol_index: FxHashMap::default(),
@@ -71,9 +93,78 @@ impl Arena {
             return id;
         }
         let id = ExprId(self.nodes.len() as u32);
+        let mask = self.mask_of(&node);
+        self.masks.push(mask);
+        let flags = self.flags_of(&node);
+        self.flags.push(flags);
         self.nodes.push(node.clone());
         self.index.insert(node, id);
         id
+    }
+
+    fn mask_of(&self, node: &Node) -> u64 {
+        let m = |e: &ExprId| self.masks[e.index()];
+        match node {
+            Node::Symbol(s) => symbol_bit(*s),
+            Node::Add { terms, .. } => terms.iter().fold(0, |acc, (t, _)| acc | m(t)),
+            Node::Mul { factors, .. } => factors.iter().fold(0, |acc, f| acc | m(f)),
+            Node::Pow(b, x) => m(b) | m(x),
+            Node::Func(_, a) => m(a),
+            Node::Number(_) | Node::Pi | Node::Undefined => 0,
+        }
+    }
+
+    fn flags_of(&self, node: &Node) -> u8 {
+        let f = |e: &ExprId| self.flags[e.index()];
+        let is_sum = |e: &ExprId| matches!(self.nodes[e.index()], Node::Add { .. });
+        match node {
+            Node::Number(_) | Node::Pi | Node::Undefined | Node::Symbol(_) => EXPANDED,
+            Node::Add { terms, .. } => terms.iter().fold(EXPANDED, |acc, (t, _)| {
+                (acc & f(t) & EXPANDED) | ((acc | f(t)) & HAS_TRIG)
+            }),
+            Node::Mul { factors, .. } => factors.iter().fold(EXPANDED, |acc, g| {
+                let expanded = if is_sum(g) { 0 } else { acc & f(g) & EXPANDED };
+                expanded | ((acc | f(g)) & HAS_TRIG)
+            }),
+            Node::Pow(b, x) => {
+                let small_power = is_sum(b)
+                    && matches!(self.nodes[x.index()], Node::Number(r) if r.is_integer() && r.numer() > 1 && r.numer() <= MAX_EXPANDED_POWER);
+                let expanded = if small_power {
+                    0
+                } else {
+                    f(b) & f(x) & EXPANDED
+                };
+                expanded | ((f(b) | f(x)) & HAS_TRIG)
+            }
+            Node::Func(func, a) => {
+                let trig = if matches!(func, Func::Sin | Func::Cos) {
+                    HAS_TRIG
+                } else {
+                    f(a) & HAS_TRIG
+                };
+                (f(a) & EXPANDED) | trig
+            }
+        }
+    }
+
+    /// True when `expand(e) = e`: no product of a sum and no small power of a sum inside.
+    pub fn is_expanded(&self, e: ExprId) -> bool {
+        self.flags[e.index()] & EXPANDED != 0
+    }
+
+    /// True when `e` contains a sine or a cosine.
+    pub fn has_trig(&self, e: ExprId) -> bool {
+        self.flags[e.index()] & HAS_TRIG != 0
+    }
+
+    /// The Bloom mask of the symbols in `e` (see [`symbol_bit`]).
+    pub fn symbol_mask(&self, e: ExprId) -> u64 {
+        self.masks[e.index()]
+    }
+
+    /// False when `e` certainly does not contain the symbol `x`.
+    pub fn may_contain(&self, e: ExprId, x: SymbolId) -> bool {
+        self.masks[e.index()] & symbol_bit(x) != 0
     }
 
     /// The node behind an id.
@@ -219,7 +310,7 @@ impl Arena {
 
     /// `c · e`, distributing over a sum.
     pub fn scale(&mut self, e: ExprId, c: Rational) -> ExprId {
-        if c.is_one() {
+        if c.is_one() || e == self.zero {
             return e;
         }
         if c.is_zero() && e != self.undefined {
@@ -285,6 +376,14 @@ impl Arena {
 
     /// `Σ terms`, canonical: nested sums flattened, like terms collected, constants folded.
     pub fn add(&mut self, terms: &[ExprId]) -> ExprId {
+        // Most sums the derivation builds have zeros in them (Jacobian entries, products
+        // pruned by the symbol masks); a sum of at most one nonzero term is that term.
+        let mut nonzero = terms.iter().filter(|&&t| t != self.zero);
+        match (nonzero.next(), nonzero.next()) {
+            (None, _) => return self.zero,
+            (Some(&t), None) => return t,
+            _ => {}
+        }
         let mut constant = Rational::ZERO;
         let mut collected: Vec<(ExprId, Rational)> = Vec::with_capacity(terms.len());
         for &t in terms {
@@ -352,6 +451,18 @@ impl Arena {
     /// `Π factors`, canonical: nested products flattened, powers of one base collected, numbers
     /// folded into the coefficient, a number times a sum distributed.
     pub fn mul(&mut self, factors: &[ExprId]) -> ExprId {
+        if factors.iter().any(|&f| f == self.undefined) {
+            return self.undefined;
+        }
+        if factors.contains(&self.zero) {
+            return self.zero;
+        }
+        let mut others = factors.iter().filter(|&&f| f != self.one);
+        match (others.next(), others.next()) {
+            (None, _) => return self.one,
+            (Some(&f), None) => return f,
+            _ => {}
+        }
         let mut coeff = Rational::ONE;
         let mut powers: Vec<(ExprId, ExprId)> = Vec::with_capacity(factors.len());
         for &f in factors {
@@ -669,19 +780,17 @@ impl Arena {
     /// 8th), collecting like terms: the polynomial normal form used to present the linearized
     /// matrices.
     pub fn expand(&mut self, e: ExprId) -> ExprId {
-        let mut memo = FxHashMap::default();
-        self.expand_memo(e, &mut memo)
-    }
-
-    fn expand_memo(&mut self, e: ExprId, memo: &mut FxHashMap<ExprId, ExprId>) -> ExprId {
-        if let Some(&v) = memo.get(&e) {
+        if self.is_expanded(e) {
+            return e;
+        }
+        if let Some(&v) = self.expand_cache.get(&e) {
             return v;
         }
         let out = match self.node(e).clone() {
             Node::Add { constant, terms } => {
                 let mut parts = vec![self.number(constant)];
                 for &(t, c) in terms.iter() {
-                    let x = self.expand_memo(t, memo);
+                    let x = self.expand(t);
                     parts.push(self.scale(x, c));
                 }
                 self.add(&parts)
@@ -689,15 +798,17 @@ impl Arena {
             Node::Mul { coeff, factors } => {
                 let mut acc = self.number(coeff);
                 for &f in factors.iter() {
-                    let x = self.expand_memo(f, memo);
+                    let x = self.expand(f);
                     acc = self.distribute(acc, x);
                 }
                 acc
             }
             Node::Pow(b, x) => {
-                let b = self.expand_memo(b, memo);
+                let b = self.expand(b);
                 match self.as_number(x) {
-                    Some(r) if r.is_integer() && r.numer() > 1 && r.numer() <= 8 => {
+                    Some(r)
+                        if r.is_integer() && r.numer() > 1 && r.numer() <= MAX_EXPANDED_POWER =>
+                    {
                         let mut acc = b;
                         for _ in 1..r.numer() {
                             acc = self.distribute(acc, b);
@@ -708,12 +819,12 @@ impl Arena {
                 }
             }
             Node::Func(f, a) => {
-                let a = self.expand_memo(a, memo);
+                let a = self.expand(a);
                 self.func(f, a)
             }
             _ => e,
         };
-        memo.insert(e, out);
+        self.expand_cache.insert(e, out);
         out
     }
 

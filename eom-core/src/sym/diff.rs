@@ -8,6 +8,9 @@ use super::rational::Rational;
 impl Arena {
     /// `∂e/∂x` in canonical form.
     pub fn diff(&mut self, e: ExprId, x: SymbolId) -> ExprId {
+        if !self.may_contain(e, x) {
+            return self.zero();
+        }
         if let Some(&d) = self.diff_cache.get(&(e, x)) {
             return d;
         }

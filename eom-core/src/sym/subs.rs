@@ -1,7 +1,7 @@
 //! Substitution `e[x := v]` of symbols by expressions, rebuilt through the canonical
 //! constructors (so `cos(θ)[θ := π] = −1`).
 
-use super::arena::Arena;
+use super::arena::{Arena, symbol_bit};
 use super::node::{ExprId, Node, SymbolId};
 use rustc_hash::FxHashMap;
 
@@ -12,15 +12,17 @@ impl Arena {
     /// `e` with every symbol in `map` replaced, simultaneously.
     pub fn substitute(&mut self, e: ExprId, map: &Substitution) -> ExprId {
         let mut memo = FxHashMap::default();
-        self.substitute_memo(e, map, &mut memo)
+        let mask = substitution_mask(map);
+        self.substitute_memo(e, map, mask, &mut memo)
     }
 
     /// Substitutes into many expressions, sharing the work between them.
     pub fn substitute_all(&mut self, exprs: &[ExprId], map: &Substitution) -> Vec<ExprId> {
         let mut memo = FxHashMap::default();
+        let mask = substitution_mask(map);
         exprs
             .iter()
-            .map(|&e| self.substitute_memo(e, map, &mut memo))
+            .map(|&e| self.substitute_memo(e, map, mask, &mut memo))
             .collect()
     }
 
@@ -28,8 +30,14 @@ impl Arena {
         &mut self,
         e: ExprId,
         map: &Substitution,
+        mask: u64,
         memo: &mut FxHashMap<ExprId, ExprId>,
     ) -> ExprId {
+        // Nothing to replace below `e`; and the rebuild of `simplify_trig` (the empty map with
+        // the identities on) changes only what holds a sine or a cosine.
+        if self.symbol_mask(e) & mask == 0 || (self.combine_trig && !self.has_trig(e)) {
+            return e;
+        }
         if let Some(&v) = memo.get(&e) {
             return v;
         }
@@ -40,7 +48,7 @@ impl Arena {
                 let mut parts = Vec::with_capacity(terms.len() + 1);
                 parts.push(self.number(constant));
                 for &(t, c) in terms.iter() {
-                    let x = self.substitute_memo(t, map, memo);
+                    let x = self.substitute_memo(t, map, mask, memo);
                     parts.push(self.scale(x, c));
                 }
                 self.add(&parts)
@@ -49,21 +57,30 @@ impl Arena {
                 let mut parts = Vec::with_capacity(factors.len() + 1);
                 parts.push(self.number(coeff));
                 for &f in factors.iter() {
-                    parts.push(self.substitute_memo(f, map, memo));
+                    parts.push(self.substitute_memo(f, map, mask, memo));
                 }
                 self.mul(&parts)
             }
             Node::Pow(b, x) => {
-                let b = self.substitute_memo(b, map, memo);
-                let x = self.substitute_memo(x, map, memo);
+                let b = self.substitute_memo(b, map, mask, memo);
+                let x = self.substitute_memo(x, map, mask, memo);
                 self.pow(b, x)
             }
             Node::Func(f, a) => {
-                let a = self.substitute_memo(a, map, memo);
+                let a = self.substitute_memo(a, map, mask, memo);
                 self.func(f, a)
             }
         };
         memo.insert(e, out);
         out
     }
+}
+
+/// The mask of the symbols a substitution replaces; every bit when it replaces nothing (the
+/// empty map of [`Arena::simplify_trig`] rebuilds every node with the identities).
+fn substitution_mask(map: &Substitution) -> u64 {
+    if map.is_empty() {
+        return u64::MAX;
+    }
+    map.keys().fold(0, |acc, &s| acc | symbol_bit(s))
 }
