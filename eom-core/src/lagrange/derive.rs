@@ -359,7 +359,11 @@ impl Derivation {
         let qs: Vec<_> = self.q.iter().map(|&e| self.sym(e)).collect();
         let vs: Vec<_> = self.dq.iter().map(|&e| self.sym(e)).collect();
         let a = &mut self.arena;
-        let momenta: Vec<ExprId> = vs.iter().map(|&v| a.diff(self.kinetic, v)).collect();
+        // T in its compact form first (expanded, cos² + sin² = 1, angle differences): every
+        // derivative below is then taken of a few monomials instead of squares of long sums.
+        let expanded = a.expand(self.kinetic);
+        let kinetic = a.simplify_trig(&[expanded])[0];
+        let momenta: Vec<ExprId> = vs.iter().map(|&v| a.diff(kinetic, v)).collect();
         let mut mass = vec![vec![a.zero(); n]; n];
         for i in 0..n {
             for j in i..n {
@@ -375,7 +379,7 @@ impl Derivation {
             parts.push(a.neg(dv));
             let dd = a.diff(self.dissipation, vs[i]);
             parts.push(a.neg(dd));
-            parts.push(a.diff(self.kinetic, qs[i]));
+            parts.push(a.diff(kinetic, qs[i]));
             for j in 0..n {
                 let dp = a.diff(momenta[i], qs[j]);
                 let term = a.mul2(dp, self.dq[j]);
