@@ -1,6 +1,7 @@
 //! A fuzz run of the runtime entry point (cargo fuzz needs a nightly toolchain, which this
 //! project's machines lack, so this is a long proptest run): random and mutated attribute texts,
-//! then random parameter values and states. Nothing may panic; every rejection is an `Error`.
+//! then random parameter values and states. Nothing may panic; every rejection is an `Error`;
+//! the runtime's direct reader of the text and the general parser derive the same models.
 //!
 //! `cargo test --test fuzz_runtime` runs a short pass; `EOM_FUZZ_CASES=2000000 cargo test
 //! --release --test fuzz_runtime -- --nocapture` runs a long one and prints the executions.
@@ -185,8 +186,26 @@ fn values() -> impl Strategy<Value = Vec<f64>> {
     )
 }
 
+static READ_DIRECTLY: AtomicU64 = AtomicU64::new(0);
+
+/// The runtime's direct reader and the general parser agree: when the reader derives a model,
+/// the general path derives the very same one (same arena, same ids); when the general path
+/// rejects a text, so does the reader.
+fn same_derivation_both_ways(text: &str) {
+    let params = ["m".to_string(), "k".to_string()];
+    let Some(direct) = eom::lagrange::text_parser::derive(text, &params) else {
+        return;
+    };
+    READ_DIRECTLY.fetch_add(1, Ordering::Relaxed);
+    match eom::lagrange::runtime::derive_general(text, &params) {
+        Ok(general) => assert!(direct == general, "{text}: the two derivations differ"),
+        Err(e) => panic!("{text}: the direct reader derived what the general path rejects: {e}"),
+    }
+}
+
 fn exercise(text: &str, params: &[f64], state: &[f64]) {
     EXECUTIONS.fetch_add(1, Ordering::Relaxed);
+    same_derivation_both_ways(text);
     let model = match RuntimeModel::new(text, &["m", "k"]) {
         Ok(m) => m,
         Err(Error::Derivation { message }) => {
@@ -239,12 +258,18 @@ fn runtime_entry_point_never_panics() {
         Ok(())
     });
     println!(
-        "fuzz: {} executions ({} derived a model) in {:.1} s",
+        "fuzz: {} executions ({} derived a model, {} by the direct reader) in {:.1} s",
         EXECUTIONS.load(Ordering::Relaxed),
         DERIVED.load(Ordering::Relaxed),
+        READ_DIRECTLY.load(Ordering::Relaxed),
         start.elapsed().as_secs_f64()
     );
     if let Err(e) = result {
         panic!("{e}");
     }
+    // The comparison above compared something: most valid models take the direct reader.
+    assert!(
+        READ_DIRECTLY.load(Ordering::Relaxed) * 4 >= DERIVED.load(Ordering::Relaxed),
+        "the direct reader took too few of the derived models"
+    );
 }

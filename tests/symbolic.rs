@@ -142,3 +142,29 @@ fn symbolic_text_is_deterministic() {
         );
     }
 }
+
+/// The runtime's direct reader of the attribute text builds the very arena the general parser
+/// (the macro's `syn` path) builds: same nodes, same order, same ids.
+fn same_arena_both_ways<M: Lagrangian>(text: &str) {
+    let params: Vec<String> = M::PARAMETERS.iter().map(|p| p.to_string()).collect();
+    let direct = eom::lagrange::text_parser::derive(text, &params)
+        .unwrap_or_else(|| panic!("the direct reader declined {text}"));
+    let general =
+        eom::lagrange::runtime::derive_general(text, &params).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(direct.arena.len(), general.arena.len(), "{text}");
+    assert!(direct == general, "{text}: the two derivations differ");
+}
+
+#[test]
+fn direct_reader_builds_the_general_parsers_arena() {
+    same_arena_both_ways::<DoublePendulum>(DOUBLE_PENDULUM);
+    same_arena_both_ways::<Chain3>(CHAIN3);
+    same_arena_both_ways::<Torsion3>(TORSION3);
+    same_arena_both_ways::<RotatingFrame>(ROTATING_FRAME);
+    same_arena_both_ways::<InvertedPendulum>(INVERTED_PENDULUM);
+    same_arena_both_ways::<HangingSpring>(HANGING_SPRING);
+    same_arena_both_ways::<FollowerForce>(FOLLOWER_FORCE);
+    same_arena_both_ways::<ElasticPendulum>(ELASTIC_PENDULUM);
+    same_arena_both_ways::<CartPole>(CART_POLE);
+    same_arena_both_ways::<FiveLink>(FIVE_LINK);
+}

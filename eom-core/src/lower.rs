@@ -95,6 +95,18 @@ pub struct Scope<'a> {
     pub coordinates: bool,
 }
 
+/// An expression of the language in some syntax, lowerable into an arena.
+pub trait Lower {
+    /// Lowers `self` (see [`lower`]).
+    fn lower_into(&self, arena: &mut Arena, scope: &Scope, errors: &mut Vec<LowerError>) -> ExprId;
+}
+
+impl Lower for Expr {
+    fn lower_into(&self, arena: &mut Arena, scope: &Scope, errors: &mut Vec<LowerError>) -> ExprId {
+        lower(arena, self, scope, errors)
+    }
+}
+
 /// Lowers `expr`, pushing every error found (the result is then undefined, but lowering goes on
 /// to report the others).
 pub fn lower(

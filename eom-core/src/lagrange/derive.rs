@@ -17,7 +17,7 @@
 
 use super::keyword as kw;
 use super::spec::{EquilibriumSpec, ModelSpec};
-use crate::lower::{LowerError, Name, NameKind, Scope, lower};
+use crate::lower::{Lower, LowerError, Name, NameKind, Scope};
 use crate::sym::{Arena, ExprId, Func, Node, Rational, Substitution};
 use proc_macro2::Ident;
 use rustc_hash::FxHashMap;
@@ -26,7 +26,7 @@ use rustc_hash::FxHashMap;
 pub type ExprMatrix = Vec<Vec<ExprId>>;
 
 /// The linearized matrices, symbolic, in the parameters.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct LinearizedMatrices {
     /// M(q_e).
     pub mass: ExprMatrix,
@@ -46,8 +46,9 @@ pub struct LinearizedMatrices {
     pub residual_scale: Vec<ExprId>,
 }
 
-/// Everything derived from one model, symbolically.
-#[derive(Debug, Clone)]
+/// Everything derived from one model, symbolically. Equal derivations hold equal arenas (see
+/// [`Arena`]'s `PartialEq`) and the same expressions for everything.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Derivation {
     /// The arena holding every expression.
     pub arena: Arena,
@@ -94,7 +95,10 @@ fn velocity_name(q: &str) -> String {
 impl Derivation {
     /// Derives a model from its spec and the struct's field names (the parameters). Returns every
     /// problem found, each at its token.
-    pub fn new(spec: &ModelSpec, parameters: &[Ident]) -> Result<Derivation, Vec<LowerError>> {
+    pub fn new<E: Lower>(
+        spec: &ModelSpec<E>,
+        parameters: &[Ident],
+    ) -> Result<Derivation, Vec<LowerError>> {
         let mut errors = Vec::new();
         let mut arena = Arena::new();
         let mut names: FxHashMap<String, Name> = FxHashMap::default();
@@ -202,27 +206,24 @@ impl Derivation {
         };
         let zero = arena.zero();
         let kinetic = match &spec.kinetic {
-            Some(e) => lower(
+            Some(e) => e.lower_into(
                 &mut arena,
-                e,
                 &scope("the kinetic energy", true, false, false, true),
                 &mut errors,
             ),
             None => zero,
         };
         let potential = match &spec.potential {
-            Some(e) => lower(
+            Some(e) => e.lower_into(
                 &mut arena,
-                e,
                 &scope("the potential energy", false, true, false, true),
                 &mut errors,
             ),
             None => zero,
         };
         let dissipation = match &spec.dissipation {
-            Some(e) => lower(
+            Some(e) => e.lower_into(
                 &mut arena,
-                e,
                 &scope("the dissipation function", true, true, false, true),
                 &mut errors,
             ),
@@ -232,16 +233,12 @@ impl Derivation {
         let mut generalized_forces = vec![zero; n];
         let coordinate_index = |ident: &Ident| coordinates.iter().position(|c| c == ident);
         for f in &spec.forces {
-            let force = lower(
+            let force = f.force.lower_into(
                 &mut arena,
-                &f.force,
                 &scope("a force", true, true, true, true),
                 &mut errors,
             );
-            let along = lower(
-                &mut arena,
-                &f.along,
-                &scope(
+            let along = f.along.lower_into(&mut arena, &scope(
                     "the `along` displacement of a force (it depends on the coordinates and parameters only)",
                     false,
                     false,
@@ -260,9 +257,8 @@ impl Derivation {
             }
         }
         for g in &spec.generalized_forces {
-            let value = lower(
+            let value = g.value.lower_into(
                 &mut arena,
-                &g.value,
                 &scope("a generalized force", true, true, true, true),
                 &mut errors,
             );
@@ -272,15 +268,14 @@ impl Derivation {
             }
         }
         let (equilibrium_given, equilibrium_guess) = {
-            let mut read = |list: &[super::spec::Assignment],
+            let mut read = |list: &[super::spec::Assignment<E>],
                             what: &'static str,
                             errors: &mut Vec<LowerError>| {
                 let mut values = vec![zero; n];
                 let mut set = vec![false; n];
                 for a in list {
-                    let value = lower(
+                    let value = a.value.lower_into(
                         &mut arena,
-                        &a.value,
                         &scope(what, false, false, false, false),
                         errors,
                     );

@@ -1,5 +1,6 @@
 //! From energies to equations of motion: the attribute's keys ([`spec`]), their one list
-//! ([`keyword`]), and the derivation ([`derive`]).
+//! ([`keyword`]), and the derivation ([`derive`](mod@derive)); the runtime entry point's direct
+//! reader of the attribute text ([`text_parser`]).
 
 pub mod derive;
 pub mod emit;
@@ -9,6 +10,7 @@ pub mod program;
 pub mod runtime;
 pub mod spec;
 pub mod text;
+pub mod text_parser;
 #[cfg(feature = "numeric")]
 pub mod worker;
 

@@ -18,6 +18,7 @@ use super::program::{
 };
 use super::spec::ModelSpec;
 use super::text::SymbolicText;
+use super::text_parser;
 use super::worker::on_derivation_thread;
 use crate::nonlinear::{
     OperatingPoint, assemble_operating_point, check_time, check_vector, solve_mass,
@@ -40,13 +41,13 @@ impl RuntimeModel {
     /// Derives the model declared by `attribute` (the text inside `#[lagrangian(...)]`) for a
     /// struct whose fields are `parameters`.
     pub fn new(attribute: &str, parameters: &[&str]) -> Result<RuntimeModel, Error> {
-        // Parsing and deriving recurse once per level of nesting: run them on a thread whose
-        // stack holds the deepest input the language accepts.
-        let attribute = attribute.to_string();
         let parameters: Vec<String> = parameters.iter().map(|p| (*p).to_string()).collect();
-        let derivation = on_derivation_thread(attribute.len(), move || {
-            derive_from_text(&attribute, &parameters)
-        })??;
+        // The common case, read directly and derived on this thread (its nesting is bounded);
+        // anything else — and every error — takes the general path.
+        let derivation = match text_parser::derive(attribute, &parameters) {
+            Some(d) => d,
+            None => derive_general(attribute, &parameters)?,
+        };
         let program = LinearizationProgram::new(&derivation);
         Ok(RuntimeModel {
             derivation,
@@ -205,6 +206,20 @@ impl NonlinearRuntime {
         let values = self.program.operating_point.tape.eval_vec(&symbols);
         assemble_operating_point(&values, &self.program.operating_point.entries, &c, &i, q, u)
     }
+}
+
+/// The general path of [`RuntimeModel::new`]: `syn`'s parser and [`lower`](crate::lower) (the
+/// macro's own), with every error at its tokens. Parsing and deriving recurse once per level of
+/// nesting, so they run on a thread whose stack holds the deepest input the language accepts.
+/// Public for the tests that compare it with the direct reader
+/// ([`text_parser`](super::text_parser)).
+#[doc(hidden)]
+pub fn derive_general(attribute: &str, parameters: &[String]) -> Result<Derivation, Error> {
+    let attribute = attribute.to_string();
+    let parameters = parameters.to_vec();
+    on_derivation_thread(attribute.len(), move || {
+        derive_from_text(&attribute, &parameters)
+    })?
 }
 
 fn derive_from_text(attribute: &str, parameters: &[String]) -> Result<Derivation, Error> {

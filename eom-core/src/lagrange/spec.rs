@@ -11,52 +11,69 @@ use syn::{Expr, LitStr, Token};
 
 /// `force(F, along = x)`.
 #[derive(Debug, Clone)]
-pub struct ForceSpec {
+pub struct ForceSpec<E = Expr> {
     /// The force F.
-    pub force: Expr,
+    pub force: E,
     /// The displacement x(q) of its point of application along its direction.
-    pub along: Expr,
+    pub along: E,
 }
 
 /// `name = expr`.
 #[derive(Debug, Clone)]
-pub struct Assignment {
+pub struct Assignment<E = Expr> {
     /// The coordinate named.
     pub name: Ident,
     /// The expression.
-    pub value: Expr,
+    pub value: E,
 }
 
 /// Where to linearize.
 #[derive(Debug, Clone)]
-pub enum EquilibriumSpec {
+pub enum EquilibriumSpec<E = Expr> {
     /// `equilibrium(q = expr, …)`: given in closed form (unnamed coordinates are 0).
-    Given(Vec<Assignment>),
+    Given(Vec<Assignment<E>>),
     /// `equilibrium(solve(q = guess, …))`: found at run time by Newton's method from the guess.
-    Solve(Vec<Assignment>),
+    Solve(Vec<Assignment<E>>),
 }
 
-/// A parsed `#[lagrangian(...)]` attribute.
-#[derive(Debug, Clone, Default)]
-pub struct ModelSpec {
+/// A parsed `#[lagrangian(...)]` attribute, its expressions as `E`: syntax trees (`syn::Expr`)
+/// from the macro and the general parser, or the runtime's own [`TextExpr`](super::text_parser::TextExpr).
+#[derive(Debug, Clone)]
+pub struct ModelSpec<E = Expr> {
     /// `coordinates(...)`, in order (None if the key is missing).
     pub coordinates: Option<(Ident, Vec<Ident>)>,
     /// `inputs(...)`.
     pub inputs: Vec<Ident>,
     /// `kinetic = …`.
-    pub kinetic: Option<Expr>,
+    pub kinetic: Option<E>,
     /// `potential = …`.
-    pub potential: Option<Expr>,
+    pub potential: Option<E>,
     /// `dissipation = …`.
-    pub dissipation: Option<Expr>,
+    pub dissipation: Option<E>,
     /// Every `force(...)`.
-    pub forces: Vec<ForceSpec>,
+    pub forces: Vec<ForceSpec<E>>,
     /// Every `generalized_force(...)` entry.
-    pub generalized_forces: Vec<Assignment>,
+    pub generalized_forces: Vec<Assignment<E>>,
     /// `equilibrium(...)`.
-    pub equilibrium: Option<EquilibriumSpec>,
+    pub equilibrium: Option<EquilibriumSpec<E>>,
     /// `crate = "path"`.
     pub crate_path: Option<syn::Path>,
+}
+
+impl<E> Default for ModelSpec<E> {
+    fn default() -> Self {
+        ModelSpec {
+            coordinates: None,
+            inputs: Vec::new(),
+            kinetic: None,
+            potential: None,
+            dissipation: None,
+            forces: Vec::new(),
+            generalized_forces: Vec::new(),
+            equilibrium: None,
+            crate_path: None,
+        }
+    }
 }
 
 impl ModelSpec {

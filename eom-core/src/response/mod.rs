@@ -3,7 +3,7 @@
 //! - [`dopri`]: adaptive Dormand–Prince 5(4) with dense output and events, for any
 //!   `ẏ = f(t, y)` ([`DormandPrince`]) and for a [`LinearModel`](crate::LinearModel)
 //!   ([`simulate_dormand_prince`]);
-//! - [`expm`]: the matrix exponential `e^{A}` (scaling and squaring, Padé 13);
+//! - [`expm`](mod@expm): the matrix exponential `e^{A}` (scaling and squaring, Padé 13);
 //! - [`exact`]: exact discretization `x_{k+1} = Φ x_k + Γ₀ u_k + Γ₁ u_{k+1}` of the state space
 //!   with zero- or first-order-hold inputs, dense or in modal coordinates;
 //! - [`modal`]: closed-form modal superposition for undamped and proportionally damped models;

@@ -5,6 +5,10 @@
 use super::node::{ExprId, Func, Node, SymbolId};
 use super::rational::Rational;
 use rustc_hash::FxHashMap;
+use smallvec::SmallVec;
+
+/// A buffer of terms or factors: on the stack up to 8.
+type Buffer<T> = SmallVec<[T; 8]>;
 
 /// Node flag: the node is its own expansion.
 const EXPANDED: u8 = 1;
@@ -45,6 +49,14 @@ pub struct Arena {
     undefined: ExprId,
 }
 
+/// Two arenas are equal when they hold the same symbols and the same nodes in the same order
+/// (the same ids for the same expressions); caches do not count.
+impl PartialEq for Arena {
+    fn eq(&self, other: &Self) -> bool {
+        self.symbols == other.symbols && self.nodes == other.nodes
+    }
+}
+
 impl Default for Arena {
     fn default() -> Self {
         Self::new()
@@ -54,12 +66,13 @@ impl Default for Arena {
 impl Arena {
     /// An empty arena (holding only 0, 1, −1, π and the undefined value).
     pub fn new() -> Self {
+        const NODES: usize = 1024;
         let mut arena = Arena {
-            nodes: Vec::new(),
-            masks: Vec::new(),
-            flags: Vec::new(),
+            nodes: Vec::with_capacity(NODES),
+            masks: Vec::with_capacity(NODES),
+            flags: Vec::with_capacity(NODES),
             expand_cache: FxHashMap::default(),
-            index: FxHashMap::default(),
+            index: FxHashMap::with_capacity_and_hasher(NODES, Default::default()),
             symbols: Vec::new(),
             symbol_index: FxHashMap::default(),
             symbol_exprs: Vec::new(),
@@ -89,17 +102,20 @@ impl Arena {
     }
 
     fn intern(&mut self, node: Node) -> ExprId {
-        if let Some(&id) = self.index.get(&node) {
-            return id;
-        }
         let id = ExprId(self.nodes.len() as u32);
-        let mask = self.mask_of(&node);
-        self.masks.push(mask);
-        let flags = self.flags_of(&node);
-        self.flags.push(flags);
-        self.nodes.push(node.clone());
-        self.index.insert(node, id);
-        id
+        match self.index.entry(node) {
+            std::collections::hash_map::Entry::Occupied(known) => *known.get(),
+            std::collections::hash_map::Entry::Vacant(slot) => {
+                let node = slot.key().clone();
+                slot.insert(id);
+                let mask = self.mask_of(&node);
+                self.masks.push(mask);
+                let flags = self.flags_of(&node);
+                self.flags.push(flags);
+                self.nodes.push(node);
+                id
+            }
+        }
     }
 
     fn mask_of(&self, node: &Node) -> u64 {
@@ -157,7 +173,7 @@ impl Arena {
         self.flags[e.index()] & HAS_TRIG != 0
     }
 
-    /// The Bloom mask of the symbols in `e` (see [`symbol_bit`]).
+    /// The Bloom mask of the symbols in `e`: bit `s mod 64` for each symbol s it contains.
     pub fn symbol_mask(&self, e: ExprId) -> u64 {
         self.masks[e.index()]
     }
@@ -331,7 +347,7 @@ impl Arena {
                 let Some(constant) = constant.checked_mul(c) else {
                     return self.overflow();
                 };
-                let mut scaled = Vec::with_capacity(terms.len());
+                let mut scaled: Buffer<(ExprId, Rational)> = Buffer::with_capacity(terms.len());
                 for &(t, k) in terms.iter() {
                     match k.checked_mul(c) {
                         Some(v) => scaled.push((t, v)),
@@ -340,7 +356,7 @@ impl Arena {
                 }
                 self.intern(Node::Add {
                     constant,
-                    terms: scaled.into(),
+                    terms: std::sync::Arc::from(&scaled[..]),
                 })
             }
             _ => self.intern(Node::Mul {
@@ -385,7 +401,7 @@ impl Arena {
             _ => {}
         }
         let mut constant = Rational::ZERO;
-        let mut collected: Vec<(ExprId, Rational)> = Vec::with_capacity(terms.len());
+        let mut collected: Buffer<(ExprId, Rational)> = Buffer::with_capacity(terms.len());
         for &t in terms {
             match self.node(t) {
                 Node::Undefined => return self.undefined,
@@ -413,7 +429,7 @@ impl Arena {
             }
         }
         collected.sort_unstable_by_key(|&(t, _)| t);
-        let mut merged: Vec<(ExprId, Rational)> = Vec::with_capacity(collected.len());
+        let mut merged: Buffer<(ExprId, Rational)> = Buffer::with_capacity(collected.len());
         for (t, c) in collected {
             match merged.last_mut() {
                 Some((last, k)) if *last == t => match k.checked_add(c) {
@@ -423,12 +439,12 @@ impl Arena {
                 _ => merged.push((t, c)),
             }
         }
-        merged.retain(|&(_, c)| !c.is_zero());
+        merged.retain(|(_, c)| !c.is_zero());
         if self.combine_trig
             && merged.len() > 1
             && let Some(rewritten) = self.combine_trig_once(&merged)
         {
-            let mut parts = Vec::with_capacity(rewritten.len() + 1);
+            let mut parts: Buffer<ExprId> = Buffer::with_capacity(rewritten.len() + 1);
             parts.push(self.number(constant));
             for (t, c) in rewritten {
                 parts.push(self.scale(t, c));
@@ -443,7 +459,7 @@ impl Arena {
             }
             _ => self.intern(Node::Add {
                 constant,
-                terms: merged.into(),
+                terms: std::sync::Arc::from(&merged[..]),
             }),
         }
     }
@@ -451,7 +467,7 @@ impl Arena {
     /// `Π factors`, canonical: nested products flattened, powers of one base collected, numbers
     /// folded into the coefficient, a number times a sum distributed.
     pub fn mul(&mut self, factors: &[ExprId]) -> ExprId {
-        if factors.iter().any(|&f| f == self.undefined) {
+        if factors.contains(&self.undefined) {
             return self.undefined;
         }
         if factors.contains(&self.zero) {
@@ -464,7 +480,7 @@ impl Arena {
             _ => {}
         }
         let mut coeff = Rational::ONE;
-        let mut powers: Vec<(ExprId, ExprId)> = Vec::with_capacity(factors.len());
+        let mut powers: Buffer<(ExprId, ExprId)> = Buffer::with_capacity(factors.len());
         for &f in factors {
             match self.node(f) {
                 Node::Undefined => return self.undefined,
@@ -489,7 +505,7 @@ impl Arena {
             return self.zero;
         }
         powers.sort_unstable_by_key(|&(b, _)| b);
-        let mut merged: Vec<(ExprId, ExprId)> = Vec::with_capacity(powers.len());
+        let mut merged: Buffer<(ExprId, ExprId)> = Buffer::with_capacity(powers.len());
         for (b, e) in powers {
             match merged.last_mut() {
                 Some((last, acc)) if *last == b => {
@@ -502,7 +518,7 @@ impl Arena {
                 _ => merged.push((b, e)),
             }
         }
-        let mut out: Vec<ExprId> = Vec::with_capacity(merged.len());
+        let mut out: Buffer<ExprId> = Buffer::with_capacity(merged.len());
         let mut redo = false;
         for (b, e) in merged {
             let p = if e == self.one { b } else { self.pow(b, e) };
@@ -540,7 +556,7 @@ impl Arena {
             }
             _ => self.intern(Node::Mul {
                 coeff,
-                factors: out.into(),
+                factors: std::sync::Arc::from(&out[..]),
             }),
         }
     }
@@ -610,7 +626,7 @@ impl Arena {
                 }
             },
             Node::Mul { coeff, factors } if r.is_integer() => {
-                let mut parts = Vec::with_capacity(factors.len() + 1);
+                let mut parts: Buffer<ExprId> = Buffer::with_capacity(factors.len() + 1);
                 match coeff.checked_pow(r.numer()) {
                     Some(v) => parts.push(self.number(v)),
                     None => return self.overflow(),
@@ -788,7 +804,8 @@ impl Arena {
         }
         let out = match self.node(e).clone() {
             Node::Add { constant, terms } => {
-                let mut parts = vec![self.number(constant)];
+                let mut parts: Buffer<ExprId> = Buffer::with_capacity(terms.len() + 1);
+                parts.push(self.number(constant));
                 for &(t, c) in terms.iter() {
                     let x = self.expand(t);
                     parts.push(self.scale(x, c));
@@ -830,10 +847,10 @@ impl Arena {
 
     /// `a · b` with both distributed over their sums.
     fn distribute(&mut self, a: ExprId, b: ExprId) -> ExprId {
-        let sum_parts = |arena: &mut Arena, x: ExprId| -> Vec<ExprId> {
+        let sum_parts = |arena: &mut Arena, x: ExprId| -> Buffer<ExprId> {
             match arena.node(x).clone() {
                 Node::Add { constant, terms } => {
-                    let mut v = Vec::with_capacity(terms.len() + 1);
+                    let mut v: Buffer<ExprId> = Buffer::with_capacity(terms.len() + 1);
                     if !constant.is_zero() {
                         v.push(arena.number(constant));
                     }
@@ -842,7 +859,7 @@ impl Arena {
                     }
                     v
                 }
-                _ => vec![x],
+                _ => smallvec::smallvec![x],
             }
         };
         let pa = sum_parts(self, a);
@@ -850,7 +867,7 @@ impl Arena {
         if pa.len() == 1 && pb.len() == 1 {
             return self.mul(&[a, b]);
         }
-        let mut products = Vec::with_capacity(pa.len() * pb.len());
+        let mut products: Buffer<ExprId> = Buffer::with_capacity(pa.len() * pb.len());
         for &x in &pa {
             for &y in &pb {
                 products.push(self.mul(&[x, y]));

@@ -29,7 +29,8 @@ impl Arena {
                 }
             }
             Node::Add { terms, .. } => {
-                let mut parts = Vec::with_capacity(terms.len());
+                let mut parts: smallvec::SmallVec<[ExprId; 8]> =
+                    smallvec::SmallVec::with_capacity(terms.len());
                 for &(t, c) in terms.iter() {
                     let dt = self.diff(t, x);
                     if !self.is_zero(dt) {
@@ -39,13 +40,15 @@ impl Arena {
                 self.add(&parts)
             }
             Node::Mul { coeff, factors } => {
-                let mut parts = Vec::with_capacity(factors.len());
+                let mut parts: smallvec::SmallVec<[ExprId; 8]> =
+                    smallvec::SmallVec::with_capacity(factors.len());
                 for i in 0..factors.len() {
                     let df = self.diff(factors[i], x);
                     if self.is_zero(df) {
                         continue;
                     }
-                    let mut product = Vec::with_capacity(factors.len() + 1);
+                    let mut product: smallvec::SmallVec<[ExprId; 8]> =
+                        smallvec::SmallVec::with_capacity(factors.len() + 1);
                     product.push(self.number(coeff));
                     product.extend(
                         factors

@@ -33,6 +33,15 @@ fn gcd(mut a: i128, mut b: i128) -> i128 {
     a
 }
 
+/// `a · b`, checked; word-sized operands (nearly all of them) multiply without the 128-bit
+/// overflow check, whose product cannot overflow.
+fn mul_integers(a: i128, b: i128) -> Option<i128> {
+    match (i64::try_from(a), i64::try_from(b)) {
+        (Ok(x), Ok(y)) => Some(x as i128 * y as i128),
+        _ => a.checked_mul(b),
+    }
+}
+
 impl Rational {
     /// Zero.
     pub const ZERO: Rational = Rational { num: 0, den: 1 };
@@ -97,6 +106,12 @@ impl Rational {
         if self.den == 1 && other.den == 1 {
             return Some(Rational::integer(self.num.checked_add(other.num)?));
         }
+        if other.num == 0 {
+            return Some(self);
+        }
+        if self.num == 0 {
+            return Some(other);
+        }
         if self.den == other.den {
             return Rational::new(self.num.checked_add(other.num)?, self.den);
         }
@@ -108,13 +123,22 @@ impl Rational {
     /// `self · other`.
     pub fn checked_mul(self, other: Rational) -> Option<Rational> {
         if self.den == 1 && other.den == 1 {
-            return Some(Rational::integer(self.num.checked_mul(other.num)?));
+            return Some(Rational::integer(mul_integers(self.num, other.num)?));
+        }
+        if other.is_one() {
+            return Some(self);
+        }
+        if self.is_one() {
+            return Some(other);
+        }
+        if other == Rational::MINUS_ONE {
+            return self.checked_neg();
         }
         let g1 = gcd(self.num, other.den).max(1);
         let g2 = gcd(other.num, self.den).max(1);
         Rational::new(
-            (self.num / g1).checked_mul(other.num / g2)?,
-            (self.den / g2).checked_mul(other.den / g1)?,
+            mul_integers(self.num / g1, other.num / g2)?,
+            mul_integers(self.den / g2, other.den / g1)?,
         )
     }
     /// `−self`.

@@ -45,7 +45,8 @@ impl Arena {
             Node::Symbol(s) => map.get(&s).copied().unwrap_or(e),
             Node::Number(_) | Node::Pi | Node::Undefined => e,
             Node::Add { constant, terms } => {
-                let mut parts = Vec::with_capacity(terms.len() + 1);
+                let mut parts: smallvec::SmallVec<[ExprId; 8]> =
+                    smallvec::SmallVec::with_capacity(terms.len() + 1);
                 parts.push(self.number(constant));
                 for &(t, c) in terms.iter() {
                     let x = self.substitute_memo(t, map, mask, memo);
@@ -54,7 +55,8 @@ impl Arena {
                 self.add(&parts)
             }
             Node::Mul { coeff, factors } => {
-                let mut parts = Vec::with_capacity(factors.len() + 1);
+                let mut parts: smallvec::SmallVec<[ExprId; 8]> =
+                    smallvec::SmallVec::with_capacity(factors.len() + 1);
                 parts.push(self.number(coeff));
                 for &f in factors.iter() {
                     parts.push(self.substitute_memo(f, map, mask, memo));
