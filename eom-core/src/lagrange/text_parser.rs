@@ -21,14 +21,65 @@ use proc_macro2::{Ident, Span};
 /// takes the general path.
 pub const MAX_DEPTH: usize = 96;
 
-/// Rust's keywords (strict, reserved and weak ones that matter): never names here.
-const KEYWORDS: &[&str] = &[
-    "_", "as", "async", "await", "break", "const", "continue", "crate", "dyn", "else", "enum",
-    "extern", "false", "fn", "for", "if", "impl", "in", "let", "loop", "match", "mod", "move",
-    "mut", "pub", "ref", "return", "self", "Self", "static", "struct", "super", "trait", "true",
-    "type", "unsafe", "use", "where", "while", "abstract", "become", "box", "do", "final", "gen",
-    "macro", "override", "priv", "try", "typeof", "unsized", "virtual", "yield", "union",
-];
+/// Rust's keywords (strict, reserved and weak ones that matter) and `_`: never names here.
+fn is_keyword(word: &str) -> bool {
+    matches!(
+        word,
+        "_" | "as"
+            | "async"
+            | "await"
+            | "break"
+            | "const"
+            | "continue"
+            | "crate"
+            | "dyn"
+            | "else"
+            | "enum"
+            | "extern"
+            | "false"
+            | "fn"
+            | "for"
+            | "if"
+            | "impl"
+            | "in"
+            | "let"
+            | "loop"
+            | "match"
+            | "mod"
+            | "move"
+            | "mut"
+            | "pub"
+            | "ref"
+            | "return"
+            | "self"
+            | "Self"
+            | "static"
+            | "struct"
+            | "super"
+            | "trait"
+            | "true"
+            | "type"
+            | "unsafe"
+            | "use"
+            | "where"
+            | "while"
+            | "abstract"
+            | "become"
+            | "box"
+            | "do"
+            | "final"
+            | "gen"
+            | "macro"
+            | "override"
+            | "priv"
+            | "try"
+            | "typeof"
+            | "unsized"
+            | "virtual"
+            | "yield"
+            | "union"
+    )
+}
 
 /// The paths that name π.
 const PI_PATHS: &[&str] = &[
@@ -66,7 +117,7 @@ fn tokenize(text: &str) -> Option<Vec<Token<'_>>> {
                 i += 1;
             }
             let word = &text[start..i];
-            if KEYWORDS.contains(&word) {
+            if is_keyword(word) {
                 return None;
             }
             tokens.push(Token::Ident(word));
@@ -159,32 +210,32 @@ enum BinaryOp {
 /// A node of a [`TextExpr`], shaped like the `syn::Expr` the general parser would build
 /// (left-nested operator chains, parentheses kept), so that lowering can follow the same order.
 #[derive(Clone, Debug)]
-enum TextNode {
+enum TextNode<'a> {
     /// A number literal; `integer` when it is an integer literal without suffix.
     Number {
         value: Rational,
         integer: Option<i128>,
     },
-    Name(String),
+    Name(&'a str),
     Pi,
     Paren(usize),
     Neg(usize),
     Binary(BinaryOp, usize, usize),
     Method {
-        name: String,
+        name: &'a str,
         receiver: usize,
         args: Vec<usize>,
     },
     Call {
-        name: String,
+        name: &'a str,
         args: Vec<usize>,
     },
 }
 
 /// An expression read by this module: its nodes, children before parents, the root last.
 #[derive(Clone, Debug)]
-pub struct TextExpr {
-    nodes: Vec<TextNode>,
+pub struct TextExpr<'a> {
+    nodes: Vec<TextNode<'a>>,
 }
 
 struct Parser<'a> {
@@ -226,7 +277,7 @@ impl<'a> Parser<'a> {
     }
 
     /// An expression up to the next `,` or `)` (or the end).
-    fn expression(&mut self) -> Parsed<TextExpr> {
+    fn expression(&mut self) -> Parsed<TextExpr<'a>> {
         let mut nodes = Vec::new();
         self.additive(&mut nodes, 0)?;
         match self.peek() {
@@ -235,12 +286,12 @@ impl<'a> Parser<'a> {
         }
     }
 
-    fn push(nodes: &mut Vec<TextNode>, node: TextNode) -> usize {
+    fn push(nodes: &mut Vec<TextNode<'a>>, node: TextNode<'a>) -> usize {
         nodes.push(node);
         nodes.len() - 1
     }
 
-    fn additive(&mut self, nodes: &mut Vec<TextNode>, depth: usize) -> Parsed<usize> {
+    fn additive(&mut self, nodes: &mut Vec<TextNode<'a>>, depth: usize) -> Parsed<usize> {
         let mut left = self.multiplicative(nodes, depth)?;
         loop {
             let op = match self.peek() {
@@ -254,7 +305,7 @@ impl<'a> Parser<'a> {
         }
     }
 
-    fn multiplicative(&mut self, nodes: &mut Vec<TextNode>, depth: usize) -> Parsed<usize> {
+    fn multiplicative(&mut self, nodes: &mut Vec<TextNode<'a>>, depth: usize) -> Parsed<usize> {
         let mut left = self.unary(nodes, depth)?;
         // Divisions nest to the left and are lowered recursively: count them as depth.
         let mut divisions = 0;
@@ -276,7 +327,7 @@ impl<'a> Parser<'a> {
         }
     }
 
-    fn unary(&mut self, nodes: &mut Vec<TextNode>, depth: usize) -> Parsed<usize> {
+    fn unary(&mut self, nodes: &mut Vec<TextNode<'a>>, depth: usize) -> Parsed<usize> {
         if depth > MAX_DEPTH {
             return Err(Unsupported);
         }
@@ -302,7 +353,7 @@ impl<'a> Parser<'a> {
             e = Self::push(
                 nodes,
                 TextNode::Method {
-                    name: name.to_string(),
+                    name,
                     receiver: e,
                     args,
                 },
@@ -312,7 +363,7 @@ impl<'a> Parser<'a> {
     }
 
     /// `( expr, … )` with an optional trailing comma.
-    fn arguments(&mut self, nodes: &mut Vec<TextNode>, depth: usize) -> Parsed<Vec<usize>> {
+    fn arguments(&mut self, nodes: &mut Vec<TextNode<'a>>, depth: usize) -> Parsed<Vec<usize>> {
         self.expect_punct(b'(')?;
         let mut args = Vec::new();
         while !self.is_punct(b')') {
@@ -327,7 +378,7 @@ impl<'a> Parser<'a> {
         Ok(args)
     }
 
-    fn primary(&mut self, nodes: &mut Vec<TextNode>, depth: usize) -> Parsed<usize> {
+    fn primary(&mut self, nodes: &mut Vec<TextNode<'a>>, depth: usize) -> Parsed<usize> {
         match self.peek() {
             Some(Token::Number {
                 digits,
@@ -364,15 +415,9 @@ impl<'a> Parser<'a> {
                 }
                 if self.is_punct(b'(') {
                     let args = self.arguments(nodes, depth + 1)?;
-                    return Ok(Self::push(
-                        nodes,
-                        TextNode::Call {
-                            name: first.to_string(),
-                            args,
-                        },
-                    ));
+                    return Ok(Self::push(nodes, TextNode::Call { name: first, args }));
                 }
-                Ok(Self::push(nodes, TextNode::Name(first.to_string())))
+                Ok(Self::push(nodes, TextNode::Name(first)))
             }
             _ => Err(Unsupported),
         }
@@ -395,7 +440,7 @@ impl<'a> Parser<'a> {
     }
 
     /// `name = expr, …` up to the closing parenthesis (consumed).
-    fn assignments(&mut self) -> Parsed<Vec<Assignment<TextExpr>>> {
+    fn assignments(&mut self) -> Parsed<Vec<Assignment<TextExpr<'a>>>> {
         let mut out = Vec::new();
         while !self.is_punct(b')') {
             let name = ident(self.ident()?);
@@ -412,7 +457,7 @@ impl<'a> Parser<'a> {
         Ok(out)
     }
 
-    fn spec(&mut self) -> Parsed<ModelSpec<TextExpr>> {
+    fn spec(&mut self) -> Parsed<ModelSpec<TextExpr<'a>>> {
         let mut spec = ModelSpec::default();
         let mut seen: Vec<&str> = Vec::new();
         while self.peek().is_some() {
@@ -490,7 +535,7 @@ fn ident(name: &str) -> Ident {
 }
 
 /// Reads `attribute` into a spec, or `None` when it is not in the subset read here.
-pub fn parse(attribute: &str) -> Option<ModelSpec<TextExpr>> {
+pub fn parse(attribute: &str) -> Option<ModelSpec<TextExpr<'_>>> {
     let tokens = tokenize(attribute)?;
     let mut parser = Parser { tokens, at: 0 };
     parser.spec().ok()
@@ -507,7 +552,7 @@ pub fn derive(attribute: &str, parameters: &[String]) -> Option<Derivation> {
             .next()
             .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
             && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
-            && !KEYWORDS.contains(&p.as_str());
+            && !is_keyword(p);
         if !valid {
             return None;
         }
@@ -522,7 +567,7 @@ pub fn derive(attribute: &str, parameters: &[String]) -> Option<Derivation> {
     .flatten()
 }
 
-impl Lower for TextExpr {
+impl Lower for TextExpr<'_> {
     fn lower_into(&self, arena: &mut Arena, scope: &Scope, errors: &mut Vec<LowerError>) -> ExprId {
         let Some(root) = self.nodes.len().checked_sub(1) else {
             return fail(arena, errors);
@@ -553,7 +598,7 @@ fn fail(arena: &mut Arena, errors: &mut Vec<LowerError>) -> ExprId {
 
 /// The lowering of one [`TextExpr`]: `lower.rs`'s `lower_node` case by case, in its order.
 struct Lowering<'n, 'a, 's> {
-    nodes: &'n [TextNode],
+    nodes: &'n [TextNode<'n>],
     arena: &'a mut Arena,
     scope: &'s Scope<'s>,
     failed: bool,
@@ -649,7 +694,7 @@ impl Lowering<'_, '_, '_> {
                 self.function(name, x, args, depth)
             }
             TextNode::Call { name, args } => {
-                if name == "dot" {
+                if *name == "dot" {
                     return self.dot(args);
                 }
                 let Some((&first, rest)) = args.split_first() else {
@@ -684,7 +729,7 @@ impl Lowering<'_, '_, '_> {
         let TextNode::Name(text) = &self.nodes[*arg] else {
             return self.undefined();
         };
-        match self.scope.names.get(text.as_str()).map(|n| n.kind) {
+        match self.scope.names.get(*text).map(|n| n.kind) {
             Some(NameKind::Coordinate { velocity })
                 if self.scope.velocities && self.scope.coordinates =>
             {

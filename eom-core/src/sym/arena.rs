@@ -2,6 +2,7 @@
 //! (flattened, ordered, like terms and powers collected, constants and trigonometry at multiples
 //! of π/2 folded), so two expressions equal in that form share one [`ExprId`].
 
+use super::index::NodeKey;
 use super::node::{ExprId, Func, Node, SymbolId};
 use super::rational::Rational;
 use rustc_hash::FxHashMap;
@@ -33,7 +34,8 @@ pub struct Arena {
     flags: Vec<u8>,
     /// `expand` of every node expanded so far.
     expand_cache: FxHashMap<ExprId, ExprId>,
-    index: FxHashMap<Node, ExprId>,
+    /// Every node's id, found by its contents ([`NodeKey`]).
+    index: hashbrown::HashTable<ExprId>,
     symbols: Vec<String>,
     symbol_index: FxHashMap<String, SymbolId>,
     symbol_exprs: Vec<ExprId>,
@@ -72,7 +74,7 @@ impl Arena {
             masks: Vec::with_capacity(NODES),
             flags: Vec::with_capacity(NODES),
             expand_cache: FxHashMap::default(),
-            index: FxHashMap::with_capacity_and_hasher(NODES, Default::default()),
+            index: hashbrown::HashTable::with_capacity(NODES),
             symbols: Vec::new(),
             symbol_index: FxHashMap::default(),
             symbol_exprs: Vec::new(),
@@ -102,20 +104,41 @@ impl Arena {
     }
 
     fn intern(&mut self, node: Node) -> ExprId {
-        let id = ExprId(self.nodes.len() as u32);
-        match self.index.entry(node) {
-            std::collections::hash_map::Entry::Occupied(known) => *known.get(),
-            std::collections::hash_map::Entry::Vacant(slot) => {
-                let node = slot.key().clone();
-                slot.insert(id);
-                let mask = self.mask_of(&node);
-                self.masks.push(mask);
-                let flags = self.flags_of(&node);
-                self.flags.push(flags);
-                self.nodes.push(node);
-                id
-            }
+        let key = NodeKey::of(&node);
+        let hash = key.hash();
+        match self.find(hash, &key) {
+            Some(id) => id,
+            None => self.insert(hash, node),
         }
+    }
+
+    /// The node with these contents, made (allocating its slice) only if it is new.
+    fn intern_key(&mut self, key: NodeKey<'_>) -> ExprId {
+        let hash = key.hash();
+        match self.find(hash, &key) {
+            Some(id) => id,
+            None => self.insert(hash, key.to_node()),
+        }
+    }
+
+    fn find(&self, hash: u64, key: &NodeKey<'_>) -> Option<ExprId> {
+        let nodes = &self.nodes;
+        self.index
+            .find(hash, |&id| key.matches(&nodes[id.index()]))
+            .copied()
+    }
+
+    fn insert(&mut self, hash: u64, node: Node) -> ExprId {
+        let id = ExprId(self.nodes.len() as u32);
+        let mask = self.mask_of(&node);
+        self.masks.push(mask);
+        let flags = self.flags_of(&node);
+        self.flags.push(flags);
+        self.nodes.push(node);
+        let nodes = &self.nodes;
+        self.index
+            .insert_unique(hash, id, |&other| NodeKey::of(&nodes[other.index()]).hash());
+        id
     }
 
     fn mask_of(&self, node: &Node) -> u64 {
@@ -340,7 +363,7 @@ impl Arena {
             },
             Node::Mul { coeff, factors } => match coeff.checked_mul(c) {
                 Some(k) if k.is_one() && factors.len() == 1 => factors[0],
-                Some(k) => self.intern(Node::Mul { coeff: k, factors }),
+                Some(k) => self.intern_key(NodeKey::Mul(k, &factors)),
                 None => self.overflow(),
             },
             Node::Add { constant, terms } => {
@@ -354,15 +377,9 @@ impl Arena {
                         None => return self.overflow(),
                     }
                 }
-                self.intern(Node::Add {
-                    constant,
-                    terms: std::sync::Arc::from(&scaled[..]),
-                })
+                self.intern_key(NodeKey::Add(constant, &scaled))
             }
-            _ => self.intern(Node::Mul {
-                coeff: c,
-                factors: std::sync::Arc::from([e]),
-            }),
+            _ => self.intern_key(NodeKey::Mul(c, &[e])),
         }
     }
 
@@ -457,10 +474,7 @@ impl Arena {
                 let (t, c) = merged[0];
                 self.scale(t, c)
             }
-            _ => self.intern(Node::Add {
-                constant,
-                terms: std::sync::Arc::from(&merged[..]),
-            }),
+            _ => self.intern_key(NodeKey::Add(constant, &merged)),
         }
     }
 
@@ -554,10 +568,7 @@ impl Arena {
                     self.scale(f, coeff)
                 }
             }
-            _ => self.intern(Node::Mul {
-                coeff,
-                factors: std::sync::Arc::from(&out[..]),
-            }),
+            _ => self.intern_key(NodeKey::Mul(coeff, &out)),
         }
     }
 

@@ -9,6 +9,7 @@
 
 mod arena;
 mod diff;
+mod index;
 mod node;
 mod print;
 mod rational;

@@ -190,10 +190,14 @@ impl Rational {
     /// The exact value of a decimal literal's digits (`"9.81"`, `"1e-3"`, `"2.5E+2"`), `None` if
     /// it does not fit in `i128` parts.
     pub fn from_decimal(text: &str) -> Option<Rational> {
-        let text = text.replace('_', "");
+        let text: std::borrow::Cow<'_, str> = if text.contains('_') {
+            text.replace('_', "").into()
+        } else {
+            text.into()
+        };
         let (mantissa, exponent) = match text.find(['e', 'E']) {
             Some(i) => (&text[..i], text[i + 1..].parse::<i32>().ok()?),
-            None => (text.as_str(), 0),
+            None => (&*text, 0),
         };
         let (int_part, frac_part) = match mantissa.find('.') {
             Some(i) => (&mantissa[..i], &mantissa[i + 1..]),
