@@ -84,7 +84,9 @@ def eom_problem(problem, n, budget):
 
 PROBLEMS = [("chain", n) for n in SIZES] + [("dense", n) for n in SIZES] + \
     [("state", 2 * n) for n in STATE]
-EXAMPLE = os.path.join(ROOT, "target", "release", "examples", "modal_timing")
+# The build below honours CARGO_TARGET_DIR; so does this path.
+TARGET = os.environ.get("CARGO_TARGET_DIR") or os.path.join(ROOT, "target")
+EXAMPLE = os.path.join(TARGET, "release", "examples", "modal_timing")
 ROUNDS = int(os.environ.get("BENCH_ROUNDS", "3"))
 
 

@@ -61,7 +61,7 @@ impl LinearModel {
     pub fn modes(&self) -> Result<Modes, Error> {
         let n = self.dof();
         let factor = MassFactor::new(self)?;
-        let a = factor.weighted(self.stiffness());
+        let a = factor.weighted_lower(self.stiffness());
         let (mut eigenvalues, v) = backend::symmetric_eigen(&a)?;
         check_finite_result("symmetric eigensolver", eigenvalues.as_slice(), n)?;
         let mut shapes = factor.back_transform(v);
@@ -356,6 +356,20 @@ impl MassFactor {
 
     /// `L⁻¹ X L⁻ᵀ` for a symmetric X (symmetrized exactly).
     pub(crate) fn weighted(&self, x: &DMatrix<f64>) -> DMatrix<f64> {
+        let mut a = self.weighted_lower(x);
+        if let MassFactor::Dense(_) = self {
+            for j in 0..a.ncols() {
+                for i in (j + 1)..a.nrows() {
+                    a[(j, i)] = a[(i, j)];
+                }
+            }
+        }
+        a
+    }
+
+    /// [`MassFactor::weighted`] where only the lower triangle is needed (the symmetric
+    /// eigensolver reads no other): with a dense factor the upper triangle is left as X's.
+    pub(crate) fn weighted_lower(&self, x: &DMatrix<f64>) -> DMatrix<f64> {
         let mut a = match self {
             MassFactor::Diagonal(d) => {
                 DMatrix::from_fn(x.nrows(), x.ncols(), |i, j| x[(i, j)] / (d[i] * d[j]))
@@ -363,11 +377,6 @@ impl MassFactor {
             MassFactor::Dense(l) => {
                 let mut y = x.clone();
                 backend::reduce_to_standard(l, &mut y); // lower triangle: L⁻¹ X L⁻ᵀ
-                for j in 0..y.ncols() {
-                    for i in (j + 1)..y.nrows() {
-                        y[(j, i)] = y[(i, j)];
-                    }
-                }
                 return y;
             }
         };
