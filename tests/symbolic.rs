@@ -168,3 +168,29 @@ fn direct_reader_builds_the_general_parsers_arena() {
     same_arena_both_ways::<CartPole>(CART_POLE);
     same_arena_both_ways::<FiveLink>(FIVE_LINK);
 }
+
+#[test]
+fn direct_reader_takes_deep_models_up_to_its_limit_and_no_further() {
+    let params = ["m".to_string()];
+    // Nested 90 deep in parentheses and calls: read directly, derived on this (test) thread,
+    // and identical to the general path.
+    let mut potential = "x".to_string();
+    for _ in 0..45 {
+        potential = format!("(m * {potential}).sin()");
+    }
+    let text =
+        format!("coordinates(x), kinetic = m / 2.0 * dot(x).powi(2), potential = {potential}");
+    let direct = eom::lagrange::text_parser::derive(&text, &params)
+        .unwrap_or_else(|| panic!("the direct reader declined a 90-deep model"));
+    let general =
+        eom::lagrange::runtime::derive_general(&text, &params).unwrap_or_else(|e| panic!("{e}"));
+    assert!(direct == general);
+    // Deeper than the reader's limit: left to the general path, which still derives it.
+    let deep = format!(
+        "coordinates(x), kinetic = m / 2.0 * dot(x).powi(2), potential = {}x{}",
+        "(".repeat(eom::lagrange::text_parser::MAX_DEPTH + 1),
+        ")".repeat(eom::lagrange::text_parser::MAX_DEPTH + 1)
+    );
+    assert!(eom::lagrange::text_parser::derive(&deep, &params).is_none());
+    assert!(eom::RuntimeModel::new(&deep, &["m"]).is_ok());
+}

@@ -362,17 +362,26 @@ impl<'a> Parser<'a> {
         Ok(e)
     }
 
+    /// After an item of a parenthesized list: a `,` (consumed) or the closing `)` (left for the
+    /// caller).
+    fn list_separator(&mut self) -> Parsed<()> {
+        if self.is_punct(b',') {
+            self.at += 1;
+            Ok(())
+        } else if self.is_punct(b')') {
+            Ok(())
+        } else {
+            Err(Unsupported)
+        }
+    }
+
     /// `( expr, … )` with an optional trailing comma.
     fn arguments(&mut self, nodes: &mut Vec<TextNode<'a>>, depth: usize) -> Parsed<Vec<usize>> {
         self.expect_punct(b'(')?;
         let mut args = Vec::new();
         while !self.is_punct(b')') {
             args.push(self.additive(nodes, depth + 1)?);
-            if self.is_punct(b',') {
-                self.at += 1;
-            } else if !self.is_punct(b')') {
-                return Err(Unsupported);
-            }
+            self.list_separator()?;
         }
         self.at += 1;
         Ok(args)
@@ -429,11 +438,7 @@ impl<'a> Parser<'a> {
         let mut names = Vec::new();
         while !self.is_punct(b')') {
             names.push(ident(self.ident()?));
-            if self.is_punct(b',') {
-                self.at += 1;
-            } else if !self.is_punct(b')') {
-                return Err(Unsupported);
-            }
+            self.list_separator()?;
         }
         self.at += 1;
         Ok(names)
@@ -447,11 +452,7 @@ impl<'a> Parser<'a> {
             self.expect_punct(b'=')?;
             let value = self.expression()?;
             out.push(Assignment { name, value });
-            if self.is_punct(b',') {
-                self.at += 1;
-            } else if !self.is_punct(b')') {
-                return Err(Unsupported);
-            }
+            self.list_separator()?;
         }
         self.at += 1;
         Ok(out)
