@@ -290,3 +290,16 @@ proptest! {
         prop_assert_eq!(p.arena.diff(p.expr, s), p.arena.zero());
     }
 }
+
+/// Found by the proptests above: `√s · √s` collapses to the sum `s` inside a product, which
+/// the expansion must then distribute too (it was not idempotent).
+#[test]
+fn expansion_is_idempotent_when_roots_square_into_sums() {
+    let mut p = parse("((x - ((PI).powi(2) + 1.0).sqrt())).powi(3)");
+    let once = p.arena.expand(p.expr);
+    assert_eq!(p.arena.expand(once), once);
+    assert!(p.arena.is_expanded(once), "{}", p.arena.to_text(once));
+    let at = [0.3, -0.2, 0.9];
+    let (a, b) = (evaluate(&p.arena, p.expr, &at), evaluate(&p.arena, once, &at));
+    assert!(near(a, b, 1e-12, 1e-12), "{a} vs {b}");
+}

@@ -876,14 +876,26 @@ impl Arena {
         let pa = sum_parts(self, a);
         let pb = sum_parts(self, b);
         if pa.len() == 1 && pb.len() == 1 {
-            return self.mul(&[a, b]);
+            let p = self.mul(&[a, b]);
+            return self.reexpand(p);
         }
         let mut products: Buffer<ExprId> = Buffer::with_capacity(pa.len() * pb.len());
         for &x in &pa {
             for &y in &pb {
-                products.push(self.mul(&[x, y]));
+                let p = self.mul(&[x, y]);
+                products.push(self.reexpand(p));
             }
         }
         self.add(&products)
+    }
+
+    /// A product that collected powers into a sum (`√s · √s = s`) is expanded again, so that
+    /// `expand` is idempotent.
+    fn reexpand(&mut self, p: ExprId) -> ExprId {
+        if self.is_expanded(p) {
+            p
+        } else {
+            self.expand(p)
+        }
     }
 }

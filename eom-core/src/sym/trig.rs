@@ -79,8 +79,10 @@ impl Arena {
         self.mul(&kept)
     }
 
-    /// One rewrite of the identities above on `terms` (sorted by id, like terms merged), or
-    /// `None` when none applies.
+    /// One pass of the identities above over `terms` (sorted by id, like terms merged): every
+    /// term, in order, is rewritten with the first partner it has among the terms not yet
+    /// rewritten in this pass; `None` when no identity applies. The caller rebuilds the sum and
+    /// applies the next pass, until none applies.
     pub(crate) fn combine_trig_once(
         &mut self,
         terms: &[(ExprId, Rational)],
@@ -103,9 +105,11 @@ impl Arena {
         }
         sines.sort_unstable();
         let has_sine = |a: ExprId, power: u8| sines.binary_search(&(a, power)).is_ok();
-        for (index, &(monomial, c)) in terms.iter().enumerate() {
+        let mut used = vec![false; terms.len()];
+        let mut out: Vec<(ExprId, Rational)> = Vec::new();
+        'terms: for (index, &(monomial, c)) in terms.iter().enumerate() {
             let trig = &factors[index];
-            if trig.is_empty() {
+            if trig.is_empty() || used[index] {
                 continue;
             }
             // Pythagoras: R·cos²a with R·sin²a.
@@ -120,13 +124,10 @@ impl Arena {
                 let Some(j) = find(terms, partner) else {
                     continue;
                 };
+                if used[j] {
+                    continue;
+                }
                 let c2 = terms[j].1;
-                let mut out: Vec<(ExprId, Rational)> = terms
-                    .iter()
-                    .enumerate()
-                    .filter(|&(k, _)| k != index && k != j)
-                    .map(|(_, t)| *t)
-                    .collect();
                 // c·R cos² + c2·R sin² = m·R + (c − m)·R cos² + (c2 − m)·R sin², m the coefficient
                 // of smaller magnitude (so one of the two vanishes).
                 let common = if c.checked_mul(c2).is_some_and(|p| !p.is_negative()) {
@@ -134,16 +135,18 @@ impl Arena {
                 } else {
                     continue;
                 };
-                out.push((rest, common));
                 let left = c.checked_add(common.checked_neg()?)?;
                 let right = c2.checked_add(common.checked_neg()?)?;
+                used[index] = true;
+                used[j] = true;
+                out.push((rest, common));
                 if !left.is_zero() {
                     out.push((monomial, left));
                 }
                 if !right.is_zero() {
                     out.push((partner, right));
                 }
-                return Some(out);
+                continue 'terms;
             }
             // Products of two first powers: cos a·cos b, sin a·cos b.
             let singles: Vec<TrigFactor> = trig.iter().copied().filter(|f| f.power == 1).collect();
@@ -181,6 +184,9 @@ impl Arena {
                     let Some(j) = find(terms, partner) else {
                         continue;
                     };
+                    if used[j] {
+                        continue;
+                    }
                     let c2 = terms[j].1;
                     let same = c2 == c;
                     let opposite = c2.checked_neg() == Some(c);
@@ -197,12 +203,6 @@ impl Arena {
                     };
                     let combined = self.func(sum_func, angle);
                     let term = self.mul2(rest, combined);
-                    let mut out: Vec<(ExprId, Rational)> = terms
-                        .iter()
-                        .enumerate()
-                        .filter(|&(k, _)| k != index && k != j)
-                        .map(|(_, t)| *t)
-                        .collect();
                     let (ct, mt) = match self.node(term) {
                         Node::Mul { coeff, factors } if factors.len() > 1 => {
                             let factors = factors.clone();
@@ -212,12 +212,24 @@ impl Arena {
                         Node::Number(r) => (*r, self.one()),
                         _ => (Rational::ONE, term),
                     };
+                    used[index] = true;
+                    used[j] = true;
                     out.push((mt, c.checked_mul(ct)?));
-                    return Some(out);
+                    continue 'terms;
                 }
             }
         }
-        None
+        if !used.contains(&true) {
+            return None;
+        }
+        out.extend(
+            terms
+                .iter()
+                .zip(&used)
+                .filter(|&(_, &u)| !u)
+                .map(|(t, _)| *t),
+        );
+        Some(out)
     }
 }
 
