@@ -300,6 +300,9 @@ fn expansion_is_idempotent_when_roots_square_into_sums() {
     assert_eq!(p.arena.expand(once), once);
     assert!(p.arena.is_expanded(once), "{}", p.arena.to_text(once));
     let at = [0.3, -0.2, 0.9];
-    let (a, b) = (evaluate(&p.arena, p.expr, &at), evaluate(&p.arena, once, &at));
+    let (a, b) = (
+        evaluate(&p.arena, p.expr, &at),
+        evaluate(&p.arena, once, &at),
+    );
     assert!(near(a, b, 1e-12, 1e-12), "{a} vs {b}");
 }
