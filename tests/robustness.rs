@@ -137,3 +137,18 @@ fn syntax_errors_are_errors() {
         assert!(r.is_err(), "{attribute:?} was accepted");
     }
 }
+
+#[test]
+fn a_power_whose_exponent_is_a_product_with_a_sum_derives() {
+    // Found by the fuzz test: the expansion of m·sin(π^(ln π · (m² + 1/2)/k)) recursed without
+    // end while it treated the (unexpanded) exponent as something still to expand.
+    let text = "coordinates(x), inputs(u), kinetic = m / 2.0 * dot(x).powi(2) * (2.0 + ((PI).powf(x)).sin()), potential = u * x + ((0.5 / 0.5)).powi(1), equilibrium(x = (((m).powi(2) + 0.5) * ((PI).ln() / k)))";
+    let model = derive(text).unwrap_or_else(|e| panic!("{e}"));
+    let linear = model
+        .linearize(&[1.0, 2.0])
+        .unwrap_or_else(|e| panic!("{e}"));
+    // M = m (2 + sin(π^x)) at x = (m² + 1/2) ln π / k.
+    let x = (1.0f64 + 0.5) * std::f64::consts::PI.ln() / 2.0;
+    let expected = 2.0 + std::f64::consts::PI.powf(x).sin();
+    assert!((linear.mass()[(0, 0)] - expected).abs() <= 1e-12 * expected);
+}

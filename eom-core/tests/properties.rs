@@ -306,3 +306,14 @@ fn expansion_is_idempotent_when_roots_square_into_sums() {
     );
     assert!(near(a, b, 1e-12, 1e-12), "{a} vs {b}");
 }
+
+/// Found by the fuzz test of the runtime entry point: an exponent that is a product with a sum
+/// stays as it is under `expand`, so it must not make the power count as unexpanded (the
+/// expansion of the product around it recursed without end).
+#[test]
+fn expansion_leaves_exponents_and_terminates() {
+    let mut p = parse("x * (PI.powf(PI.ln() * (0.5 + x.powi(2)) / y)).sin()");
+    let once = p.arena.expand(p.expr);
+    assert_eq!(once, p.expr, "{}", p.arena.to_text(once));
+    assert!(p.arena.is_expanded(once));
+}

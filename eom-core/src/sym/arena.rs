@@ -168,11 +168,8 @@ impl Arena {
             Node::Pow(b, x) => {
                 let small_power = is_sum(b)
                     && matches!(self.nodes[x.index()], Node::Number(r) if r.is_integer() && r.numer() > 1 && r.numer() <= MAX_EXPANDED_POWER);
-                let expanded = if small_power {
-                    0
-                } else {
-                    f(b) & f(x) & EXPANDED
-                };
+                // `expand` leaves exponents as they are, so they do not count here.
+                let expanded = if small_power { 0 } else { f(b) & EXPANDED };
                 expanded | ((f(b) | f(x)) & HAS_TRIG)
             }
             Node::Func(func, a) => {
@@ -186,7 +183,8 @@ impl Arena {
         }
     }
 
-    /// True when `expand(e) = e`: no product of a sum and no small power of a sum inside.
+    /// True when `expand(e) = e`: no product of a sum and no small power of a sum inside (outside
+    /// exponents, which `expand` leaves as they are).
     pub fn is_expanded(&self, e: ExprId) -> bool {
         self.flags[e.index()] & EXPANDED != 0
     }
@@ -892,10 +890,12 @@ impl Arena {
     /// A product that collected powers into a sum (`√s · √s = s`) is expanded again, so that
     /// `expand` is idempotent.
     fn reexpand(&mut self, p: ExprId) -> ExprId {
-        if self.is_expanded(p) {
-            p
-        } else {
-            self.expand(p)
-        }
+        let has_sum_factor = match self.node(p) {
+            Node::Mul { factors, .. } => factors
+                .iter()
+                .any(|f| matches!(self.node(*f), Node::Add { .. })),
+            _ => false,
+        };
+        if has_sum_factor { self.expand(p) } else { p }
     }
 }
