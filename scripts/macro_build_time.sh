@@ -138,54 +138,6 @@ EOF
 
 echo "crates in $WORK (eom at $EOM_PATH, target $TARGET, runs $RUNS${BUILD_OVERRIDE_OPT:+, build-override opt-level $BUILD_OVERRIDE_OPT})" >&2
 
-# --- warm builds of the dependencies, and a check that both print the same ------------------
-for profile in dev release; do
-    flag=$([[ $profile == release ]] && echo "--release" || true)
-    for crate in macro hand; do
-        (cd "$WORK/$crate" && cargo build $flag --quiet)
-    done
-done
-out_macro=$(cd "$WORK/macro" && cargo run --release --quiet)
-out_hand=$(cd "$WORK/hand" && cargo run --release --quiet)
-echo "macro: $out_macro" >&2
-echo "hand:  $out_hand" >&2
-if [[ "$out_macro" != "$out_hand" ]]; then
-    echo "the two crates disagree" >&2
-    exit 1
-fi
-
-# --- timing ----------------------------------------------------------------------------------
-median_of() { sort -g | awk '{a[NR] = $1} END {if (NR % 2) print a[(NR + 1) / 2]; else print (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
-
-time_build() { # crate flag -> median seconds
-    local dir="$WORK/$1" flag="$2"
-    if command -v hyperfine >/dev/null; then
-        local json="$WORK/hyperfine-$1-${flag:-dev}.json"
-        (cd "$dir" && hyperfine --style none --runs "$RUNS" --warmup 1 \
-            --prepare "touch src/main.rs" --export-json "$json" \
-            "cargo build $flag --quiet" >/dev/null 2>&1)
-        python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["results"][0]["median"])' "$json"
-    else
-        local t=()
-        (cd "$dir" && touch src/main.rs && cargo build $flag --quiet) # warm-up
-        for ((r = 0; r < RUNS; r++)); do
-            touch "$dir/src/main.rs"
-            local s e
-            s=$(date +%s.%N)
-            (cd "$dir" && cargo build $flag --quiet)
-            e=$(date +%s.%N)
-            t+=("$(awk -v s="$s" -v e="$e" 'BEGIN {print e - s}')")
-        done
-        printf '%s\n' "${t[@]}" | median_of
-    fi
-}
-
-echo "timer: $(command -v hyperfine >/dev/null && hyperfine --version || echo 'date +%s.%N')" >&2
-printf '| profile | with #[lagrangian] (chain_50) | by hand | macro adds |\n|---|---|---|---|\n'
-for profile in dev release; do
-    flag=$([[ $profile == release ]] && echo "--release" || true)
-    tm=$(time_build macro "$flag")
-    th=$(time_build hand "$flag")
-    awk -v p="$profile" -v a="$tm" -v b="$th" \
-        'BEGIN {printf "| %s | %.3f s | %.3f s | %+.3f s %s |\n", p, a, b, a - b, (a - b < 1) ? "(< 1 s ✓)" : "(≥ 1 s ✗)"}'
-done
+# shellcheck source=scripts/build_time_common.sh
+source "$REPO/scripts/build_time_common.sh"
+compare_builds "chain_50" 1

@@ -7,7 +7,7 @@
 #           benches/common/pendulums.rs) under `#[eom::lagrangian(...)]`; main prints
 #           accelerations() at a fixed state;
 #   hand/   the same struct plain, with the hand-written accelerations of
-#           benches/accelerations.rs (M_ij = m l² (N − max(i,j)) cos(a_i − a_j), f, in-place
+#           benches/common/hand.rs, `include!`d (M_ij = m l² (N − max(i,j)) cos(a_i − a_j), f, in-place
 #           Cholesky) and the same main (no macro).
 # After a warm build of the dependencies, it times `cargo build` (dev, then --release) after
 # `touch src/main.rs`, median of RUNS (default 5), for both, and prints the difference: what the
@@ -97,60 +97,14 @@ pub struct Pendulum8 {
     pub g: f64,
 }
 
+include!("$EOM/benches/common/hand.rs");
+
 impl Pendulum8 {
     fn accelerations(&self, _t: f64, q: &[f64], dq: &[f64], _u: &[f64]) -> Result<DVector<f64>, String> {
-        const N: usize = 8;
-        if q.len() != N || dq.len() != N {
+        if q.len() != 8 || dq.len() != 8 {
             return Err("dimensions".to_string());
         }
-        let ml2 = self.m * self.l * self.l;
-        let mgl = self.m * self.g * self.l;
-        let mut mass = [0.0f64; N * N];
-        let mut rhs = [0.0f64; N];
-        for i in 0..N {
-            let weight = (N - i) as f64;
-            mass[i * N + i] = ml2 * weight;
-            rhs[i] = -mgl * weight * q[i].sin();
-        }
-        for i in 1..N {
-            let w = ml2 * (N - i) as f64;
-            for j in 0..i {
-                let (s, c) = (q[i] - q[j]).sin_cos();
-                mass[i * N + j] = w * c;
-                rhs[i] -= w * s * dq[j] * dq[j];
-                rhs[j] += w * s * dq[i] * dq[i];
-            }
-        }
-        for j in 0..N {
-            let mut d = mass[j * N + j];
-            for k in 0..j {
-                d -= mass[j * N + k] * mass[j * N + k];
-            }
-            let d = d.sqrt();
-            mass[j * N + j] = d;
-            for i in (j + 1)..N {
-                let mut s = mass[i * N + j];
-                for k in 0..j {
-                    s -= mass[i * N + k] * mass[j * N + k];
-                }
-                mass[i * N + j] = s / d;
-            }
-        }
-        for i in 0..N {
-            let mut s = rhs[i];
-            for k in 0..i {
-                s -= mass[i * N + k] * rhs[k];
-            }
-            rhs[i] = s / mass[i * N + i];
-        }
-        for i in (0..N).rev() {
-            let mut s = rhs[i];
-            for k in (i + 1)..N {
-                s -= mass[k * N + i] * rhs[k];
-            }
-            rhs[i] = s / mass[i * N + i];
-        }
-        Ok(DVector::from_column_slice(&rhs))
+        Ok(hand_accelerations::<8, 64>(Trig::Differences, self.m, self.l, self.g, q, dq))
     }
 }
 $MAIN
@@ -158,54 +112,6 @@ EOF
 
 echo "crates in $WORK (eom at $EOM, target $TARGET, runs $RUNS${BUILD_OVERRIDE_OPT:+, build-override opt-level $BUILD_OVERRIDE_OPT})" >&2
 
-# --- warm builds of the dependencies, and a check that both print the same ------------------
-for profile in dev release; do
-    flag=$([[ $profile == release ]] && echo "--release" || true)
-    for crate in macro hand; do
-        (cd "$WORK/$crate" && cargo build $flag --quiet)
-    done
-done
-out_macro=$(cd "$WORK/macro" && cargo run --release --quiet)
-out_hand=$(cd "$WORK/hand" && cargo run --release --quiet)
-echo "macro: $out_macro" >&2
-echo "hand:  $out_hand" >&2
-if [[ "$out_macro" != "$out_hand" ]]; then
-    echo "the two crates disagree" >&2
-    exit 1
-fi
-
-# --- timing ----------------------------------------------------------------------------------
-median_of() { sort -g | awk '{a[NR] = $1} END {if (NR % 2) print a[(NR + 1) / 2]; else print (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
-
-time_build() { # crate flag -> median seconds
-    local dir="$WORK/$1" flag="$2"
-    if command -v hyperfine >/dev/null; then
-        local tag="${flag:-dev}"; local json="$WORK/hyperfine-$1-${tag#--}.json"
-        (cd "$dir" && hyperfine --style none --runs "$RUNS" --warmup 1 \
-            --prepare "touch src/main.rs" --export-json "$json" \
-            "cargo build $flag --quiet" >/dev/null 2>&1)
-        python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["results"][0]["median"])' "$json"
-    else
-        local t=()
-        (cd "$dir" && touch src/main.rs && cargo build $flag --quiet) # warm-up
-        for ((r = 0; r < RUNS; r++)); do
-            touch "$dir/src/main.rs"
-            local s e
-            s=$(date +%s.%N)
-            (cd "$dir" && cargo build $flag --quiet)
-            e=$(date +%s.%N)
-            t+=("$(awk -v s="$s" -v e="$e" 'BEGIN {print e - s}')")
-        done
-        printf '%s\n' "${t[@]}" | median_of
-    fi
-}
-
-echo "timer: $(command -v hyperfine >/dev/null && hyperfine --version || echo 'date +%s.%N')" >&2
-printf '| profile | with #[lagrangian] (8-link pendulum) | by hand | macro adds |\n|---|---|---|---|\n'
-for profile in dev release; do
-    flag=$([[ $profile == release ]] && echo "--release" || true)
-    tm=$(time_build macro "$flag")
-    th=$(time_build hand "$flag")
-    awk -v p="$profile" -v a="$tm" -v b="$th" \
-        'BEGIN {printf "| %s | %.3f s | %.3f s | %+.3f s %s |\n", p, a, b, a - b, (a - b < 2) ? "(< 2 s ✓)" : "(≥ 2 s ✗)"}'
-done
+# shellcheck source=scripts/build_time_common.sh
+source "$REPO/scripts/build_time_common.sh"
+compare_builds "8-link pendulum" 2

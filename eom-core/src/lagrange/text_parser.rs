@@ -548,13 +548,8 @@ pub fn derive(attribute: &str, parameters: &[String]) -> Option<Derivation> {
     let spec = parse(attribute)?;
     let mut idents = Vec::with_capacity(parameters.len());
     for p in parameters {
-        let mut chars = p.chars();
-        let valid = chars
-            .next()
-            .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
-            && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
-            && !is_keyword(p);
-        if !valid {
+        // A name here is exactly one identifier of the tokenizer (no keyword, no spaces).
+        if !matches!(tokenize(p).as_deref(), Some([Token::Ident(name)]) if name == p) {
             return None;
         }
         idents.push(ident(p));

@@ -37,18 +37,25 @@ fn panicked() -> Error {
     }
 }
 
-fn start_worker() -> Result<Worker, Error> {
-    let (jobs, inbox) = mpsc::channel::<Job>();
+/// A derivation thread running `f`.
+fn spawn<T: Send + 'static>(
+    f: impl FnOnce() -> T + Send + 'static,
+) -> Result<std::thread::JoinHandle<T>, Error> {
     std::thread::Builder::new()
         .name("eom-derive".to_string())
         .stack_size(STACK)
-        .spawn(move || {
-            // A job that panics ends this thread; its caller sees the reply channel close.
-            for job in inbox {
-                job();
-            }
-        })
-        .map_err(start_error)?;
+        .spawn(f)
+        .map_err(start_error)
+}
+
+fn start_worker() -> Result<Worker, Error> {
+    let (jobs, inbox) = mpsc::channel::<Job>();
+    spawn(move || {
+        // A job that panics ends this thread; its caller sees the reply channel close.
+        for job in inbox {
+            job();
+        }
+    })?;
     Ok(Worker { jobs })
 }
 
@@ -59,12 +66,7 @@ pub fn on_derivation_thread<T: Send + 'static>(
     job: impl FnOnce() -> T + Send + 'static,
 ) -> Result<T, Error> {
     if input_len > REUSE_BELOW {
-        let handle = std::thread::Builder::new()
-            .name("eom-derive".to_string())
-            .stack_size(STACK)
-            .spawn(job)
-            .map_err(start_error)?;
-        return handle.join().map_err(|_| panicked());
+        return spawn(job)?.join().map_err(|_| panicked());
     }
     let idle = IDLE.lock().ok().and_then(|mut idle| idle.pop());
     let worker = match idle {
