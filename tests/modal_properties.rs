@@ -175,3 +175,82 @@ proptest! {
         }
     }
 }
+
+/// `n` pseudo-random entries in [−1, 1) from a seed (an LCG; the large cases below would need
+/// proptest vectors of tens of thousands of entries).
+fn entries_from_seed(seed: u64, n: usize) -> Vec<f64> {
+    let mut state = seed | 1;
+    (0..n)
+        .map(|_| {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 11) as f64) / ((1u64 << 52) as f64) - 1.0
+        })
+        .collect()
+}
+
+// Sizes above the divide-and-conquer leaf (32 rows): these exercise the merges, the secular
+// equation and both kinds of deflation of eom's tridiagonal eigensolver.
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(12))]
+
+    #[test]
+    fn random_spd_pairs_above_the_leaf_size(n in 49usize..=160, seed in any::<u64>()) {
+        let entries = entries_from_seed(seed, 2 * n * n);
+        let m = spd(n, &entries[..n * n], 0.5);
+        let k = spd(n, &entries[n * n..], 0.1);
+        let model = LinearModel::new(m, k).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        check_modes(&model)?;
+    }
+
+    #[test]
+    fn clustered_spectra_above_the_leaf_size(
+        n in 60usize..=130,
+        seed in any::<u64>(),
+        cluster in 2usize..=7,
+        split in prop::sample::select(vec![0.0, 1e-14, 1e-10, 1e-7]),
+    ) {
+        // K = L Q diag(λ) Qᵀ Lᵀ with M = L Lᵀ and λ in clusters of `cluster` members
+        // {b, b(1 + split), b(1 + 2 split), …}: heavy deflation by equal values.
+        let entries = entries_from_seed(seed, 2 * n * n);
+        let m = spd(n, &entries[..n * n], 0.5);
+        let l = m.clone().cholesky().map(|c| c.l()).ok_or_else(|| TestCaseError::fail("M"))?;
+        let q = orthogonal(n, &entries[n * n..]);
+        let lambda = DVector::from_fn(n, |i, _| {
+            let base = 1.0 + (i / cluster) as f64;
+            base * (1.0 + split * (i % cluster) as f64)
+        });
+        let mut k = &l * &q * DMatrix::from_diagonal(&lambda) * q.transpose() * l.transpose();
+        k = (&k + k.transpose()) * 0.5;
+        let model = LinearModel::new(m, k).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        check_modes(&model)?;
+        let modes = model.modes().map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let mut expected: Vec<f64> = lambda.iter().copied().collect();
+        expected.sort_by(f64::total_cmp);
+        for (found, want) in modes.eigenvalues().iter().zip(expected) {
+            prop_assert!((found - want).abs() <= 1e-11 * want.abs(), "{found} vs {want}");
+        }
+    }
+
+    #[test]
+    fn free_free_chains_above_the_leaf_size(n in 49usize..=220, seed in any::<u64>()) {
+        // Diagonal M: the reduced stiffness is tridiagonal and goes to the divide and conquer
+        // without the Householder reduction.
+        let entries = entries_from_seed(seed, 2 * n);
+        let masses: Vec<f64> = entries[..n].iter().map(|x| 1.0 + 0.9 * x).collect();
+        let mut k = DMatrix::zeros(n, n);
+        for i in 0..n - 1 {
+            let s = 1.0 + 0.9 * entries[n + i];
+            k[(i, i)] += s;
+            k[(i + 1, i + 1)] += s;
+            k[(i, i + 1)] -= s;
+            k[(i + 1, i)] -= s;
+        }
+        let model = LinearModel::new(DMatrix::from_diagonal(&DVector::from_vec(masses)), k)
+            .map_err(|e| TestCaseError::fail(e.to_string()))?;
+        check_modes(&model)?;
+        let modes = model.modes().map_err(|e| TestCaseError::fail(e.to_string()))?;
+        prop_assert_eq!(modes.rigid_body_modes(), 1);
+    }
+}

@@ -59,7 +59,7 @@ impl LinearModel {
             let u = modes.mode_shapes().columns(cluster.start, cluster.len());
             let mut block = u.transpose() * self.damping() * u;
             symmetrize(&mut block);
-            let (_, q) = backend::symmetric_eigen(&block)?;
+            let (_, q) = backend::symmetric_eigen(block)?;
             modes.rotate_cluster(cluster, &q);
         }
         let u = modes.mode_shapes();

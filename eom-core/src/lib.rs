@@ -35,6 +35,8 @@ pub mod rigid_body;
 pub mod simulate;
 #[cfg(feature = "numeric")]
 pub mod state_space;
+#[cfg(feature = "numeric")]
+mod tridiagonal_eigen;
 
 /// Items the generated code calls; not part of the public API.
 #[cfg(feature = "numeric")]

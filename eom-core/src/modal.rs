@@ -62,7 +62,7 @@ impl LinearModel {
         let n = self.dof();
         let factor = MassFactor::new(self)?;
         let a = factor.weighted_lower(self.stiffness());
-        let (mut eigenvalues, v) = backend::symmetric_eigen(&a)?;
+        let (mut eigenvalues, v) = backend::symmetric_eigen(a)?;
         check_finite_result("symmetric eigensolver", eigenvalues.as_slice(), n)?;
         let mut shapes = factor.back_transform(v);
         check_finite_result("symmetric eigensolver", shapes.as_slice(), n)?;
