@@ -229,7 +229,7 @@ pub(crate) fn matmul_tn(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
 /// ascending. Only the lower triangle of `A` is read; `A` is consumed as workspace.
 ///
 /// faer reduces `A` to tridiagonal form `A = H T Hᵀ` (Householder, blocked); `T = Z Λ Zᵀ` by
-/// eom's divide and conquer ([`crate::tridiagonal_eigen`], about 1.7× faster than faer's at
+/// eom's divide and conquer ([`crate::tridiagonal_eigen`], about 2.4× faster than faer's at
 /// n = 1000); then `V = H Z` with faer's blocked Householder application. A tridiagonal `A`
 /// (every entry below the sub-diagonal exactly zero) skips the reduction.
 pub(crate) fn symmetric_eigen(mut a: DMatrix<f64>) -> Result<(DVector<f64>, DMatrix<f64>), Error> {
