@@ -49,6 +49,38 @@ fn check_modes(model: &LinearModel) -> Result<(), TestCaseError> {
     Ok(())
 }
 
+/// Builds `K = L Q diag(λ) Qᵀ Lᵀ` with `M = L Lᵀ` (so that the eigenvalues of `K u = ω² M u`
+/// are exactly `λ`), checks the modes and compares the eigenvalues with `λ` sorted, to
+/// `tolerance · max(|λ|, 1)`.
+fn check_known_spectrum(
+    m: DMatrix<f64>,
+    q: &DMatrix<f64>,
+    lambda: &DVector<f64>,
+    tolerance: f64,
+) -> Result<(), TestCaseError> {
+    let l = m
+        .clone()
+        .cholesky()
+        .map(|c| c.l())
+        .ok_or_else(|| TestCaseError::fail("M"))?;
+    let mut k = &l * q * DMatrix::from_diagonal(lambda) * q.transpose() * l.transpose();
+    k = (&k + k.transpose()) * 0.5;
+    let model = LinearModel::new(m, k).map_err(|e| TestCaseError::fail(e.to_string()))?;
+    check_modes(&model)?;
+    let modes = model
+        .modes()
+        .map_err(|e| TestCaseError::fail(e.to_string()))?;
+    let mut expected: Vec<f64> = lambda.iter().copied().collect();
+    expected.sort_by(f64::total_cmp);
+    for (found, want) in modes.eigenvalues().iter().zip(expected) {
+        prop_assert!(
+            (found - want).abs() <= tolerance * want.abs().max(1.0),
+            "{found} vs {want}"
+        );
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
 
@@ -70,21 +102,11 @@ proptest! {
         // K = L Q diag(λ) Qᵀ Lᵀ with M = L Lᵀ: eigenvalues λ exactly, with a cluster
         // {base, base(1 + split), base(1 + 2 split)}.
         let m = spd(n, &entries, 0.5);
-        let l = m.clone().cholesky().map(|c| c.l()).ok_or_else(|| TestCaseError::fail("M"))?;
         let q = orthogonal(n, &entries[3..]);
         let lambda = DVector::from_fn(n, |i, _| {
             if i < 3 { base * (1.0 + split * i as f64) } else { base + 1.0 + i as f64 }
         });
-        let mut k = &l * &q * DMatrix::from_diagonal(&lambda) * q.transpose() * l.transpose();
-        k = (&k + k.transpose()) * 0.5;
-        let model = LinearModel::new(m, k).map_err(|e| TestCaseError::fail(e.to_string()))?;
-        check_modes(&model)?;
-        let modes = model.modes().map_err(|e| TestCaseError::fail(e.to_string()))?;
-        let mut expected: Vec<f64> = lambda.iter().copied().collect();
-        expected.sort_by(f64::total_cmp);
-        for (found, want) in modes.eigenvalues().iter().zip(expected) {
-            prop_assert!((found - want).abs() <= 1e-12 * want.abs().max(1.0));
-        }
+        check_known_spectrum(m, &q, &lambda, 1e-12)?;
     }
 
     #[test]
@@ -215,22 +237,12 @@ proptest! {
         // {b, b(1 + split), b(1 + 2 split), …}: heavy deflation by equal values.
         let entries = entries_from_seed(seed, 2 * n * n);
         let m = spd(n, &entries[..n * n], 0.5);
-        let l = m.clone().cholesky().map(|c| c.l()).ok_or_else(|| TestCaseError::fail("M"))?;
         let q = orthogonal(n, &entries[n * n..]);
         let lambda = DVector::from_fn(n, |i, _| {
             let base = 1.0 + (i / cluster) as f64;
             base * (1.0 + split * (i % cluster) as f64)
         });
-        let mut k = &l * &q * DMatrix::from_diagonal(&lambda) * q.transpose() * l.transpose();
-        k = (&k + k.transpose()) * 0.5;
-        let model = LinearModel::new(m, k).map_err(|e| TestCaseError::fail(e.to_string()))?;
-        check_modes(&model)?;
-        let modes = model.modes().map_err(|e| TestCaseError::fail(e.to_string()))?;
-        let mut expected: Vec<f64> = lambda.iter().copied().collect();
-        expected.sort_by(f64::total_cmp);
-        for (found, want) in modes.eigenvalues().iter().zip(expected) {
-            prop_assert!((found - want).abs() <= 1e-11 * want.abs(), "{found} vs {want}");
-        }
+        check_known_spectrum(m, &q, &lambda, 1e-11)?;
     }
 
     #[test]

@@ -683,6 +683,16 @@ mod tests {
         (residual, orthogonality)
     }
 
+    /// Residual and orthogonality both within 1e-13.
+    fn assert_accurate(d: &[f64], e: &[f64]) {
+        let (r, o) = check(d, e);
+        assert!(
+            r <= 1e-13 && o <= 1e-13,
+            "n = {}: residual {r:e}, orthogonality {o:e}",
+            d.len()
+        );
+    }
+
     fn lcg(seed: &mut u64) -> f64 {
         *seed = seed
             .wrapping_mul(6364136223846793005)
@@ -696,11 +706,7 @@ mod tests {
         for &n in &[1usize, 2, 3, 49, 50, 97, 130, 300] {
             let d: Vec<f64> = (0..n).map(|_| lcg(&mut seed)).collect();
             let e: Vec<f64> = (0..n.saturating_sub(1)).map(|_| lcg(&mut seed)).collect();
-            let (r, o) = check(&d, &e);
-            assert!(
-                r <= 1e-13 && o <= 1e-13,
-                "n = {n}: residual {r:e}, orthogonality {o:e}"
-            );
+            assert_accurate(&d, &e);
         }
     }
 
@@ -726,11 +732,7 @@ mod tests {
             (&equal_d, &tiny_e),
             (&equal_d, &ones),
         ] {
-            let (r, o) = check(d, e);
-            assert!(
-                r <= 1e-13 && o <= 1e-13,
-                "residual {r:e}, orthogonality {o:e}"
-            );
+            assert_accurate(d, e);
         }
     }
 
@@ -755,11 +757,7 @@ mod tests {
             .collect();
         let graded_e: Vec<f64> = (0..n - 1).map(|i| 0.5 * graded_d[i + 1]).collect();
         for (d, e) in [(&glued_d, &glued_e), (&graded_d, &graded_e)] {
-            let (r, o) = check(d, e);
-            assert!(
-                r <= 1e-13 && o <= 1e-13,
-                "residual {r:e}, orthogonality {o:e}"
-            );
+            assert_accurate(d, e);
         }
     }
 
@@ -770,11 +768,8 @@ mod tests {
         for scale in [1e-200, 1e200] {
             let d: Vec<f64> = (0..n).map(|_| lcg(&mut seed) * scale).collect();
             let e: Vec<f64> = (0..n - 1).map(|_| lcg(&mut seed) * scale).collect();
-            let (r, o) = check(&d, &e);
-            assert!(
-                r <= 1e-13 && o <= 1e-13,
-                "scale {scale:e}: residual {r:e}, orthogonality {o:e}"
-            );
+            // The residual is relative to ‖T‖, so the scale does not enter the bound.
+            assert_accurate(&d, &e);
         }
     }
 
