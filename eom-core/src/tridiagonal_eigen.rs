@@ -65,17 +65,16 @@ pub(crate) fn tridiagonal_eigen(
     if n == 0 {
         return Ok(());
     }
+    if !d.iter().chain(e.iter()).all(|x| x.is_finite()) {
+        return Err(Failure::NonFinite);
+    }
     // Scale to unit max-norm so that no product or square below can overflow or underflow.
     let scale = d.iter().chain(e.iter()).fold(0.0f64, |m, x| m.max(x.abs()));
-    if scale == 0.0 || !scale.is_finite() {
+    if scale == 0.0 {
         for i in 0..n {
             z[i * n + i] = 1.0;
         }
-        return if scale == 0.0 {
-            Ok(())
-        } else {
-            Err(Failure::NonFinite)
-        };
+        return Ok(());
     }
     d.iter_mut().for_each(|x| *x /= scale);
     e.iter_mut().for_each(|x| *x /= scale);
@@ -136,7 +135,7 @@ struct Solver {
     sorted_z: Vec<f64>,
     sorted_col: Vec<usize>,
     sorted_support: Vec<Support>,
-    /// Non-deflated: values, squared weights, signs, columns, supports.
+    /// Non-deflated: values, (signed) weights, columns, supports.
     kept_d: Vec<f64>,
     kept_z: Vec<f64>,
     kept_col: Vec<usize>,
@@ -196,8 +195,9 @@ impl Solver {
         }
     }
 
-    /// Solves the block `off..off + n` of `d`, `e` in place: its eigenvalues sorted into
-    /// `d[off..off + n]`, its eigenvectors into the diagonal block of `z` (leading dimension `ld`).
+    /// Solves the block `off..off + n` of `d`, `e` in place: its eigenvalues into
+    /// `d[off..off + n]` (in no particular order above the leaves), its eigenvectors into the
+    /// same columns of the diagonal block of `z` (leading dimension `ld`).
     fn solve(
         &mut self,
         d: &mut [f64],
@@ -348,9 +348,11 @@ impl Solver {
         self.origin.resize(k, 0);
         self.tau.resize(k, 0.0);
         for j in 0..k {
-            let (o, t) = secular_root(j, &self.kept_d, &self.squared, rho, &mut self.column[..k])?;
-            self.origin[j] = o;
-            self.tau[j] = t;
+            let root = secular_root(j, &self.kept_d, &self.squared, rho, &mut self.column[..k])?;
+            self.origin[j] = root.origin;
+            self.tau[j] = root.tau;
+            #[cfg(test)]
+            tests::MOST_ITERATIONS.with(|m| m.set(m.get().max(root.iterations)));
         }
         // Gu–Eisenstat weights: ẑᵢ² = (λᵢ − dᵢ) ∏_{j≠i} (dᵢ − λⱼ)/(dᵢ − dⱼ) / ρ', with every
         // dᵢ − λⱼ formed as (dᵢ − d_o) − τ exactly as the root finder formed it.
@@ -528,20 +530,34 @@ fn pole_sums(base: &[f64], w: &[f64], tau: f64) -> (f64, f64) {
     (sum, sum2)
 }
 
+/// A root `λ = d_o + τ` of the secular equation and the evaluations it took.
+#[derive(Clone, Copy, Debug)]
+struct SecularRoot {
+    origin: usize,
+    tau: f64,
+    /// Read by the tests of the root finder's convergence.
+    #[cfg_attr(not(test), allow(dead_code))]
+    iterations: usize,
+}
+
 /// Root `j` (ascending) of the secular equation `1/ρ + Σᵢ wᵢ/(dᵢ − λ) = 0` (`d` strictly
-/// ascending, `w = z²` positive), as `(o, τ)` with `λ = d_o + τ` and `d_o` the nearer pole, so
-/// that `dᵢ − λ = (dᵢ − d_o) − τ` is accurate next to the pole. `base` is workspace.
+/// ascending, `w = z²` positive), as `λ = d_o + τ` with `d_o` the nearer pole, so that
+/// `dᵢ − λ = (dᵢ − d_o) − τ` is accurate next to the pole. `base` is workspace.
 fn secular_root(
     j: usize,
     d: &[f64],
     w: &[f64],
     rho: f64,
     base: &mut [f64],
-) -> Result<(usize, f64), Failure> {
+) -> Result<SecularRoot, Failure> {
     let k = d.len();
     let rho_inv = 1.0 / rho;
     if k == 1 {
-        return Ok((0, rho * w[0]));
+        return Ok(SecularRoot {
+            origin: 0,
+            tau: rho * w[0],
+            iterations: 0,
+        });
     }
     let last = j + 1 == k;
     // The two poles of the model: the gap's ends, or the last two for the last root.
@@ -581,28 +597,53 @@ fn secular_root(
             (lo, hi, tau) = (mid - gap, 0.0, mid - gap);
         }
     }
-    for _ in 0..MAX_ITERATIONS {
+    // For the last root `hi = ρ Σ w` bounds the root only in exact arithmetic and is no pole:
+    // until f has been evaluated above the root, a model step may land on it.
+    let mut hi_is_bound = last;
+    let mut previous_f = f64::NAN;
+    for iterations in 1..=MAX_ITERATIONS {
         let (psi, dpsi, phi, dphi) = at;
         let f = rho_inv + psi + phi;
         let bound = 8.0 * (psi.abs() + phi.abs()) + 2.0 * rho_inv + 3.0 * tau.abs() * (dpsi + dphi);
+        let root = SecularRoot {
+            origin,
+            tau,
+            iterations,
+        };
         if f.abs() <= f64::EPSILON * bound {
-            return Ok((origin, tau));
+            return Ok(root);
         }
         if f > 0.0 {
             hi = tau;
+            hi_is_bound = false;
         } else {
             lo = tau;
         }
         if hi - lo <= 2.0 * f64::EPSILON * lo.abs().max(hi.abs()) {
-            return Ok((origin, tau));
+            return Ok(root);
         }
-        // Solve the model c + b_p/(δ_p − η) + b_q/(δ_q − η) = 0, whose ψ and φ parts match
-        // the value and slope of the true ones here: c η² − a η + b = 0.
+        // The model c + b_p/(base_p − t) + b_q/(base_q − t) of f, matching its value and slope
+        // at τ, solved for the new offset t itself (base_o = 0 exactly, so a root next to the
+        // origin is not lost to rounding in τ + η). Normally each side is fitted by its own
+        // slope ("middle way"); when f has kept its sign without falling tenfold, the origin
+        // pole keeps its true weight and the other side takes the rest of the slope ("fixed
+        // weight", as LAPACK's dlaed4 switches), which converges fast where the origin's
+        // weight is tiny.
         let dp = base[p] - tau;
         let dq = base[q] - tau;
-        let c = f - dp * dpsi - dq * dphi;
-        let a = (dp + dq) * f - dp * dq * (dpsi + dphi);
-        let b = dp * dq * f;
+        let slow = f.signum() == previous_f.signum() && f.abs() > 0.1 * previous_f.abs();
+        previous_f = f;
+        let (bp, bq) = if slow && origin == p {
+            (w[p], dq * dq * (dpsi + dphi - w[p] / (dp * dp)).max(0.0))
+        } else if slow {
+            (dp * dp * (dpsi + dphi - w[q] / (dq * dq)).max(0.0), w[q])
+        } else {
+            (dp * dp * dpsi, dq * dq * dphi)
+        };
+        let c = f - bp / dp - bq / dq;
+        let (base_p, base_q) = (base[p], base[q]);
+        let a = c * (base_p + base_q) + bp + bq;
+        let b = c * base_p * base_q + bp * base_q + bq * base_p;
         let candidates = if c == 0.0 {
             [b / a, f64::NAN]
         } else {
@@ -619,9 +660,10 @@ fn secular_root(
         };
         // The model's root inside the bracket nearest to τ; else bisect.
         let mut next = f64::NAN;
-        for eta in candidates {
-            let t = tau + eta;
-            if t > lo && t < hi && (next.is_nan() || eta.abs() < (next - tau).abs()) {
+        for t in candidates {
+            let t = if hi_is_bound { t.min(hi) } else { t };
+            let inside = t > lo && (t < hi || (hi_is_bound && t <= hi));
+            if inside && (next.is_nan() || (t - tau).abs() < (next - tau).abs()) {
                 next = t;
             }
         }
@@ -629,7 +671,7 @@ fn secular_root(
             next = 0.5 * (lo + hi);
         }
         if next.to_bits() == tau.to_bits() {
-            return Ok((origin, tau));
+            return Ok(root);
         }
         tau = next;
         at = sums(base, tau);
@@ -640,6 +682,64 @@ fn secular_root(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    thread_local! {
+        /// The most root-finder evaluations any root took on this thread (tests only).
+        pub(super) static MOST_ITERATIONS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+    }
+
+    #[test]
+    fn non_finite_entries_are_reported() {
+        for (d, e) in [
+            (vec![f64::NAN, 1.0], vec![0.5]),
+            (vec![1.0; 40], vec![f64::INFINITY; 39]),
+        ] {
+            let (mut d, mut e) = (d, e);
+            let mut z = vec![0.0; d.len() * d.len()];
+            assert_eq!(
+                tridiagonal_eigen(&mut d, &mut e, &mut z),
+                Err(Failure::NonFinite)
+            );
+        }
+    }
+
+    #[test]
+    fn roots_next_to_a_pole_or_at_the_bound_converge_quickly() {
+        // A root within about ε|τ| of its origin pole (once lost to rounding in τ + η, then
+        // found by 46 bisections), and a last root whose bound ρΣw the rounded f puts just
+        // below it (49 bisections).
+        let mut base = vec![0.0; 2];
+        let near_pole = secular_root(0, &[0.0, 1.0], &[1.0 - 5e-30, 5e-30], 2.0, &mut base)
+            .unwrap_or_else(|f| panic!("{f:?}"));
+        assert!(near_pole.iterations <= 6, "{near_pole:?}");
+        // f ≈ ½ − 1 + 5e-30/(1 − λ): λ = 1 − 1e-29, from the origin d₁ = 1.
+        assert_eq!(near_pole.origin, 1);
+        assert!(
+            (near_pole.tau + 1e-29).abs() <= 1e-12 * 1e-29,
+            "{near_pole:?}"
+        );
+        let d = [-0.872792025741636, -0.872792025680781];
+        let w = [3.4257e-12, 1.0 - 3.4257e-12];
+        let at_bound =
+            secular_root(1, &d, &w, 3.7776e-4, &mut base).unwrap_or_else(|f| panic!("{f:?}"));
+        assert!(at_bound.iterations <= 6, "{at_bound:?}");
+        assert!(at_bound.tau > 0.0 && at_bound.tau <= 3.7776e-4);
+    }
+
+    #[test]
+    fn tiny_origin_weights_do_not_slow_the_roots() {
+        // Three copies of W₁₁⁺ glued by 1e-10: roots whose origin weight is tiny, where the
+        // two-slope model alone halves τ per step (up to 41 evaluations a root).
+        let block: Vec<f64> = (0..11).map(|i| (i as f64 - 5.0).abs()).collect();
+        let d: Vec<f64> = block.iter().cycle().take(33).copied().collect();
+        let e: Vec<f64> = (0..32)
+            .map(|i| if i % 11 == 10 { 1e-10 } else { 1.0 })
+            .collect();
+        MOST_ITERATIONS.with(|m| m.set(0));
+        assert_accurate(&d, &e);
+        let most = MOST_ITERATIONS.with(|m| m.get());
+        assert!(most <= 12, "a root took {most} evaluations");
+    }
 
     /// Dense reference `T` from `d`, `e`.
     fn dense(d: &[f64], e: &[f64]) -> Vec<f64> {
