@@ -238,11 +238,12 @@ pub(crate) fn symmetric_eigen(mut a: DMatrix<f64>) -> Result<(DVector<f64>, DMat
     if n == 0 {
         return Ok((DVector::zeros(0), v));
     }
-    let tridiagonal = is_tridiagonal(&a);
-    let block = faer::linalg::qr::no_pivoting::factor::recommended_block_size::<f64>(n, n);
-    let mut householder = DMatrix::<f64>::zeros(block, n - 1);
-    if !tridiagonal {
+    // Householder reduction A = H T Hᵀ unless A is tridiagonal already; keeps the block
+    // factors of H (its vectors stay in A) and the workspace both stages share.
+    let reduction = (!is_tridiagonal(&a)).then(|| {
+        let block = faer::linalg::qr::no_pivoting::factor::recommended_block_size::<f64>(n, n);
         let params = Default::default();
+        let mut factors = DMatrix::<f64>::zeros(block, n - 1);
         let mut buf = MemBuffer::new(faer::dyn_stack::StackReq::any_of(&[
             evd::tridiag::tridiag_in_place_scratch::<f64>(n, PAR, params),
             faer::linalg::householder::apply_block_householder_sequence_on_the_left_in_place_scratch::<
@@ -251,12 +252,13 @@ pub(crate) fn symmetric_eigen(mut a: DMatrix<f64>) -> Result<(DVector<f64>, DMat
         ]));
         evd::tridiag::tridiag_in_place(
             view_mut(&mut a),
-            view_mut(&mut householder),
+            view_mut(&mut factors),
             PAR,
             MemStack::new(&mut buf),
             params,
         );
-    }
+        (factors, buf)
+    });
     let mut diag: Vec<f64> = (0..n).map(|i| a[(i, i)]).collect();
     let mut sub: Vec<f64> = (0..n - 1).map(|i| a[(i + 1, i)]).collect();
     // Every failure (a leaf's QR or a secular root out of iterations, or a non-finite reduced
@@ -268,15 +270,11 @@ pub(crate) fn symmetric_eigen(mut a: DMatrix<f64>) -> Result<(DVector<f64>, DMat
             residual: f64::NAN,
         },
     )?;
-    if !tridiagonal && n > 1 {
-        let mut buf = MemBuffer::new(
-            faer::linalg::householder::apply_block_householder_sequence_on_the_left_in_place_scratch::<
-                f64,
-            >(n - 1, block, n),
-        );
+    // V = H Z.
+    if let Some((factors, mut buf)) = reduction {
         faer::linalg::householder::apply_block_householder_sequence_on_the_left_in_place_with_conj(
             view(&a).submatrix(1, 0, n - 1, n - 1),
-            view(&householder),
+            view(&factors),
             faer::Conj::No,
             view_mut(&mut v).subrows_mut(1, n - 1),
             PAR,

@@ -14,11 +14,13 @@
 //! 3. **Deflation** (Dongarra–Sorensen): a weight with `ρ'|zⱼ| ≤ tol` leaves `(dⱼ, Q eⱼ)` an
 //!    eigenpair as it is; two nearly equal `dᵢ ≈ dⱼ` are combined by a Givens rotation that zeroes
 //!    one weight. `tol = 8 ε max(‖d‖∞, ‖z‖∞)` after `T` is scaled to unit max-norm.
-//! 4. **Roots** by the two-pole rational model of the secular function (the "middle way" of
-//!    Bunch–Nielsen–Sorensen and Li): each step solves
-//!    `c + b_p/(δ_p − η) + b_q/(δ_q − η) = 0`, safeguarded by bisection on a bracket; each root is
-//!    stored as an origin `d_o` and an offset `τ`, so that every difference `dᵢ − λ` is computed
-//!    as `(dᵢ − d_o) − τ`, accurate to working precision even next to a pole.
+//! 4. **Roots** by a two-pole rational model of the secular function: each step solves
+//!    `c + b_p/(base_p − t) + b_q/(base_q − t) = 0` for the new offset `t` from the nearer pole,
+//!    the two sides fitted by their own slopes (the "middle way" of Li) or, when `f` falls
+//!    slowly, the origin pole with its true weight ("fixed weight", as LAPACK's `dlaed4`
+//!    switches), safeguarded by bisection on a bracket. Each root is stored as an origin `d_o`
+//!    and an offset `τ`, so that every difference `dᵢ − λ` is computed as `(dᵢ − d_o) − τ`,
+//!    accurate to working precision even next to a pole.
 //! 5. **Eigenvectors** from the Gu–Eisenstat weights
 //!    `ẑᵢ² = ∏ⱼ (λⱼ − dᵢ) / (ρ' ∏_{j≠i} (dⱼ − dᵢ))`, the exact weights of the computed roots,
 //!    so that the vectors `(D − λⱼ)⁻¹ ẑ` are orthogonal to working precision however close the
@@ -32,6 +34,7 @@
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::{self, ComputeEigenvectors};
+use faer::reborrow::ReborrowMut;
 use faer::{Accum, MatMut, MatRef, Par};
 
 /// Blocks of at most this many rows are solved by faer's implicit QR iteration.
@@ -53,7 +56,7 @@ pub(crate) enum Failure {
 
 /// Eigenvalues (ascending, written over `d`) and orthonormal eigenvectors (the columns of `z`,
 /// an `n × n` column-major matrix, fully overwritten) of the symmetric tridiagonal matrix with
-/// diagonal `d` and sub-diagonal `e` (`e.len() + 1 == d.len()`; `e` is used as workspace).
+/// diagonal `d` and sub-diagonal `e` (`e.len() + 1 == d.len()`; `e` is scaled in place).
 pub(crate) fn tridiagonal_eigen(
     d: &mut [f64],
     e: &mut [f64],
@@ -357,9 +360,7 @@ impl Solver {
         // Gu–Eisenstat weights: ẑᵢ² = (λᵢ − dᵢ) ∏_{j≠i} (dᵢ − λⱼ)/(dᵢ − dⱼ) / ρ', with every
         // dᵢ − λⱼ formed as (dᵢ − d_o) − τ exactly as the root finder formed it.
         let kd = &self.kept_d[..k];
-        for i in 0..k {
-            self.zhat[i] = 1.0;
-        }
+        self.zhat[..k].fill(1.0);
         for j in 0..k {
             let (dj, dorigin, tau) = (kd[j], kd[self.origin[j]], self.tau[j]);
             let factor = |w: &mut f64, &di: &f64| *w *= ((di - dorigin) - tau) / (di - dj);
@@ -465,8 +466,6 @@ impl Solver {
     }
 }
 
-use faer::reborrow::ReborrowMut;
-
 /// `out = a b` for column-major `a` (`m × inner`) and `b` (`inner × k`).
 fn gemm(mut out: MatMut<'_, f64>, a: &[f64], m: usize, inner: usize, b: &[f64], k: usize) {
     if m == 0 || k == 0 {
@@ -497,8 +496,8 @@ fn rotate_columns(z: &mut [f64], x: usize, y: usize, n: usize, c: f64, s: f64) {
     }
 }
 
-/// Sums `Σ wᵢ/δᵢ` and `Σ wᵢ/δᵢ²` with `δᵢ = baseᵢ − τ`, in four independent lanes (which the
-/// compiler turns into packed divisions).
+/// Sums `Σ wᵢ/δᵢ` and `Σ wᵢ/δᵢ²` with `δᵢ = baseᵢ − τ`, in four independent accumulators (so
+/// that the divisions overlap instead of waiting on one running sum).
 #[inline]
 fn pole_sums(base: &[f64], w: &[f64], tau: f64) -> (f64, f64) {
     let mut s = [0.0f64; 4];
@@ -528,6 +527,14 @@ fn pole_sums(base: &[f64], w: &[f64], tau: f64) -> (f64, f64) {
         sum2 += t * inv;
     }
     (sum, sum2)
+}
+
+/// `baseᵢ = dᵢ − d_o`: the poles seen from the origin `d_o` (exactly zero there).
+fn set_origin(base: &mut [f64], d: &[f64], origin: usize) {
+    let o = d[origin];
+    for (x, &di) in base.iter_mut().zip(d) {
+        *x = di - o;
+    }
 }
 
 /// A root `λ = d_o + τ` of the secular equation and the evaluations it took.
@@ -571,9 +578,7 @@ fn secular_root(
     let (origin, mut lo, mut hi, mut tau, mut at);
     if last {
         origin = k - 1;
-        for (x, &di) in base.iter_mut().zip(d) {
-            *x = di - d[origin];
-        }
+        set_origin(base, d, origin);
         lo = 0.0;
         hi = rho * w.iter().sum::<f64>();
         tau = 0.5 * hi;
@@ -582,18 +587,14 @@ fn secular_root(
         // Which end is nearer: the sign of f at the midpoint.
         let gap = d[j + 1] - d[j];
         let mid = 0.5 * gap;
-        for (x, &di) in base.iter_mut().zip(d) {
-            *x = di - d[j];
-        }
+        set_origin(base, d, j);
         at = sums(base, mid);
         if rho_inv + at.0 + at.2 >= 0.0 {
             origin = j;
             (lo, hi, tau) = (0.0, mid, mid);
         } else {
             origin = j + 1;
-            for (x, &di) in base.iter_mut().zip(d) {
-                *x = di - d[origin];
-            }
+            set_origin(base, d, origin);
             (lo, hi, tau) = (mid - gap, 0.0, mid - gap);
         }
     }
