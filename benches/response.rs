@@ -7,8 +7,8 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use eom::nalgebra::{DMatrix, DVector};
-use eom::response::{Hold, ModalStepper, ModalSuperposition};
 use eom::{DormandPrince, FrfKind, LinearModel, frf_direct, frf_modal};
+use eom::{Hold, ModalStepper, ModalSuperposition};
 use std::hint::black_box;
 
 fn chain(n: usize) -> LinearModel {

@@ -1,4 +1,4 @@
-//! The seed's double pendulum (CASES.md MEIR-DP-LAGRANGE): a massless link l1, a uniform rod
+//! The seed's double pendulum (reference case MEIR-DP-LAGRANGE): a massless link l1, a uniform rod
 //! (mass m, length l2) pinned at its end, a horizontal force f at the rod's tip. The macro
 //! derives the nonlinear equations of motion while this file compiles; here we print them and
 //! the linearized M, K, B about the hanging equilibrium, the natural frequencies and mode
@@ -16,7 +16,7 @@ use plotters::prelude::SeriesLabelPosition;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
-/// The double pendulum of DESIGN.md.
+/// The double pendulum of the README.
 #[lagrangian(
     coordinates(theta1, theta2),
     inputs(f),

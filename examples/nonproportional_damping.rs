@@ -1,4 +1,4 @@
-//! Meirovitch's Example 7.12 (CASES.md MEIR-EX712): two masses with arbitrary viscous damping,
+//! Meirovitch's Example 7.12 (reference case MEIR-EX712): two masses with arbitrary viscous damping,
 //! which the undamped modes do not decouple. The state-space eigenproblem gives complex modes,
 //! right and left eigenvectors with `Yᵀ X = I`, and the response to the ramp
 //! Q2(t) = t·u(t) − (t − 4)·u(t − 4), which settles at K⁻¹ [0, 4]ᵀ = [4, 5]ᵀ.
@@ -14,7 +14,7 @@ mod common;
 
 use common::{BoxResult, Figure, Panel, Series, Style, fmt_matrix, fmt_vec, xy};
 use eom::nalgebra::{Complex, DVector};
-use eom::response::simulate_exact;
+use eom::simulate_exact;
 use eom::{Hold, Lagrangian, LinearModel, lagrangian};
 use plotters::prelude::SeriesLabelPosition;
 use serde::Serialize;
@@ -45,7 +45,7 @@ pub struct TwoMassDamped {
     pub k2: f64,
 }
 
-/// The times at which the state is printed (CASES.md).
+/// The times at which the state is printed (docs/reference_cases.md).
 pub const SAMPLE_TIMES: [f64; 12] = [
     0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 15.0, 20.0, 40.0,
 ];

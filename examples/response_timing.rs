@@ -8,8 +8,8 @@
 #![allow(clippy::expect_used)]
 
 use eom::nalgebra::{DMatrix, DVector};
-use eom::response::{Hold, ModalStepper, ModalSuperposition, simulate_exact};
 use eom::{DormandPrince, FrfKind, LinearModel, frf_direct, frf_modal};
+use eom::{Hold, ModalStepper, ModalSuperposition, simulate_exact};
 use std::time::Instant;
 
 fn damped_chain3() -> LinearModel {
@@ -59,7 +59,7 @@ fn time<F: FnMut()>(reps: usize, mut f: F) -> f64 {
     median(samples)
 }
 
-fn dp_chain(rtol: f64, atol: f64) -> eom::response::OdeSolution {
+fn dp_chain(rtol: f64, atol: f64) -> eom::OdeSolution {
     let a = damped_chain3()
         .state_space()
         .expect("state space")

@@ -1,4 +1,4 @@
-//! Hatch, *Vibration Simulation Using MATLAB and ANSYS*, chapter 12, reproduced (CASES.md
+//! Hatch, *Vibration Simulation Using MATLAB and ANSYS*, chapter 12, reproduced (the reference cases
 //! HATCH12-TDOF-*): three unit masses joined by two unit springs, free-free, modal damping
 //! ζ = 0.02 on the elastic modes, step forces F = [1, 0, −2] with z(0) = [0, −1, 1] and
 //! ż(0) = [−1, 2, −2], from 0 to 10 s.
@@ -15,7 +15,7 @@ mod common;
 
 use common::{BoxResult, Figure, Panel, Series, Style, fmt_dvec, fmt_matrix, fmt_vec, xy};
 use eom::nalgebra::DVector;
-use eom::response::simulate_dormand_prince;
+use eom::simulate_dormand_prince;
 use eom::{DormandPrince, Lagrangian, Load, ModalSuperposition, TimeResponse, lagrangian};
 use plotters::prelude::SeriesLabelPosition;
 use serde::Serialize;

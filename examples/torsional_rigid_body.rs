@@ -1,4 +1,4 @@
-//! Free-free disks on shafts (CASES.md MEIR-TORSION-RBM, Meirovitch §7.8): three disks of
+//! Free-free disks on shafts (reference case MEIR-TORSION-RBM, Meirovitch §7.8): three disks of
 //! inertia I1, I2, I3 on two shafts of torsional stiffness k1, k2, nothing holding them to
 //! ground. The system has a rigid-body mode (ω = 0, all disks turning together) and two elastic
 //! modes. Constraining it to zero angular momentum, I1 θ1 + I2 θ2 + I3 θ3 = 0, removes the

@@ -1,4 +1,4 @@
-//! The undamped vibration absorber (CASES.md MEIR-ABSORBER): a main mass m1 on a spring k1,
+//! The undamped vibration absorber (reference case MEIR-ABSORBER): a main mass m1 on a spring k1,
 //! driven by a harmonic force F1 cos ωt, with an absorber m2 = μ m1 on k2 tuned to the main
 //! system, ωa = √(k2/m2) = ωn = √(k1/m1), μ = 0.2.
 //!

@@ -1,9 +1,9 @@
-//! Acceptance cases of `CASES.md` for damping and complex modes: MEIR-PROPDAMP, MEIR-EX712
+//! Reference cases (docs/reference_cases.md) for damping and complex modes: MEIR-PROPDAMP, MEIR-EX712
 //! (eigen and biorthogonality parts), HATCH12-TDOF-Z002 (modal damping matrix, state
-//! eigenvalues). Expected values are CASES.md numbers or closed forms computed here.
+//! eigenvalues). Expected values are the reference numbers or closed forms computed here.
 
 // Index loops mirror the subscripts of the formulas.
-// The 20-digit eigenvalues of CASES.md are kept as printed (f64 rounds them).
+// The 20-digit reference eigenvalues are kept as printed (f64 rounds them).
 #![allow(clippy::needless_range_loop, clippy::excessive_precision)]
 
 use eom::nalgebra::{Complex, DMatrix, DVector, dmatrix, dvector};
@@ -214,7 +214,7 @@ fn meir_ex712_state_space_and_complex_modes() {
     );
     assert_eq!(ss.d().shape(), (2, 2));
     let modes = ss.complex_modes().unwrap_or_else(|e| panic!("{e}"));
-    // 20-digit eigenvalues of CASES, ascending |λ|, positive imaginary part first.
+    // 20-digit reference eigenvalues, ascending |λ|, positive imaginary part first.
     let expected = [
         Complex::new(-0.110_403_617_478_488_407_19, 0.538_224_562_849_862_464_03),
         Complex::new(-0.110_403_617_478_488_407_19, -0.538_224_562_849_862_464_03),
@@ -310,7 +310,7 @@ fn hatch12_tdof_z002_modal_damping_and_rigid_body_defect() {
             -0.0084530, -0.0230940, 0.0315470
         ],
         1e-7,
-        "C = M xn diag(0, 2ζω2, 2ζω3) xnᵀ M (CASES digits)",
+        "C = M xn diag(0, 2ζω2, 2ζω3) xnᵀ M (reference digits)",
     );
     // Closed form: xn columns of Hatch eq. 9.2.
     let (s2, s3, s6) = (2.0_f64.sqrt(), 3.0_f64.sqrt(), 6.0_f64.sqrt());
@@ -344,8 +344,8 @@ fn hatch12_tdof_z002_modal_damping_and_rigid_body_defect() {
         let w = if r == 0 { 1.0 } else { s3 };
         for (k, sign) in [(2 * r, 1.0), (2 * r + 1, -1.0)] {
             let lambda = modes.eigenvalues()[k];
-            close(lambda.re, *re, 1e-8, "Re λ (CASES digits)");
-            close(lambda.im, sign * im, 1e-8, "Im λ (CASES digits)");
+            close(lambda.re, *re, 1e-8, "Re λ (reference digits)");
+            close(lambda.im, sign * im, 1e-8, "Im λ (reference digits)");
             close(lambda.re, -zeta * w, 1e-12, "Re λ = −ζω");
             close(
                 lambda.im,

@@ -1,7 +1,7 @@
 //! The examples, run as tests: each example's `run` writes into a temporary folder, and its key
-//! numbers are checked against CASES.md, and its plots against being there and non-trivial.
+//! numbers are checked against the reference cases, and its plots against being there and non-trivial.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
-// Matrix entries are compared by index, as the formulas of CASES.md are written.
+// Matrix entries are compared by index, as the reference formulas are written.
 #![allow(clippy::needless_range_loop)]
 // Each example is a standalone program that brings its own `examples/common/mod.rs`; included
 // here side by side, that file is compiled once per example.
@@ -93,7 +93,7 @@ fn three_dof_chain_reproduces_hatch_chapter_12() {
         assert!(close(r.principal_initial_velocity[i], dzp0[i], 1e-12));
     }
     assert!(close(r.damping_ratios[1], 0.02, 1e-12) && close(r.damping_ratios[2], 0.02, 1e-12));
-    // HATCH12-TDOF-Z002: the printed closed-form samples are z = xn zp with CASES.md's damped
+    // HATCH12-TDOF-Z002: the printed closed-form samples are z = xn zp with the reference case's damped
     // modal step-plus-IC solution (1e-8).
     let w = [0.0, 1.0, s3];
     for (k, &t) in r.sample_times.iter().enumerate() {
@@ -121,7 +121,7 @@ fn three_dof_chain_reproduces_hatch_chapter_12() {
     assert_eq!(r.sample_times, [0.5, 1.0, 2.0, 5.0, 10.0]);
     assert!(r.max_difference < 1e-6, "{:e}", r.max_difference);
     assert!(r.max_difference_grid < 1e-6, "{:e}", r.max_difference_grid);
-    // ode45's defaults stay within CASES.md's 2e-2.
+    // ode45's defaults stay within the reference case's 2e-2.
     assert!(r.max_difference_ode45_defaults < 2e-2);
     // The book's typo changes mode 3 visibly.
     assert!((r.book_mode3_at_10s[0] - r.book_mode3_at_10s[1]).abs() > 1e-2);
@@ -185,7 +185,7 @@ fn nonproportional_damping_reproduces_meir_ex712() {
     let dir = tempfile::tempdir().unwrap();
     let r = nonproportional_damping::run(dir.path()).unwrap();
     assert!(!r.proportional);
-    // Eigenvalues −0.8895964 ± 2.4153437i, −0.1104036 ± 0.5382246i (20 digits in CASES.md).
+    // Eigenvalues −0.8895964 ± 2.4153437i, −0.1104036 ± 0.5382246i (20 digits in the reference).
     let expected = [
         (-0.110_403_617_478_488_4, 0.538_224_562_849_862_5),
         (-0.889_596_382_521_511_6, 2.415_343_661_364_314),
@@ -230,7 +230,7 @@ fn torsional_rigid_body_reproduces_meir_torsion_rbm() {
     for row in &r.mode_shapes {
         assert!(close(row[0], 1.0 / 6f64.sqrt(), 1e-10));
     }
-    // C, M', K' of CASES.md.
+    // C, M', K' of the reference case.
     let c = [[1.0, 0.0], [0.0, 1.0], [-i1 / i3, -i2 / i3]];
     let m = [
         [i1 * (i1 + i3) / i3, i1 * i2 / i3],

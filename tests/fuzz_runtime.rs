@@ -193,11 +193,11 @@ static READ_DIRECTLY: AtomicU64 = AtomicU64::new(0);
 /// rejects a text, so does the reader.
 fn same_derivation_both_ways(text: &str) {
     let params = ["m".to_string(), "k".to_string()];
-    let Some(direct) = eom::lagrange::text_parser::derive(text, &params) else {
+    let Some(direct) = eom_core::symbolic::text_parser::derive(text, &params) else {
         return;
     };
     READ_DIRECTLY.fetch_add(1, Ordering::Relaxed);
-    match eom::lagrange::runtime::derive_general(text, &params) {
+    match eom_core::bridge::__private::derive_general(text, &params) {
         Ok(general) => assert!(direct == general, "{text}: the two derivations differ"),
         Err(e) => panic!("{text}: the direct reader derived what the general path rejects: {e}"),
     }

@@ -1,5 +1,5 @@
 //! The linearized matrices of the test models, symbolic and numeric, against hand derivations
-//! (DESIGN.md; CASES.md MEIR-DP-LAGRANGE, MEIR-3DOF-EIG, MEIR-TORSION-RBM).
+//! (reference cases MEIR-DP-LAGRANGE, MEIR-3DOF-EIG, MEIR-TORSION-RBM).
 
 mod models;
 
@@ -46,7 +46,7 @@ fn double_pendulum_matches_the_slides() {
 
 #[test]
 fn double_pendulum_frequencies_for_equal_lengths() {
-    // CASES.md: m = 1, g = 9.81, L1 = L2 = 1 gives ω² = [6.2892014, 91.8107986]; check
+    // the reference cases: m = 1, g = 9.81, L1 = L2 = 1 gives ω² = [6.2892014, 91.8107986]; check
     // det(K − ω² M) = 0 at both from the generated matrices.
     let lin = linearize(&DoublePendulum {
         m: 1.0,

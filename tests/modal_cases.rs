@@ -1,8 +1,8 @@
-//! Acceptance cases of `CASES.md` for the undamped modes: HATCH12-TDOF-EIG, MEIR-3DOF-EIG,
+//! Reference cases (docs/reference_cases.md) for the undamped modes: HATCH12-TDOF-EIG, MEIR-3DOF-EIG,
 //! MEIR-3DOF-RAYLEIGH, MEIR-TORSION-RBM, MEIR-ELLIPSE-2DOF, MEIR-FLEX-3CHAIN, MEIR-ABSORBER.
-//! Expected values are the numbers of CASES.md or closed forms computed here.
+//! Expected values are the reference numbers or closed forms computed here.
 
-// Index loops mirror the subscripts of the formulas; CASES.md's 7-digit values (e.g. −1.4142136)
+// Index loops mirror the subscripts of the formulas; the reference case's 7-digit values (e.g. −1.4142136)
 // are compared as printed, not replaced by library constants.
 #![allow(clippy::needless_range_loop, clippy::approx_constant)]
 
@@ -69,7 +69,7 @@ fn hatch12_tdof_eig_free_free_chain() {
     close(w[0], 0.0, 1e-12, "ω1");
     close(w[1], 1.0, 1e-12, "ω2");
     close(w[2], 3.0_f64.sqrt(), 1e-12, "ω3");
-    close(w[2], 1.7320508, 1e-7, "ω3 (CASES digits)");
+    close(w[2], 1.7320508, 1e-7, "ω3 (reference digits)");
     let f = modes.natural_frequencies_hz();
     close(f[1], 0.1591549, 1e-7, "f2");
     close(f[2], 0.2756644, 1e-7, "f3");
@@ -136,16 +136,21 @@ fn meir_3dof_eig_chain() {
     let slides_w = [0.3730873, 1.3213245, 2.0285235];
     for r in 0..3 {
         close(modes.eigenvalues()[r], exact[r], 1e-10, "ω² (closed form)");
-        close(modes.eigenvalues()[r], slides[r], 1e-7, "ω² (CASES digits)");
+        close(
+            modes.eigenvalues()[r],
+            slides[r],
+            1e-7,
+            "ω² (reference digits)",
+        );
         close(
             modes.natural_frequencies()[r],
             slides_w[r],
             1e-7,
-            "ω (CASES digits)",
+            "ω (reference digits)",
         );
     }
     assert_eq!(modes.rigid_body_modes(), 0);
-    // Mass-normalized modes of CASES (m = 1); our sign rule (first nonzero component positive)
+    // Mass-normalized reference modes (m = 1); our sign rule (first nonzero component positive)
     // flips u3 with respect to the slides' signs.
     let expected = [
         [0.2691080, 0.5007577, 0.5817313],
@@ -193,7 +198,7 @@ fn meir_3dof_eig_chain() {
         1e-10,
         "L⁻¹KL⁻ᵀ",
     );
-    close(a[(1, 2)], -1.4142136, 1e-7, "a23 (CASES digits)");
+    close(a[(1, 2)], -1.4142136, 1e-7, "a23 (reference digits)");
     let l = model
         .mass_cholesky_factor()
         .unwrap_or_else(|e| panic!("{e}"));
@@ -216,7 +221,7 @@ fn meir_3dof_rayleigh_quotient() {
         .rayleigh_quotient(&u)
         .unwrap_or_else(|e| panic!("{e}"));
     close(r, 27.0 / 193.0, 1e-12, "R(u) = 27/193");
-    close(r, 0.13989637, 1e-8, "R(u) (CASES digits)");
+    close(r, 0.13989637, 1e-8, "R(u) (reference digits)");
     close(r.sqrt(), 0.37402724, 1e-8, "ω_R");
     let w1 = chain_3dof_eigenvalues()[0].sqrt();
     close(w1, 0.37308732, 1e-8, "ω1");
@@ -342,8 +347,8 @@ fn meir_absorber_natural_frequencies() {
     for i in 0..2 {
         close(r[i], exact[i], 1e-9 * exact[i], "r (closed form, relative)");
     }
-    close(r[0], 0.8010883, 1e-7, "r1 (CASES digits)");
-    close(r[1], 1.2483019, 1e-7, "r2 (CASES digits)");
+    close(r[0], 0.8010883, 1e-7, "r1 (reference digits)");
+    close(r[1], 1.2483019, 1e-7, "r2 (reference digits)");
 }
 
 fn torsion(i: [f64; 3], k1: f64, k2: f64) -> LinearModel {

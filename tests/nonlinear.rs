@@ -1,4 +1,4 @@
-//! The nonlinear equations from the same declarations (CASES.md MEIR-DP-LAGRANGE): generated
+//! The nonlinear equations from the same declarations (reference case MEIR-DP-LAGRANGE): generated
 //! accelerations against a hand-coded version, equilibria by Newton, operating points, errors.
 
 mod models;
@@ -6,7 +6,7 @@ mod models;
 use eom::{Error, Lagrangian};
 use models::*;
 
-/// The double pendulum's equations exactly as printed in CASES.md, solved by Cramer's rule.
+/// The double pendulum's equations exactly as printed in the reference cases, solved by Cramer's rule.
 fn hand_coded_accelerations(p: &DoublePendulum, th: [f64; 2], w: [f64; 2], f: f64) -> [f64; 2] {
     let DoublePendulum { m, l1, l2, g } = *p;
     let (s, c) = (th[1] - th[0]).sin_cos();
@@ -28,7 +28,7 @@ fn accelerations_match_the_hand_coded_equations() {
         l2: 1.0,
         g: 9.81,
     };
-    // The CASES.md acceleration check point, then pseudo-random states (a fixed LCG).
+    // The reference case acceleration check point, then pseudo-random states (a fixed LCG).
     let mut states = vec![([0.3, -0.5], [0.7, -1.1], 2.0)];
     let mut seed = 12345u64;
     let mut next = || {

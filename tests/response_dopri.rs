@@ -4,7 +4,7 @@
 #![allow(clippy::unwrap_used, clippy::needless_range_loop)]
 
 use eom::nalgebra::DMatrix;
-use eom::response::{Direction, DormandPrince, Event, simulate_dormand_prince};
+use eom::{Direction, DormandPrince, Event, simulate_dormand_prince};
 use eom::{Error, LinearModel};
 
 /// MEIR-3DOF-EIG chain with Rayleigh damping C = 0.05 M + 0.02 K.

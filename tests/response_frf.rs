@@ -1,12 +1,12 @@
-//! Frequency response: direct complex LU against independent modal sums (CASES.md).
+//! Frequency response: direct complex LU against independent modal sums (docs/reference_cases.md).
 
 // A failed unwrap is a failed test; index loops mirror the subscripts of the formulas.
 #![allow(clippy::unwrap_used, clippy::needless_range_loop)]
 
 mod response_models;
 
+use eom::ModalSuperposition;
 use eom::nalgebra::{Complex, DMatrix, DVector};
-use eom::response::ModalSuperposition;
 use eom::{FrfKind, frf_complex_modes, frf_direct, frf_modal, harmonic_response};
 use response_models::*;
 
@@ -202,7 +202,7 @@ fn ex712_direct_equals_complex_modes_for_non_proportional_damping() {
             ));
         }
         // Z(ω) H(ω) = I.
-        let z = eom::frf::dynamic_stiffness(&model, omegas[kk]);
+        let z = eom::dynamic_stiffness(&model, omegas[kk]);
         let residual = (&z * direct.matrix(kk) - DMatrix::<C64>::identity(2, 2)).norm();
         assert!(residual < 1e-13);
     }

@@ -1,5 +1,5 @@
 //! Time response: closed-form modal superposition, exact discretization, Dormand–Prince and
-//! Newmark against each other and against the closed forms printed in CASES.md.
+//! Newmark against each other and against the closed forms printed in the reference cases.
 
 // A failed unwrap is a failed test; index loops mirror the subscripts of the formulas.
 #![allow(clippy::unwrap_used, clippy::needless_range_loop)]
@@ -7,11 +7,11 @@
 mod response_models;
 
 use eom::nalgebra::{Complex, DMatrix, DVector};
-use eom::response::{
+use eom::{DormandPrince, Error, LinearModel, TimeResponse};
+use eom::{
     Hold, Load, ModalStepper, ModalSuperposition, Newmark, NewmarkScheme, simulate_dormand_prince,
     simulate_exact,
 };
-use eom::{DormandPrince, Error, LinearModel, TimeResponse};
 use response_models::*;
 
 const HATCH_TIMES: [f64; 6] = [0.0, 0.5, 1.0, 2.0, 5.0, 10.0];
@@ -103,7 +103,7 @@ fn hatch12_tdof_cf_z0_closed_form_exact_and_integrator_agree() {
     report("HATCH12-TDOF-CF-Z0", &closed, &exact, &tight, &ode45);
     let (s2, s3, s6) = (2f64.sqrt(), 3f64.sqrt(), 6f64.sqrt());
     for (k, &t) in HATCH_TIMES.iter().enumerate() {
-        // The explicit physical closed forms printed in CASES.md.
+        // The explicit physical closed forms printed in the reference cases.
         let (c1, s1) = (t.cos(), t.sin());
         let (c3, sn3) = ((s3 * t).cos(), (s3 * t).sin());
         let drift = -t * t / 6.0 - t / 3.0;
@@ -162,7 +162,7 @@ fn hatch12_tdof_z002_damped_modes_three_ways() {
     let zeta = 0.02;
     let (closed, exact, tight, ode45) = hatch_three_ways(zeta);
     report("HATCH12-TDOF-Z002", &closed, &exact, &tight, &ode45);
-    // CASES.md's damped modal step-plus-IC solution for modes 2 and 3, with the constants of
+    // the reference case's damped modal step-plus-IC solution for modes 2 and 3, with the constants of
     // HATCH12-TDOF-LOADS.
     let (s2, s3, s6) = (2f64.sqrt(), 3f64.sqrt(), 6f64.sqrt());
     let fp = [-1.0 / s3, 3.0 / s2, -1.0 / s6];
@@ -238,7 +238,7 @@ fn meir_3dof_ic_free_response() {
             );
         }
     }
-    // η(0) = Uᵀ M q(0) = [4.7610112, −0.4705200, −0.3337413] (same signs as CASES).
+    // η(0) = Uᵀ M q(0) = [4.7610112, −0.4705200, −0.3337413] (same signs as the reference).
     let eta0 = &closed.modal.as_ref().unwrap().principal[0];
     for (e, x) in eta0.iter().zip([4.7610112, -0.4705200, -0.3337413]) {
         assert!((e.abs() - f64::abs(x)).abs() < 1e-6);

@@ -47,7 +47,7 @@ fn expressions_nested_ten_thousand_deep() {
 
 #[test]
 fn deeper_than_the_limit_is_an_error_not_an_overflow() {
-    let n = eom::lower::MAX_NESTING + 10;
+    let n = eom_core::symbolic::lower::MAX_NESTING + 10;
     let nested = format!("{}x{}", "(".repeat(n), ")".repeat(n));
     let msg = message(derive(&format!(
         "coordinates(x), kinetic = m / 2.0 * dot(x).powi(2), potential = {nested}"

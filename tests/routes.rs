@@ -1,4 +1,4 @@
-//! DESIGN.md: for conservative systems the Jacobian route (`K + H = −∂f/∂q`, `C + G = −∂f/∂q̇`)
+//! For conservative systems the Jacobian route (`K + H = −∂f/∂q`, `C + G = −∂f/∂q̇`)
 //! and the energy route (`K = ∂²(V − T₀)/∂q²`, `C = ∂²D/∂q̇²`, G from the terms of T linear in
 //! q̇) must agree. Both are expanded into the canonical form, so agreement is identity of text.
 
@@ -19,7 +19,7 @@ fn both_routes_agree<M: Lagrangian>(text: &str) {
         .clone()
         .unwrap_or_else(|| panic!("not linearized"));
     let (k, c, g) = d.energy_route(&qe);
-    let show = |m: &Vec<Vec<eom::sym::ExprId>>| -> Vec<Vec<String>> {
+    let show = |m: &Vec<Vec<eom_core::symbolic::sym::ExprId>>| -> Vec<Vec<String>> {
         m.iter()
             .map(|r| r.iter().map(|&e| d.arena.to_text(e)).collect())
             .collect()

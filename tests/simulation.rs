@@ -1,9 +1,9 @@
-//! Nonlinear simulation of derived models (CASES.md MEIR-DP-LAGRANGE): against an independent
+//! Nonlinear simulation of derived models (reference case MEIR-DP-LAGRANGE): against an independent
 //! fixed-step RK4 of the hand-coded equations, energy conservation, the small-amplitude limit.
 
 mod models;
 
-use eom::response::{Direction, Event};
+use eom::{Direction, Event};
 use eom::{DormandPrince, Error, Lagrangian, simulate};
 use models::*;
 
@@ -14,7 +14,7 @@ const DP: DoublePendulum = DoublePendulum {
     g: 9.81,
 };
 
-/// CASES.md's equations of motion, hand-coded, as ẏ = g(y) with y = [θ1, θ2, θ1', θ2'].
+/// the reference case's equations of motion, hand-coded, as ẏ = g(y) with y = [θ1, θ2, θ1', θ2'].
 fn hand_rhs(y: [f64; 4], f: f64) -> [f64; 4] {
     let DoublePendulum { m, l1, l2, g } = DP;
     let (s, c) = (y[1] - y[0]).sin_cos();
@@ -56,7 +56,7 @@ fn rk4(mut y: [f64; 4], f: f64, t_end: f64, steps: usize) -> [f64; 4] {
 
 #[test]
 fn double_pendulum_swings_wide_like_the_hand_coded_equations() {
-    // CASES.md: y0 = [0.8, −0.4, 0, 1], F = 0 and F = 2, y at t = 1 s and 2 s, 1e-6 absolute.
+    // the reference cases: y0 = [0.8, −0.4, 0, 1], F = 0 and F = 2, y at t = 1 s and 2 s, 1e-6 absolute.
     let tight = DormandPrince::new().rtol(1e-12).atol(1e-12);
     for f in [0.0, 2.0] {
         let sim = simulate(

@@ -8,20 +8,20 @@ use models::*;
 
 #[test]
 fn double_pendulum_symbolic() {
-    // Expected (CASES.md MEIR-DP-LAGRANGE): M = m[[l1², l1·l2/2], [l1·l2/2, l2²/3]],
+    // Expected (reference case MEIR-DP-LAGRANGE): M = m[[l1², l1·l2/2], [l1·l2/2, l2²/3]],
     // K = m·g·diag(l1, l2/2), B = [l1, l2]ᵀ, C = G = H = 0.
     insta::assert_snapshot!(DoublePendulum::symbolic().to_string());
 }
 
 #[test]
 fn three_dof_chain_symbolic() {
-    // Expected (CASES.md MEIR-3DOF-EIG): M = m·diag(1, 1, 2), K = k[[2, −1, 0], [−1, 3, −2], [0, −2, 2]].
+    // Expected (reference case MEIR-3DOF-EIG): M = m·diag(1, 1, 2), K = k[[2, −1, 0], [−1, 3, −2], [0, −2, 2]].
     insta::assert_snapshot!(Chain3::symbolic().linear_matrices());
 }
 
 #[test]
 fn torsional_three_disks_symbolic() {
-    // Expected (CASES.md MEIR-TORSION-RBM): M = diag(I1, I2, I3),
+    // Expected (reference case MEIR-TORSION-RBM): M = diag(I1, I2, I3),
     // K = [[k1, −k1, 0], [−k1, k1 + k2, −k2], [0, −k2, k2]].
     insta::assert_snapshot!(Torsion3::symbolic().linear_matrices());
 }
@@ -147,10 +147,10 @@ fn symbolic_text_is_deterministic() {
 /// (the macro's `syn` path) builds: same nodes, same order, same ids.
 fn same_arena_both_ways<M: Lagrangian>(text: &str) {
     let params: Vec<String> = M::PARAMETERS.iter().map(|p| p.to_string()).collect();
-    let direct = eom::lagrange::text_parser::derive(text, &params)
+    let direct = eom_core::symbolic::text_parser::derive(text, &params)
         .unwrap_or_else(|| panic!("the direct reader declined {text}"));
-    let general =
-        eom::lagrange::runtime::derive_general(text, &params).unwrap_or_else(|e| panic!("{e}"));
+    let general = eom_core::bridge::__private::derive_general(text, &params)
+        .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(direct.arena.len(), general.arena.len(), "{text}");
     assert!(direct == general, "{text}: the two derivations differ");
 }
@@ -180,17 +180,17 @@ fn direct_reader_takes_deep_models_up_to_its_limit_and_no_further() {
     }
     let text =
         format!("coordinates(x), kinetic = m / 2.0 * dot(x).powi(2), potential = {potential}");
-    let direct = eom::lagrange::text_parser::derive(&text, &params)
+    let direct = eom_core::symbolic::text_parser::derive(&text, &params)
         .unwrap_or_else(|| panic!("the direct reader declined a 90-deep model"));
-    let general =
-        eom::lagrange::runtime::derive_general(&text, &params).unwrap_or_else(|e| panic!("{e}"));
+    let general = eom_core::bridge::__private::derive_general(&text, &params)
+        .unwrap_or_else(|e| panic!("{e}"));
     assert!(direct == general);
     // Deeper than the reader's limit: left to the general path, which still derives it.
     let deep = format!(
         "coordinates(x), kinetic = m / 2.0 * dot(x).powi(2), potential = {}x{}",
-        "(".repeat(eom::lagrange::text_parser::MAX_DEPTH + 1),
-        ")".repeat(eom::lagrange::text_parser::MAX_DEPTH + 1)
+        "(".repeat(eom_core::symbolic::text_parser::MAX_DEPTH + 1),
+        ")".repeat(eom_core::symbolic::text_parser::MAX_DEPTH + 1)
     );
-    assert!(eom::lagrange::text_parser::derive(&deep, &params).is_none());
+    assert!(eom_core::symbolic::text_parser::derive(&deep, &params).is_none());
     assert!(eom::RuntimeModel::new(&deep, &["m"]).is_ok());
 }

@@ -1,80 +1,29 @@
-//! eom-core: the engine behind [`eom`](https://docs.rs/eom).
+//! eom-core: the engine behind [`eom`](https://docs.rs/eom), in three parts with arrows one way
+//! only:
 //!
-//! Two halves, kept apart:
-//! - the symbolic half, always built (also for the `#[lagrangian]` macro's host build):
-//!   [`sym`] (canonical expressions), [`lagrange`] (energies → equations of motion);
-//! - the numeric half, behind the default feature `numeric`: the [`LinearModel`] type and the
-//!   solvers that work on it.
+//! - [`symbolic`] — the expression engine and the model pipeline: the attribute text becomes one
+//!   model tree, is lowered into expressions, derived with Lagrange's equations and emitted as
+//!   Rust. Never depends on nalgebra or on the other parts; always built (the `#[lagrangian]`
+//!   macro's host build needs only this part).
+//! - [`numeric`] — `LinearModel` and everything that solves it (modes, damping, state space,
+//!   complex modes, time and frequency response) with its linear-algebra layer. Fed matrices;
+//!   never depends on the symbolic part.
+//! - [`bridge`] — what joins them at run time: the `Lagrangian` trait the generated code
+//!   implements, `RuntimeModel`, operating points, nonlinear evaluation, simulation, and the
+//!   support module the generated code calls.
+//!
+//! The numeric part and the bridge sit behind the default feature `numeric`. [`Error`] and
+//! [`MatrixKind`] are shared vocabulary, importing none of the parts. `tests/architecture.rs`
+//! reads the sources and fails on an import across a forbidden edge.
 
-pub mod error;
-pub mod lagrange;
-pub mod lower;
-pub mod sym;
-
-#[cfg(feature = "numeric")]
-mod backend;
-#[cfg(feature = "numeric")]
-pub mod complex_modes;
-#[cfg(feature = "numeric")]
-pub mod damping;
-#[cfg(feature = "numeric")]
-pub mod frf;
-#[cfg(feature = "numeric")]
-pub mod lagrangian;
-#[cfg(feature = "numeric")]
-pub mod linear;
-#[cfg(feature = "numeric")]
-pub mod modal;
-#[cfg(feature = "numeric")]
-pub mod nonlinear;
-#[cfg(feature = "numeric")]
-pub mod response;
-#[cfg(feature = "numeric")]
-pub mod rigid_body;
-#[cfg(feature = "numeric")]
-pub mod simulate;
-#[cfg(feature = "numeric")]
-pub mod state_space;
-#[cfg(feature = "numeric")]
-mod tridiagonal_eigen;
-
-/// Items the generated code calls; not part of the public API.
-#[cfg(feature = "numeric")]
-#[doc(hidden)]
-pub mod __private {
-    pub use crate::lagrange::runtime::{check_equilibrium, check_parameters};
-    pub use crate::nonlinear::{
-        all_finite, assemble_operating_point, check_time, check_vector, newton_equilibrium,
-        solve_mass, solve_mass_array,
-    };
-}
+mod error;
+mod matrices;
+pub mod symbolic;
 
 #[cfg(feature = "numeric")]
-pub use complex_modes::ComplexModes;
+pub mod bridge;
 #[cfg(feature = "numeric")]
-pub use damping::{ModalDamping, RayleighDamping};
+pub mod numeric;
+
 pub use error::Error;
-#[cfg(feature = "numeric")]
-pub use frf::{
-    FrequencyResponse, FrfKind, frf_complex_modes, frf_direct, frf_modal, harmonic_response,
-};
-#[cfg(feature = "numeric")]
-pub use lagrange::runtime::RuntimeModel;
-#[cfg(feature = "numeric")]
-pub use lagrangian::Lagrangian;
-#[cfg(feature = "numeric")]
-pub use linear::{LinearModel, LinearModelBuilder};
-#[cfg(feature = "numeric")]
-pub use modal::Modes;
-#[cfg(feature = "numeric")]
-pub use nonlinear::OperatingPoint;
-#[cfg(feature = "numeric")]
-pub use response::{
-    DormandPrince, Hold, Load, ModalSuperposition, Newmark, NewmarkScheme, TimeResponse,
-};
-#[cfg(feature = "numeric")]
-pub use rigid_body::RigidBodyReduction;
-#[cfg(feature = "numeric")]
-pub use simulate::{Simulation, simulate};
-#[cfg(feature = "numeric")]
-pub use state_space::{Output, StateSpace};
+pub use matrices::{Matrices, MatrixKind};

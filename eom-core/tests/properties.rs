@@ -2,8 +2,8 @@
 //! differences, canonical construction idempotent, evaluation of the canonical form against a
 //! direct interpretation of the source, deterministic printing.
 
-use eom_core::lower::{Name, NameKind, Scope, lower};
-use eom_core::sym::{Arena, ExprId, Substitution, Tape};
+use eom_core::symbolic::lower::{Name, NameKind, Scope, lower};
+use eom_core::symbolic::sym::{Arena, ExprId, Substitution, Tape};
 use proptest::prelude::*;
 use rustc_hash::FxHashMap;
 use syn::{BinOp, Expr, Lit, UnOp};

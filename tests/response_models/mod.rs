@@ -1,4 +1,4 @@
-//! Models of CASES.md shared by the response tests.
+//! Models of the reference cases shared by the response tests.
 #![allow(dead_code, clippy::unwrap_used)]
 
 use eom::LinearModel;

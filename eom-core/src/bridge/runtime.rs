@@ -1,0 +1,256 @@
+//! The runtime entry point: the same keys as `#[lagrangian(...)]`, as strings, give the same
+//! derivation and the same matrices — no compiler in the loop.
+//!
+//! ```
+//! use eom_core::bridge::RuntimeModel;
+//! let model = RuntimeModel::new(
+//!     "coordinates(x), kinetic = m / 2.0 * dot(x).powi(2), potential = k / 2.0 * x.powi(2)",
+//!     &["m", "k"],
+//! )?;
+//! let linear = model.linearize(&[2.0, 8.0])?;
+//! assert_eq!(linear.stiffness()[(0, 0)], 8.0);
+//! # Ok::<(), eom_core::Error>(())
+//! ```
+
+use super::checks::{check_equilibrium, check_parameters, check_time, check_vector};
+use super::mass_solve::solve_mass;
+use super::operating_point::{OperatingPoint, assemble_operating_point};
+use super::worker::on_derivation_thread;
+use crate::Error;
+use crate::MatrixKind;
+use crate::numeric::LinearModel;
+use crate::symbolic::program::{
+    LinearizationProgram, NonlinearProgram, Variable, symbol_values, variables,
+};
+use crate::symbolic::{Derivation, ModelSpec, SymbolicText, text_parser};
+use nalgebra::{DMatrix, DVector};
+
+/// A model derived at run time.
+#[derive(Debug, Clone)]
+pub struct RuntimeModel {
+    derivation: Derivation,
+    program: Option<LinearizationProgram>,
+}
+
+impl RuntimeModel {
+    /// Derives the model declared by `attribute` (the text inside `#[lagrangian(...)]`) for a
+    /// struct whose fields are `parameters`.
+    pub fn new(attribute: &str, parameters: &[&str]) -> Result<RuntimeModel, Error> {
+        let parameters: Vec<String> = parameters.iter().map(|p| (*p).to_string()).collect();
+        // The common case, read directly and derived on this thread (its nesting is bounded);
+        // anything else — and every error — takes the general path.
+        let derivation = match text_parser::derive(attribute, &parameters) {
+            Some(d) => d,
+            None => derive_general(attribute, &parameters)?,
+        };
+        let program = LinearizationProgram::new(&derivation);
+        Ok(RuntimeModel {
+            derivation,
+            program,
+        })
+    }
+
+    /// The symbolic derivation.
+    pub fn derivation(&self) -> &Derivation {
+        &self.derivation
+    }
+    /// The derivation as text.
+    pub fn symbolic(&self) -> SymbolicText {
+        SymbolicText::of(&self.derivation)
+    }
+
+    /// Evaluates the linearized model for the parameter values (in the order given to
+    /// [`RuntimeModel::new`]), checking that the declared equilibrium is one.
+    pub fn linearize(&self, parameters: &[f64]) -> Result<LinearModel, Error> {
+        let d = &self.derivation;
+        let Some(program) = &self.program else {
+            return Err(Error::Derivation {
+                message: "this model's equilibrium is solved for at run time; linearize it with the generated code".to_string(),
+            });
+        };
+        if parameters.len() != d.parameters.len() {
+            return Err(Error::DimensionMismatch {
+                matrix: "parameter vector",
+                expected: (d.parameters.len(), 1),
+                found: (parameters.len(), 1),
+            });
+        }
+        let names: Vec<&str> = d.parameters.iter().map(String::as_str).collect();
+        check_parameters(&names, parameters)?;
+        let symbols = symbol_values(&variables(d), parameters, 0.0, &[], &[], &[]);
+        let values = program.tape.eval_vec(&symbols);
+        let n = program.dof;
+        let coordinates: Vec<&str> = d.coordinates.iter().map(String::as_str).collect();
+        check_equilibrium(&coordinates, &values[..n], &values[n..2 * n])?;
+        let mut matrices: Vec<DMatrix<f64>> = MatrixKind::ALL
+            .iter()
+            .map(|k| match k {
+                MatrixKind::Input => DMatrix::zeros(n, program.inputs),
+                _ => DMatrix::zeros(n, n),
+            })
+            .collect();
+        for (&(kind, i, j), &v) in program.entries.iter().zip(&values[2 * n..]) {
+            let k = MatrixKind::ALL.iter().position(|x| *x == kind).unwrap_or(0);
+            matrices[k][(i, j)] = v;
+        }
+        let mut it = matrices.into_iter();
+        let mut next = || it.next().unwrap_or_else(|| DMatrix::zeros(0, 0));
+        let (m, c, g, k, h, b) = (next(), next(), next(), next(), next(), next());
+        LinearModel::builder(m, k)
+            .damping(c)
+            .gyroscopic(g)
+            .circulatory(h)
+            .input_matrix(b)
+            .coordinates(d.coordinates.iter().cloned())
+            .inputs(d.inputs.iter().cloned())
+            .build()
+    }
+}
+
+impl RuntimeModel {
+    /// Compiles the nonlinear functions (M(q), f, accelerations, energy, operating points) for
+    /// parameter values, checked finite.
+    pub fn nonlinear(&self, parameters: &[f64]) -> Result<NonlinearRuntime, Error> {
+        let d = &self.derivation;
+        if parameters.len() != d.parameters.len() {
+            return Err(Error::DimensionMismatch {
+                matrix: "parameter vector",
+                expected: (d.parameters.len(), 1),
+                found: (parameters.len(), 1),
+            });
+        }
+        let names: Vec<&str> = d.parameters.iter().map(String::as_str).collect();
+        check_parameters(&names, parameters)?;
+        let mut derivation = d.clone();
+        let program = NonlinearProgram::new(&mut derivation);
+        Ok(NonlinearRuntime {
+            variables: variables(&derivation),
+            coordinates: derivation.coordinates.clone(),
+            inputs: derivation.inputs.clone(),
+            parameters: parameters.to_vec(),
+            program,
+        })
+    }
+}
+
+/// The nonlinear functions of a [`RuntimeModel`] at fixed parameter values, evaluated from the
+/// same tapes the macro prints.
+#[derive(Debug, Clone)]
+pub struct NonlinearRuntime {
+    variables: Vec<Option<Variable>>,
+    coordinates: Vec<String>,
+    inputs: Vec<String>,
+    parameters: Vec<f64>,
+    program: NonlinearProgram,
+}
+
+impl NonlinearRuntime {
+    fn names(&self) -> (Vec<&str>, Vec<&str>) {
+        (
+            self.coordinates.iter().map(String::as_str).collect(),
+            self.inputs.iter().map(String::as_str).collect(),
+        )
+    }
+
+    /// The accelerations solving `M(q) q̈ = f(q, q̇, u, t)`.
+    pub fn accelerations(
+        &self,
+        t: f64,
+        q: &[f64],
+        dq: &[f64],
+        u: &[f64],
+    ) -> Result<DVector<f64>, Error> {
+        let (c, i) = self.names();
+        check_time(t)?;
+        check_vector("coordinate", &c, q)?;
+        check_vector("velocity", &c, dq)?;
+        check_vector("input", &i, u)?;
+        let n = c.len();
+        let symbols = symbol_values(&self.variables, &self.parameters, t, q, dq, u);
+        let values = self.program.accelerations.eval_vec(&symbols);
+        let upper = n * (n + 1) / 2;
+        let mut mass = vec![0.0; n * n];
+        let mut k = 0;
+        for a in 0..n {
+            for b in a..n {
+                mass[a * n + b] = values[k];
+                mass[b * n + a] = values[k];
+                k += 1;
+            }
+        }
+        let mut rhs = values[upper..].to_vec();
+        solve_mass(&mut mass, &mut rhs, &mut vec![0.0; n], &c, q)?;
+        Ok(DVector::from_vec(rhs))
+    }
+
+    /// `T + V` with the inputs at zero.
+    pub fn energy(&self, q: &[f64], dq: &[f64]) -> Result<f64, Error> {
+        let (c, _) = self.names();
+        check_vector("coordinate", &c, q)?;
+        check_vector("velocity", &c, dq)?;
+        let symbols = symbol_values(&self.variables, &self.parameters, 0.0, q, dq, &[]);
+        Ok(self.program.energy.eval_vec(&symbols)[0])
+    }
+
+    /// The model linearized at `(q, 0, u)` with the residual force there.
+    pub fn linearize_at(&self, q: &[f64], u: &[f64]) -> Result<OperatingPoint, Error> {
+        let (c, i) = self.names();
+        check_vector("coordinate", &c, q)?;
+        check_vector("input", &i, u)?;
+        let symbols = symbol_values(&self.variables, &self.parameters, 0.0, q, &[], u);
+        let values = self.program.operating_point.tape.eval_vec(&symbols);
+        assemble_operating_point(&values, &self.program.operating_point.entries, &c, &i, q, u)
+    }
+}
+
+/// The general path of [`RuntimeModel::new`]: `syn`'s parser and [`lower`](crate::symbolic::lower) (the
+/// macro's own), with every error at its tokens. Parsing and deriving recurse once per level of
+/// nesting, so they run on a thread whose stack holds the deepest input the language accepts.
+/// Public for the tests that compare it with the direct reader
+/// ([`text_parser`](super::text_parser)).
+#[doc(hidden)]
+pub fn derive_general(attribute: &str, parameters: &[String]) -> Result<Derivation, Error> {
+    let attribute = attribute.to_string();
+    let parameters = parameters.to_vec();
+    on_derivation_thread(attribute.len(), move || {
+        derive_from_text(&attribute, &parameters)
+    })?
+}
+
+fn derive_from_text(attribute: &str, parameters: &[String]) -> Result<Derivation, Error> {
+    let tokens: proc_macro2::TokenStream = attribute.parse().map_err(|e| Error::Derivation {
+        message: format!("the attribute is not valid Rust tokens: {e}"),
+    })?;
+    let (spec, errors) = ModelSpec::parse(tokens);
+    if !errors.is_empty() {
+        return Err(describe(&errors));
+    }
+    let mut idents = Vec::with_capacity(parameters.len());
+    for p in parameters {
+        let ident = syn::parse_str::<proc_macro2::Ident>(p).map_err(|_| Error::Derivation {
+            message: format!("`{p}` is not a valid parameter name"),
+        })?;
+        idents.push(ident);
+    }
+    let derivation = Derivation::new(&spec, &idents).map_err(|e| describe(&e));
+    // Dropping deep syntax trees recurses too: do it here, on this thread.
+    drop(spec);
+    derivation
+}
+
+fn describe(errors: &[crate::symbolic::lower::LowerError]) -> Error {
+    let parts: Vec<String> = errors
+        .iter()
+        .map(|e| {
+            let snippet = e.snippet();
+            if snippet.is_empty() || snippet == "x" {
+                e.message.clone()
+            } else {
+                format!("{} (at `{snippet}`)", e.message)
+            }
+        })
+        .collect();
+    Error::Derivation {
+        message: parts.join("; "),
+    }
+}

@@ -1,0 +1,35 @@
+//! The numeric part: [`LinearModel`] and everything that solves it — undamped modes
+//! ([`Modes`]), the rigid-body reduction ([`RigidBodyReduction`]), damping ([`ModalDamping`],
+//! [`RayleighDamping`]), state space and complex modes ([`StateSpace`], [`ComplexModes`]), time
+//! response ([`ModalSuperposition`], [`simulate_exact`], [`DormandPrince`], [`Newmark`]) and
+//! frequency response ([`frf_direct`], [`frf_modal`]) — with its linear-algebra layer (faer
+//! inside, nalgebra at the API). Fed matrices; never depends on the symbolic part.
+//!
+//! Each concept is one private file; its items are re-exported here, so each has one path.
+
+mod complex_modes;
+mod damping;
+mod frf;
+mod linalg;
+mod linear;
+mod modal;
+mod response;
+mod rigid_body;
+mod state_space;
+
+pub use complex_modes::{CLUSTER_TOLERANCE, CONDITION_LIMIT, ComplexModes};
+pub use damping::{ModalDamping, PROPORTIONAL_DAMPING_TOLERANCE, RayleighDamping};
+pub use frf::{
+    Extremum, FrequencyResponse, FrfKind, dynamic_stiffness, frf_complex_modes, frf_direct,
+    frf_modal, harmonic_response,
+};
+pub use linear::{LinearModel, LinearModelBuilder, SYMMETRY_TOLERANCE};
+pub use modal::{Modes, REPEATED_FREQUENCY_TOLERANCE, RIGID_BODY_TOLERANCE, SIGN_TOLERANCE};
+pub use response::{
+    Direction, Discretization, DormandPrince, ErrorNorm, Event, EventHit, Hold, Load, LoadShape,
+    ModalContributions, ModalStepper, ModalSuperposition, Newmark, NewmarkScheme, OdeSolution,
+    OdeStats, PROPORTIONAL_TOLERANCE, TimeResponse, discretize, expm, simulate_dormand_prince,
+    simulate_exact, state_space,
+};
+pub use rigid_body::RigidBodyReduction;
+pub use state_space::{Output, StateSpace};

@@ -1,0 +1,641 @@
+//! The derivation : with T(q, q̇), V(q, u), D(q, q̇, u) and
+//! Q(q, q̇, u, t), Lagrange's equations `d/dt(∂T/∂q̇) − ∂T/∂q + ∂V/∂q + ∂D/∂q̇ = Q` give
+//! `M(q) q̈ = f(q, q̇, u, t)` with
+//!
+//! ```text
+//! M = ∂²T/∂q̇∂q̇,   f = Q − ∂V/∂q − ∂D/∂q̇ + ∂T/∂q − (∂²T/∂q̇∂q) q̇,
+//! ```
+//!
+//! and about the equilibrium (q_e, q̇ = 0, u = 0, t = 0)
+//! `M δq̈ + (C + G) δq̇ + (K + H) δq = B δu` with `C + G = −∂f/∂q̇`, `K + H = −∂f/∂q`,
+//! `B = ∂f/∂u`; C, K the symmetric and G, H the skew parts.
+
+// Matrix code indexes rows and columns by coordinate: clearer than iterator chains. Every index
+// runs over 0..n (or 0..r) of vectors built with n (r) entries in the same function, so no index
+// that user input controls is unchecked.
+#![allow(clippy::needless_range_loop)]
+
+use super::keyword as kw;
+use super::spec::{EquilibriumSpec, ModelSpec};
+use crate::symbolic::lower::{Lower, LowerError, Name, NameKind, Scope};
+use crate::symbolic::sym::{Arena, ExprId, Func, Node, Rational, Substitution};
+use proc_macro2::Ident;
+use rustc_hash::FxHashMap;
+
+/// A square or rectangular matrix of expressions, row-major.
+pub type ExprMatrix = Vec<Vec<ExprId>>;
+
+/// The linearized matrices, symbolic, in the parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinearizedMatrices {
+    /// M(q_e).
+    pub mass: ExprMatrix,
+    /// C, symmetric part of `−∂f/∂q̇`.
+    pub damping: ExprMatrix,
+    /// G, skew part of `−∂f/∂q̇`.
+    pub gyroscopic: ExprMatrix,
+    /// K, symmetric part of `−∂f/∂q`.
+    pub stiffness: ExprMatrix,
+    /// H, skew part of `−∂f/∂q`.
+    pub circulatory: ExprMatrix,
+    /// B = ∂f/∂u (n × r).
+    pub input: ExprMatrix,
+    /// `f(q_e, 0, 0, 0)`, which must vanish.
+    pub residual: Vec<ExprId>,
+    /// The size of the terms making up each residual (a bound with |sin|, |cos| ≤ 1).
+    pub residual_scale: Vec<ExprId>,
+}
+
+/// Everything derived from one model, symbolically. Equal derivations hold equal arenas (see
+/// [`Arena`]'s `PartialEq`) and the same expressions for everything.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Derivation {
+    /// The arena holding every expression.
+    pub arena: Arena,
+    /// Coordinate names, in order.
+    pub coordinates: Vec<String>,
+    /// Input names, in order.
+    pub inputs: Vec<String>,
+    /// Parameter names, in order.
+    pub parameters: Vec<String>,
+    /// Coordinate symbols q.
+    pub q: Vec<ExprId>,
+    /// Velocity symbols q̇ (named `dot(q)`).
+    pub dq: Vec<ExprId>,
+    /// Input symbols u.
+    pub u: Vec<ExprId>,
+    /// Parameter symbols.
+    pub p: Vec<ExprId>,
+    /// Time.
+    pub t: ExprId,
+    /// T.
+    pub kinetic: ExprId,
+    /// V.
+    pub potential: ExprId,
+    /// D.
+    pub dissipation: ExprId,
+    /// Q (virtual-work coefficients of every force and generalized force).
+    pub generalized_forces: Vec<ExprId>,
+    /// M(q).
+    pub mass_matrix: ExprMatrix,
+    /// f(q, q̇, u, t).
+    pub forcing: Vec<ExprId>,
+    /// The equilibrium position q_e, in the parameters (None when it is to be solved for).
+    pub equilibrium: Option<Vec<ExprId>>,
+    /// The Newton guess when `equilibrium(solve(...))`.
+    pub equilibrium_guess: Option<Vec<ExprId>>,
+    /// The linearized matrices at q_e (None when q_e is to be solved for).
+    pub linearized: Option<LinearizedMatrices>,
+}
+
+fn velocity_name(q: &str) -> String {
+    format!("dot({q})")
+}
+
+impl Derivation {
+    /// Derives a model from its spec and the struct's field names (the parameters). Returns every
+    /// problem found, each at its token.
+    pub fn new<E: Lower>(
+        spec: &ModelSpec<E>,
+        parameters: &[Ident],
+    ) -> Result<Derivation, Vec<LowerError>> {
+        let mut errors = Vec::new();
+        let mut arena = Arena::new();
+        let mut names: FxHashMap<String, Name> = FxHashMap::default();
+        let reserve = |ident: &Ident, what: &str, errors: &mut Vec<LowerError>| {
+            let text = ident.to_string();
+            if kw::RESERVED.contains(&text.as_str()) {
+                errors.push(LowerError::new(
+                    ident,
+                    format!(
+                        "`{text}` is reserved by the expression language and cannot name {what}"
+                    ),
+                ));
+            }
+        };
+        let coordinates: Vec<Ident> = match &spec.coordinates {
+            Some((_, c)) => c.clone(),
+            None => {
+                errors.push(LowerError::at(proc_macro2::Span::call_site(), "missing `coordinates(...)`: name the generalized coordinates, as in `#[lagrangian(coordinates(x, theta), kinetic = ...)]`"));
+                Vec::new()
+            }
+        };
+        if spec.kinetic.is_none() {
+            errors.push(LowerError::at(proc_macro2::Span::call_site(), "missing `kinetic = ...`: give the kinetic energy T in the coordinates and their velocities `dot(q)`"));
+        }
+        for p in parameters {
+            reserve(p, "a parameter", &mut errors);
+            let e = arena.symbol(&p.to_string());
+            names.insert(
+                p.to_string(),
+                Name {
+                    expr: e,
+                    kind: NameKind::Parameter,
+                },
+            );
+        }
+        let mut q = Vec::new();
+        let mut dq = Vec::new();
+        for c in &coordinates {
+            reserve(c, "a coordinate", &mut errors);
+            let text = c.to_string();
+            if let Some(previous) = names.get(&text) {
+                let msg = match previous.kind {
+                    NameKind::Parameter => format!(
+                        "the coordinate `{text}` has the name of a field of the struct; rename one of them (fields are parameters)"
+                    ),
+                    _ => format!("the coordinate `{text}` is listed twice in `coordinates(...)`"),
+                };
+                errors.push(LowerError::new(c, msg));
+                continue;
+            }
+            let qe = arena.symbol(&text);
+            let ve = arena.symbol(&velocity_name(&text));
+            names.insert(
+                text,
+                Name {
+                    expr: qe,
+                    kind: NameKind::Coordinate { velocity: ve },
+                },
+            );
+            q.push(qe);
+            dq.push(ve);
+        }
+        let mut u = Vec::new();
+        for i in &spec.inputs {
+            reserve(i, "an input", &mut errors);
+            let text = i.to_string();
+            if let Some(previous) = names.get(&text) {
+                let msg = match previous.kind {
+                    NameKind::Parameter => format!(
+                        "the input `{text}` has the name of a field of the struct; rename one of them"
+                    ),
+                    NameKind::Coordinate { .. } => format!(
+                        "the input `{text}` has the name of a coordinate; rename one of them"
+                    ),
+                    _ => format!("the input `{text}` is listed twice in `inputs(...)`"),
+                };
+                errors.push(LowerError::new(i, msg));
+                continue;
+            }
+            let e = arena.symbol(&text);
+            names.insert(
+                text,
+                Name {
+                    expr: e,
+                    kind: NameKind::Input,
+                },
+            );
+            u.push(e);
+        }
+        let t = arena.symbol("t");
+        // A coordinate wrongly named `t` has been reported; keep it a coordinate so that its
+        // uses add no further errors.
+        names.entry("t".to_string()).or_insert(Name {
+            expr: t,
+            kind: NameKind::Time,
+        });
+
+        let scope = |what, velocities, inputs, time, coordinates| Scope {
+            names: &names,
+            what,
+            velocities,
+            inputs,
+            time,
+            coordinates,
+        };
+        let zero = arena.zero();
+        let kinetic = match &spec.kinetic {
+            Some(e) => e.lower_into(
+                &mut arena,
+                &scope("the kinetic energy", true, false, false, true),
+                &mut errors,
+            ),
+            None => zero,
+        };
+        let potential = match &spec.potential {
+            Some(e) => e.lower_into(
+                &mut arena,
+                &scope("the potential energy", false, true, false, true),
+                &mut errors,
+            ),
+            None => zero,
+        };
+        let dissipation = match &spec.dissipation {
+            Some(e) => e.lower_into(
+                &mut arena,
+                &scope("the dissipation function", true, true, false, true),
+                &mut errors,
+            ),
+            None => zero,
+        };
+        let n = q.len();
+        let mut generalized_forces = vec![zero; n];
+        let coordinate_index = |ident: &Ident| coordinates.iter().position(|c| c == ident);
+        for f in &spec.forces {
+            let force = f.force.lower_into(
+                &mut arena,
+                &scope("a force", true, true, true, true),
+                &mut errors,
+            );
+            let along = f.along.lower_into(&mut arena, &scope(
+                    "the `along` displacement of a force (it depends on the coordinates and parameters only)",
+                    false,
+                    false,
+                    false,
+                    true,
+                ),
+                &mut errors,
+            );
+            for (i, qi) in q.iter().enumerate() {
+                let Some(s) = arena.as_symbol(*qi) else {
+                    continue;
+                };
+                let dx = arena.diff(along, s);
+                let work = arena.mul2(force, dx);
+                generalized_forces[i] = arena.add2(generalized_forces[i], work);
+            }
+        }
+        for g in &spec.generalized_forces {
+            let value = g.value.lower_into(
+                &mut arena,
+                &scope("a generalized force", true, true, true, true),
+                &mut errors,
+            );
+            match coordinate_index(&g.name) {
+                Some(i) if i < n => generalized_forces[i] = arena.add2(generalized_forces[i], value),
+                _ => errors.push(LowerError::new(&g.name, format!("`generalized_force({} = ...)`: `{}` is not a coordinate; name one of `coordinates(...)`", g.name, g.name))),
+            }
+        }
+        let (equilibrium_given, equilibrium_guess) = {
+            let mut read = |list: &[super::spec::Assignment<E>],
+                            what: &'static str,
+                            errors: &mut Vec<LowerError>| {
+                let mut values = vec![zero; n];
+                let mut set = vec![false; n];
+                for a in list {
+                    let value = a.value.lower_into(
+                        &mut arena,
+                        &scope(what, false, false, false, false),
+                        errors,
+                    );
+                    match coordinate_index(&a.name) {
+                        Some(i) if i < n => {
+                            if set[i] {
+                                errors.push(LowerError::new(&a.name, format!("`{}` is given twice in `equilibrium(...)`", a.name)));
+                            }
+                            set[i] = true;
+                            values[i] = value;
+                        }
+                        _ => errors.push(LowerError::new(&a.name, format!("`equilibrium({} = ...)`: `{}` is not a coordinate; name one of `coordinates(...)`", a.name, a.name))),
+                    }
+                }
+                values
+            };
+            match &spec.equilibrium {
+                None => (Some(vec![zero; n]), None),
+                Some(EquilibriumSpec::Given(list)) => (
+                    Some(read(list, "an equilibrium position", &mut errors)),
+                    None,
+                ),
+                Some(EquilibriumSpec::Solve(list)) => {
+                    (None, Some(read(list, "an equilibrium guess", &mut errors)))
+                }
+            }
+        };
+        if !errors.is_empty() {
+            return Err(errors);
+        }
+
+        let mut d = Derivation {
+            arena,
+            coordinates: coordinates.iter().map(ToString::to_string).collect(),
+            inputs: spec.inputs.iter().map(ToString::to_string).collect(),
+            parameters: parameters.iter().map(ToString::to_string).collect(),
+            q,
+            dq,
+            u,
+            p: Vec::new(),
+            t,
+            kinetic,
+            potential,
+            dissipation,
+            generalized_forces,
+            mass_matrix: Vec::new(),
+            forcing: Vec::new(),
+            equilibrium: equilibrium_given,
+            equilibrium_guess,
+            linearized: None,
+        };
+        d.p = d.parameters.iter().map(|p| d.arena.symbol(p)).collect();
+        d.derive_equations();
+        if let Some(qe) = d.equilibrium.clone() {
+            d.linearized = Some(d.linearize_at_symbolic(&qe));
+        }
+        if let Some(problem) = d.arena.problems().first() {
+            return Err(vec![LowerError::at(
+                proc_macro2::Span::call_site(),
+                format!("the derivation produced an undefined value: {problem}"),
+            )]);
+        }
+        Ok(d)
+    }
+
+    fn sym(&self, e: ExprId) -> crate::symbolic::sym::SymbolId {
+        match self.arena.node(e) {
+            Node::Symbol(s) => *s,
+            _ => crate::symbolic::sym::SymbolId(0),
+        }
+    }
+
+    /// `M(q)` and `f(q, q̇, u, t)`.
+    fn derive_equations(&mut self) {
+        let n = self.q.len();
+        let qs: Vec<_> = self.q.iter().map(|&e| self.sym(e)).collect();
+        let vs: Vec<_> = self.dq.iter().map(|&e| self.sym(e)).collect();
+        let a = &mut self.arena;
+        // T in its compact form first (expanded, cos² + sin² = 1, angle differences): every
+        // derivative below is then taken of a few monomials instead of squares of long sums.
+        let expanded = a.expand(self.kinetic);
+        let kinetic = a.simplify_trig(&[expanded])[0];
+        let momenta: Vec<ExprId> = vs.iter().map(|&v| a.diff(kinetic, v)).collect();
+        let mut mass = vec![vec![a.zero(); n]; n];
+        for i in 0..n {
+            for j in i..n {
+                let m = a.diff(momenta[i], vs[j]);
+                mass[i][j] = m;
+                mass[j][i] = m;
+            }
+        }
+        let mut forcing = Vec::with_capacity(n);
+        for i in 0..n {
+            let mut parts = vec![self.generalized_forces[i]];
+            let dv = a.diff(self.potential, qs[i]);
+            parts.push(a.neg(dv));
+            let dd = a.diff(self.dissipation, vs[i]);
+            parts.push(a.neg(dd));
+            parts.push(a.diff(kinetic, qs[i]));
+            for j in 0..n {
+                let dp = a.diff(momenta[i], qs[j]);
+                let term = a.mul2(dp, self.dq[j]);
+                parts.push(a.neg(term));
+            }
+            forcing.push(a.add(&parts));
+        }
+        // The compact trigonometric form (cos² + sin² = 1, angle sums) before anything else is
+        // derived from them: smaller Jacobians, smaller generated code.
+        let mut flat: Vec<ExprId> = mass.iter().flatten().copied().collect();
+        flat.extend(&forcing);
+        let flat: Vec<ExprId> = flat.into_iter().map(|e| a.expand(e)).collect();
+        let simplified = a.simplify_trig(&flat);
+        let (m, f) = simplified.split_at(n * n);
+        self.mass_matrix = m.chunks(n.max(1)).map(<[ExprId]>::to_vec).collect();
+        self.mass_matrix.truncate(n);
+        self.forcing = f.to_vec();
+    }
+
+    /// The substitution `q → q_e, q̇ → 0, t → 0`, and `u → 0` unless `keep_inputs`.
+    fn operating_point_with(&self, qe: &[ExprId], keep_inputs: bool) -> Substitution {
+        let mut map = Substitution::default();
+        for (&q, &v) in self.q.iter().zip(qe) {
+            if q != v {
+                map.insert(self.sym(q), v);
+            }
+        }
+        let zero = self.arena.zero();
+        for &v in self.dq.iter().chain(std::iter::once(&self.t)) {
+            map.insert(self.sym(v), zero);
+        }
+        if !keep_inputs {
+            for &v in &self.u {
+                map.insert(self.sym(v), zero);
+            }
+        }
+        map
+    }
+
+    /// The substitution `q → q_e, q̇ → 0, u → 0, t → 0`.
+    fn operating_point(&self, qe: &[ExprId]) -> Substitution {
+        self.operating_point_with(qe, false)
+    }
+
+    /// The linearized matrices at `q_e` (expressions in the parameters), expanded.
+    pub fn linearize_at_symbolic(&mut self, qe: &[ExprId]) -> LinearizedMatrices {
+        self.linearize_with(qe, false, true)
+    }
+
+    /// The matrices at any operating point `(q, q̇ = 0, u, t = 0)`: expressions in q, u and the
+    /// parameters (not expanded: they are evaluated, not read). The residual is `f(q, 0, u, 0)`.
+    pub fn linearize_at_operating_point(&mut self) -> LinearizedMatrices {
+        let q = self.q.clone();
+        self.linearize_with(&q, true, false)
+    }
+
+    fn linearize_with(
+        &mut self,
+        qe: &[ExprId],
+        keep_inputs: bool,
+        expand: bool,
+    ) -> LinearizedMatrices {
+        let n = self.q.len();
+        let r = self.u.len();
+        let at = self.operating_point_with(qe, keep_inputs);
+        let zero = self.arena.zero();
+        // Velocities and time to zero first: ∂f/∂q and ∂f/∂u at q̇ = 0 only need f there; the
+        // inputs too for ∂f/∂q when they are set to 0 anyway.
+        let mut rest = Substitution::default();
+        for &v in self.dq.iter().chain(std::iter::once(&self.t)) {
+            rest.insert(self.sym(v), zero);
+        }
+        if !keep_inputs {
+            for &v in &self.u {
+                rest.insert(self.sym(v), zero);
+            }
+        }
+        let mut at_rest_velocity = Substitution::default();
+        for &v in self.dq.iter().chain(std::iter::once(&self.t)) {
+            at_rest_velocity.insert(self.sym(v), zero);
+        }
+        let qs: Vec<_> = self.q.iter().map(|&e| self.sym(e)).collect();
+        let vs: Vec<_> = self.dq.iter().map(|&e| self.sym(e)).collect();
+        let us: Vec<_> = self.u.iter().map(|&e| self.sym(e)).collect();
+        let forcing = self.forcing.clone();
+        let a = &mut self.arena;
+        let f_still = a.substitute_all(&forcing, &at_rest_velocity);
+        let f_rest = a.substitute_all(&f_still, &rest);
+        let mut jq = vec![vec![zero; n]; n];
+        let mut jv = vec![vec![zero; n]; n];
+        let mut ju = vec![vec![zero; r]; n];
+        // Differentiate everything, then substitute the operating point once for all entries
+        // (one memo: shared subexpressions are substituted once).
+        let mut derivatives = Vec::with_capacity(n * (2 * n + r));
+        for i in 0..n {
+            for j in 0..n {
+                derivatives.push(a.diff(f_rest[i], qs[j]));
+                derivatives.push(a.diff(forcing[i], vs[j]));
+            }
+            for k in 0..r {
+                derivatives.push(a.diff(f_still[i], us[k]));
+            }
+        }
+        let substituted = a.substitute_all(&derivatives, &at);
+        let mut next = substituted.into_iter();
+        for i in 0..n {
+            for j in 0..n {
+                jq[i][j] = next.next().unwrap_or(zero);
+                jv[i][j] = next.next().unwrap_or(zero);
+            }
+            for k in 0..r {
+                ju[i][k] = next.next().unwrap_or(zero);
+            }
+        }
+        let half = Rational::new(1, 2).unwrap_or(Rational::ONE);
+        let parts = |m: &ExprMatrix, sign: Rational, skew: bool, a: &mut Arena| -> ExprMatrix {
+            let mut out = vec![vec![zero; n]; n];
+            for i in 0..n {
+                for j in 0..n {
+                    if m[i][j] == zero && m[j][i] == zero {
+                        continue;
+                    }
+                    let other = if skew { a.neg(m[j][i]) } else { m[j][i] };
+                    let s = a.add2(m[i][j], other);
+                    let s = a.scale(s, half.checked_mul(sign).unwrap_or(half));
+                    out[i][j] = if expand { a.expand(s) } else { s };
+                }
+            }
+            out
+        };
+        let minus = Rational::MINUS_ONE;
+        let damping = parts(&jv, minus, false, a);
+        let gyroscopic = parts(&jv, minus, true, a);
+        let stiffness = parts(&jq, minus, false, a);
+        let circulatory = parts(&jq, minus, true, a);
+        let input = ju
+            .iter()
+            .map(|row| {
+                row.iter()
+                    .map(|&e| if expand { a.expand(e) } else { e })
+                    .collect()
+            })
+            .collect();
+        // M and the residual at the operating point, in one substitution (one memo).
+        let mut flat: Vec<ExprId> = self.mass_matrix.iter().flatten().copied().collect();
+        flat.extend(&f_rest);
+        let flat: Vec<ExprId> = a
+            .substitute_all(&flat, &at)
+            .into_iter()
+            .map(|s| if expand { a.expand(s) } else { s })
+            .collect();
+        let (mass_flat, residual) = flat.split_at(n * n);
+        let mass: ExprMatrix = mass_flat.chunks(n.max(1)).map(<[ExprId]>::to_vec).collect();
+        let residual = residual.to_vec();
+        let residual_scale = residual.iter().map(|&e| magnitude(a, e)).collect();
+        LinearizedMatrices {
+            mass,
+            damping,
+            gyroscopic,
+            stiffness,
+            circulatory,
+            input,
+            residual,
+            residual_scale,
+        }
+    }
+
+    /// The energy route (for conservative checks): `K = ∂²(V − T₀)/∂q²`, `C = ∂²D/∂q̇²` and
+    /// `G_ij = ∂a_i/∂q_j − ∂a_j/∂q_i` with `T₁ = Σ a_i(q) q̇_i`, at `q_e` with u = 0.
+    pub fn energy_route(&mut self, qe: &[ExprId]) -> (ExprMatrix, ExprMatrix, ExprMatrix) {
+        let n = self.q.len();
+        let at = self.operating_point(qe);
+        let zero = self.arena.zero();
+        let mut still = Substitution::default();
+        for &v in self.dq.iter().chain(&self.u) {
+            still.insert(self.sym(v), zero);
+        }
+        let qs: Vec<_> = self.q.iter().map(|&e| self.sym(e)).collect();
+        let vs: Vec<_> = self.dq.iter().map(|&e| self.sym(e)).collect();
+        let (kinetic, potential, dissipation) = (self.kinetic, self.potential, self.dissipation);
+        let a = &mut self.arena;
+        let t0 = a.substitute(kinetic, &still);
+        let v0 = a.substitute(potential, &still);
+        let dynamic_potential = a.sub(v0, t0);
+        let linear_coefficients: Vec<ExprId> = vs
+            .iter()
+            .map(|&v| {
+                let d = a.diff(kinetic, v);
+                a.substitute(d, &still)
+            })
+            .collect();
+        let mut k = vec![vec![zero; n]; n];
+        let mut c = vec![vec![zero; n]; n];
+        let mut g = vec![vec![zero; n]; n];
+        for i in 0..n {
+            let dvi = a.diff(dynamic_potential, qs[i]);
+            let ddi = a.diff(dissipation, vs[i]);
+            for j in 0..n {
+                let h = a.diff(dvi, qs[j]);
+                let h = a.substitute(h, &at);
+                k[i][j] = a.expand(h);
+                let h = a.diff(ddi, vs[j]);
+                let h = a.substitute(h, &at);
+                c[i][j] = a.expand(h);
+                let x = a.diff(linear_coefficients[i], qs[j]);
+                let y = a.diff(linear_coefficients[j], qs[i]);
+                let s = a.sub(x, y);
+                let s = a.substitute(s, &at);
+                g[i][j] = a.expand(s);
+            }
+        }
+        (k, c, g)
+    }
+}
+
+/// A bound on the size of the terms of `e`: sums of absolute values, |sin|, |cos|, |tanh| ≤ 1.
+fn magnitude(a: &mut Arena, e: ExprId) -> ExprId {
+    match a.node(e).clone() {
+        Node::Number(r) => {
+            let v = if r.is_negative() {
+                r.checked_neg().unwrap_or(r)
+            } else {
+                r
+            };
+            a.number(v)
+        }
+        Node::Add { constant, terms } => {
+            let c = if constant.is_negative() {
+                constant.checked_neg().unwrap_or(constant)
+            } else {
+                constant
+            };
+            let mut parts = vec![a.number(c)];
+            for (t, k) in terms.iter() {
+                let m = magnitude(a, *t);
+                let k = if k.is_negative() {
+                    k.checked_neg().unwrap_or(*k)
+                } else {
+                    *k
+                };
+                parts.push(a.scale(m, k));
+            }
+            a.add(&parts)
+        }
+        Node::Mul { coeff, factors } => {
+            let c = if coeff.is_negative() {
+                coeff.checked_neg().unwrap_or(coeff)
+            } else {
+                coeff
+            };
+            let mut parts = vec![a.number(c)];
+            for f in factors.iter() {
+                parts.push(magnitude(a, *f));
+            }
+            a.mul(&parts)
+        }
+        Node::Func(Func::Sin | Func::Cos | Func::Tanh, _) => a.one(),
+        Node::Pow(b, x) if a.as_number(x).is_some_and(|r| !r.is_negative()) => {
+            let m = magnitude(a, b);
+            a.pow(m, x)
+        }
+        _ => a.func(Func::Abs, e),
+    }
+}

@@ -1,0 +1,198 @@
+//! The derivation compiled into [`Tape`]s with fixed layouts: the linearization (residual,
+//! residual scale and every nonzero matrix entry) and the nonlinear functions (M(q), f, the
+//! accelerations, T + V, Q). The runtime entry point evaluates them; the macro prints them as
+//! Rust. Both read the same layouts and symbol assignments, so they compute the same numbers.
+
+use super::derive::{Derivation, ExprMatrix, LinearizedMatrices};
+use crate::MatrixKind;
+use crate::symbolic::sym::{ExprId, Tape};
+
+/// What a symbol of the arena stands for at run time.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Variable {
+    /// Parameter k.
+    Parameter(usize),
+    /// Coordinate q_i.
+    Coordinate(usize),
+    /// Velocity q̇_i.
+    Velocity(usize),
+    /// Input u_k.
+    Input(usize),
+    /// Time.
+    Time,
+}
+
+impl Variable {
+    /// The Rust local the generated code binds it to.
+    pub fn rust_name(self) -> String {
+        match self {
+            Variable::Parameter(k) => format!("__p{k}"),
+            Variable::Coordinate(i) => format!("__q{i}"),
+            Variable::Velocity(i) => format!("__v{i}"),
+            Variable::Input(k) => format!("__u{k}"),
+            Variable::Time => "__time".to_string(),
+        }
+    }
+}
+
+/// The run-time meaning of every symbol of a derivation, by symbol index.
+pub fn variables(d: &Derivation) -> Vec<Option<Variable>> {
+    let mut v = vec![None; d.arena.symbols().count()];
+    let mut set = |e: ExprId, var: Variable| {
+        if let Some(s) = d.arena.as_symbol(e)
+            && let Some(slot) = v.get_mut(s.index())
+        {
+            *slot = Some(var);
+        }
+    };
+    for (k, &e) in d.p.iter().enumerate() {
+        set(e, Variable::Parameter(k));
+    }
+    for (i, &e) in d.q.iter().enumerate() {
+        set(e, Variable::Coordinate(i));
+    }
+    for (i, &e) in d.dq.iter().enumerate() {
+        set(e, Variable::Velocity(i));
+    }
+    for (k, &e) in d.u.iter().enumerate() {
+        set(e, Variable::Input(k));
+    }
+    set(d.t, Variable::Time);
+    v
+}
+
+/// A compiled set of linearized matrices.
+#[derive(Debug, Clone)]
+pub struct LinearizationProgram {
+    /// The tape: roots are `n` residuals, `n` scales, then `entries`.
+    pub tape: Tape,
+    /// Degrees of freedom.
+    pub dof: usize,
+    /// Inputs.
+    pub inputs: usize,
+    /// `(matrix, row, col)` of each nonzero entry, in root order after the residuals and scales.
+    pub entries: Vec<(MatrixKind, usize, usize)>,
+}
+
+impl LinearizationProgram {
+    /// Compiles the linearized matrices of `d` at its declared equilibrium; `None` when the
+    /// equilibrium is solved for at run time.
+    pub fn new(d: &Derivation) -> Option<LinearizationProgram> {
+        d.linearized.as_ref().map(|l| Self::compile(d, l))
+    }
+
+    /// Compiles any set of linearized matrices of `d`.
+    pub fn compile(d: &Derivation, l: &LinearizedMatrices) -> LinearizationProgram {
+        let mut roots: Vec<ExprId> = Vec::new();
+        roots.extend(&l.residual);
+        roots.extend(&l.residual_scale);
+        let mut entries = Vec::new();
+        for kind in MatrixKind::ALL {
+            let m: &ExprMatrix = match kind {
+                MatrixKind::Mass => &l.mass,
+                MatrixKind::Damping => &l.damping,
+                MatrixKind::Gyroscopic => &l.gyroscopic,
+                MatrixKind::Stiffness => &l.stiffness,
+                MatrixKind::Circulatory => &l.circulatory,
+                MatrixKind::Input => &l.input,
+            };
+            for (i, row) in m.iter().enumerate() {
+                for (j, &e) in row.iter().enumerate() {
+                    if !d.arena.is_zero(e) {
+                        entries.push((kind, i, j));
+                        roots.push(e);
+                    }
+                }
+            }
+        }
+        LinearizationProgram {
+            tape: Tape::new(&d.arena, &roots),
+            dof: d.coordinates.len(),
+            inputs: d.inputs.len(),
+            entries,
+        }
+    }
+}
+
+/// The nonlinear functions of a derivation, compiled.
+#[derive(Debug, Clone)]
+pub struct NonlinearProgram {
+    /// Roots: the upper triangle of M(q), row by row (`i ≤ j`).
+    pub mass: Tape,
+    /// Roots: f(q, q̇, u, t).
+    pub forcing: Tape,
+    /// Roots: the upper triangle of M(q), then f — what one acceleration needs.
+    pub accelerations: Tape,
+    /// Root: T + V at u = 0.
+    pub energy: Tape,
+    /// Roots: Q(q, q̇, u, t).
+    pub generalized_forces: Tape,
+    /// The matrices at any operating point `(q, 0, u, 0)`, in q, u and the parameters.
+    pub operating_point: LinearizationProgram,
+    /// Roots: the Newton guess of `equilibrium(solve(...))`, in the parameters.
+    pub equilibrium_guess: Option<Tape>,
+    /// Roots: the declared equilibrium q_e, in the parameters.
+    pub equilibrium: Option<Tape>,
+}
+
+impl NonlinearProgram {
+    /// Compiles the nonlinear functions of `d`.
+    pub fn new(d: &mut Derivation) -> NonlinearProgram {
+        let n = d.coordinates.len();
+        let upper: Vec<ExprId> = (0..n)
+            .flat_map(|i| (i..n).map(move |j| (i, j)))
+            .map(|(i, j)| d.mass_matrix[i][j])
+            .collect();
+        // Evaluated, not read: sines and cosines of angle sums become products of each angle's
+        // sine and cosine, computed once.
+        let upper = d.arena.expand_trig_arguments(&upper);
+        let forcing = d.arena.expand_trig_arguments(&d.forcing);
+        let mut both = upper.clone();
+        both.extend(&forcing);
+        let zero = d.arena.zero();
+        let mut no_inputs = crate::symbolic::sym::Substitution::default();
+        for &u in &d.u {
+            if let Some(s) = d.arena.as_symbol(u) {
+                no_inputs.insert(s, zero);
+            }
+        }
+        let total = d.arena.add2(d.kinetic, d.potential);
+        let total = d.arena.substitute(total, &no_inputs);
+        let op = d.linearize_at_operating_point();
+        NonlinearProgram {
+            mass: Tape::new(&d.arena, &upper),
+            forcing: Tape::new(&d.arena, &forcing),
+            accelerations: Tape::new(&d.arena, &both),
+            energy: Tape::new(&d.arena, &[total]),
+            generalized_forces: Tape::new(&d.arena, &d.generalized_forces),
+            operating_point: LinearizationProgram::compile(d, &op),
+            equilibrium_guess: d.equilibrium_guess.as_ref().map(|g| Tape::new(&d.arena, g)),
+            equilibrium: d.equilibrium.as_ref().map(|g| Tape::new(&d.arena, g)),
+        }
+    }
+}
+
+/// Values of every symbol, by index, for evaluating a tape.
+pub fn symbol_values(
+    variables: &[Option<Variable>],
+    parameters: &[f64],
+    t: f64,
+    q: &[f64],
+    dq: &[f64],
+    u: &[f64],
+) -> Vec<f64> {
+    variables
+        .iter()
+        .map(|v| {
+            let get = |s: &[f64], i: usize| s.get(i).copied().unwrap_or(f64::NAN);
+            match v {
+                Some(Variable::Parameter(k)) => get(parameters, *k),
+                Some(Variable::Coordinate(i)) => get(q, *i),
+                Some(Variable::Velocity(i)) => get(dq, *i),
+                Some(Variable::Input(k)) => get(u, *k),
+                Some(Variable::Time) => t,
+                None => f64::NAN,
+            }
+        })
+        .collect()
+}

@@ -1,0 +1,211 @@
+//! One-line tests of the engine: input ⇒ canonical text.
+
+use super::*;
+use crate::symbolic::lower::{Name, NameKind, Scope, lower};
+use rustc_hash::FxHashMap;
+
+const NAMES: [&str; 8] = ["x", "y", "z", "a", "b", "m", "l1", "l2"];
+
+fn parse(arena: &mut Arena, text: &str) -> ExprId {
+    let mut names = FxHashMap::default();
+    for n in NAMES {
+        let e = arena.symbol(n);
+        names.insert(
+            n.to_string(),
+            Name {
+                expr: e,
+                kind: NameKind::Parameter,
+            },
+        );
+    }
+    let q = arena.symbol("q");
+    let dq = arena.symbol("dot(q)");
+    names.insert(
+        "q".to_string(),
+        Name {
+            expr: q,
+            kind: NameKind::Coordinate { velocity: dq },
+        },
+    );
+    let scope = Scope {
+        names: &names,
+        what: "a test",
+        velocities: true,
+        inputs: true,
+        time: true,
+        coordinates: true,
+    };
+    let expr: syn::Expr = match syn::parse_str(text) {
+        Ok(e) => e,
+        Err(e) => panic!("test input {text:?} does not parse: {e}"),
+    };
+    let mut errors = Vec::new();
+    let e = lower(arena, &expr, &scope, &mut errors);
+    assert!(
+        errors.is_empty(),
+        "{text}: {:?}",
+        errors.iter().map(|e| &e.message).collect::<Vec<_>>()
+    );
+    e
+}
+
+fn canon(text: &str) -> String {
+    let mut a = Arena::new();
+    let e = parse(&mut a, text);
+    a.to_text(e)
+}
+
+fn deriv(text: &str, x: &str) -> String {
+    let mut a = Arena::new();
+    let e = parse(&mut a, text);
+    let s = a.find_symbol(x).unwrap_or_else(|| panic!("no symbol {x}"));
+    let d = a.diff(e, s);
+    a.to_text(d)
+}
+
+#[test]
+fn construction_canonicalizes() {
+    assert_eq!(canon("x + y - x"), "y");
+    assert_eq!(canon("y + x"), "x + y");
+    assert_eq!(canon("x * y * x"), "x^2*y");
+    assert_eq!(canon("2.0 * x + 3.0 * x"), "5*x");
+    assert_eq!(canon("x / x"), "1");
+    assert_eq!(canon("0.5 * x"), "x/2");
+    assert_eq!(canon("9.81 * m"), "981*m/100");
+    assert_eq!(canon("2.0 * (x + y)"), "2*x + 2*y");
+    assert_eq!(canon("(x * y).powi(2)"), "x^2*y^2");
+    assert_eq!(canon("x.powi(2).powi(3)"), "x^6");
+    assert_eq!(canon("4.0.sqrt()"), "2");
+    assert_eq!(canon("x.sqrt() * x.sqrt()"), "x");
+    assert_eq!(canon("(x + 1.0) - (1.0 + x)"), "0");
+    assert_eq!(canon("m / 2.0 * l1 * l2"), "l1*l2*m/2");
+    assert_eq!(canon("1.0 - x.cos()"), "1 - cos(x)");
+    assert_eq!(canon("x / (2.0 * y)"), "x/(2*y)");
+    assert_eq!(canon("-x"), "-x");
+    assert_eq!(canon("exp(ln(x))"), "x");
+}
+
+#[test]
+fn trigonometry_folds_at_multiples_of_half_pi() {
+    assert_eq!(canon("sin(0.0)"), "0");
+    assert_eq!(canon("cos(0.0)"), "1");
+    assert_eq!(canon("PI.cos()"), "-1");
+    assert_eq!(canon("PI.sin()"), "0");
+    assert_eq!(canon("(PI / 2.0).sin()"), "1");
+    assert_eq!(canon("(x + PI).sin()"), "-sin(x)");
+    assert_eq!(canon("(x - PI / 2.0).cos()"), "sin(x)");
+    assert_eq!(canon("(x + 2.0 * PI).cos()"), "cos(x)");
+    assert_eq!(canon("(x + PI).tan()"), "tan(x)");
+    assert_eq!(canon("(-x).sin()"), "-sin(x)");
+    assert_eq!(canon("(-x).cos()"), "cos(x)");
+}
+
+#[test]
+fn canonical_form_does_not_depend_on_construction_order() {
+    assert_eq!(canon("a*x + b*y + x*a"), canon("y*b + 2.0*a*x"));
+    assert_eq!(canon("(x - y).cos()"), canon("(y - x).cos()"));
+    assert_eq!(canon("l2 * l1 + m"), canon("m + l1 * l2"));
+}
+
+#[test]
+fn derivatives() {
+    assert_eq!(deriv("x.powi(3)", "x"), "3*x^2");
+    assert_eq!(deriv("x.sin()", "x"), "cos(x)");
+    assert_eq!(deriv("(a * x).cos()", "x"), "-a*sin(a*x)");
+    assert_eq!(deriv("x * y", "x"), "y");
+    assert_eq!(deriv("x.ln()", "x"), "1/x");
+    assert_eq!(deriv("x.exp()", "x"), "exp(x)");
+    assert_eq!(deriv("x.sqrt()", "x"), "1/(2*sqrt(x))");
+    assert_eq!(deriv("y", "x"), "0");
+    assert_eq!(deriv("x.powf(y)", "y"), "x^y*ln(x)");
+    assert_eq!(deriv("m / 2.0 * dot(q).powi(2)", "dot(q)"), "dot(q)*m");
+}
+
+#[test]
+fn substitution_rebuilds_canonically() {
+    let mut a = Arena::new();
+    let e = parse(&mut a, "m * x.cos() + y * x");
+    let x = a.find_symbol("x").unwrap_or_else(|| panic!("x"));
+    let pi = a.pi();
+    let mut map = Substitution::default();
+    map.insert(x, pi);
+    let s = a.substitute(e, &map);
+    assert_eq!(a.to_text(s), "PI*y - m");
+}
+
+#[test]
+fn division_by_a_symbolic_zero_is_an_error() {
+    let mut a = Arena::new();
+    let names = FxHashMap::default();
+    let scope = Scope {
+        names: &names,
+        what: "a test",
+        velocities: true,
+        inputs: true,
+        time: true,
+        coordinates: true,
+    };
+    for text in ["1.0 / (2.0 - 2.0)", "(3.0 - 3.0).powi(-1)", "ln(0.0)"] {
+        let expr: syn::Expr = syn::parse_str(text).unwrap_or_else(|e| panic!("{e}"));
+        let mut errors = Vec::new();
+        let e = lower(&mut a, &expr, &scope, &mut errors);
+        assert!(a.is_undefined(e), "{text}");
+        assert_eq!(errors.len(), 1, "{text}");
+    }
+}
+
+#[test]
+fn tape_evaluates_and_emits_the_same_operations() {
+    let mut a = Arena::new();
+    let e = parse(
+        &mut a,
+        "m * x.cos().powi(2) + (x * y).sqrt() / l1 - 3.0 * y",
+    );
+    let tape = Tape::new(&a, &[e]);
+    let mut values = vec![f64::NAN; a.symbols().count()];
+    for (name, v) in [("m", 2.0), ("x", 0.3), ("y", 1.7), ("l1", 0.4)] {
+        let s = a.find_symbol(name).unwrap_or_else(|| panic!("{name}"));
+        values[s.index()] = v;
+    }
+    let got = tape.eval_vec(&values)[0];
+    let expected = 2.0 * 0.3f64.cos().powi(2) + (0.3f64 * 1.7).sqrt() / 0.4 - 3.0 * 1.7;
+    assert!((got - expected).abs() < 1e-14, "{got} vs {expected}");
+    let (code, roots) = tape.emit_rust("t", &|s| format!("v[{s}]"));
+    assert_eq!(roots.len(), 1);
+    assert!(
+        code.contains(".cos()") && code.contains(".sqrt()"),
+        "{code}"
+    );
+}
+
+fn trig(text: &str) -> String {
+    let mut a = Arena::new();
+    let e = parse(&mut a, text);
+    let e = a.expand(e);
+    let s = a.simplify_trig(&[e]);
+    a.to_text(s[0])
+}
+
+#[test]
+fn trigonometric_identities() {
+    assert_eq!(trig("x.cos().powi(2) + x.sin().powi(2)"), "1");
+    assert_eq!(
+        trig("3.0 * m * x.cos().powi(2) + 3.0 * m * x.sin().powi(2)"),
+        "3*m"
+    );
+    assert_eq!(
+        trig("5.0 * x.cos().powi(2) + 2.0 * x.sin().powi(2)"),
+        "2 + 3*cos(x)^2"
+    );
+    assert_eq!(trig("x.cos() * y.cos() + x.sin() * y.sin()"), "cos(x - y)");
+    assert_eq!(trig("x.cos() * y.cos() - x.sin() * y.sin()"), "cos(x + y)");
+    assert_eq!(
+        trig("m * (x.sin() * y.cos() - x.cos() * y.sin())"),
+        "m*sin(x - y)"
+    );
+    assert_eq!(trig("x.sin() * y.cos() + x.cos() * y.sin()"), "sin(x + y)");
+    assert_eq!(
+        trig("(l1 * x.cos() + l2 * y.cos()).powi(2) + (l1 * x.sin() + l2 * y.sin()).powi(2)"),
+        "2*l1*l2*cos(x - y) + l1^2 + l2^2"
+    );
+}
