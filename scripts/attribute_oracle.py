@@ -459,14 +459,22 @@ def null_basis(model, q, independent):
     dep = [i for i in range(model.n) if i not in ind]
     Pd = mp.matrix([[Pq[r, c] for c in dep] for r in range(Pq.rows)])
     Pi = mp.matrix([[Pq[r, c] for c in ind] for r in range(Pq.rows)])
-    X = -mp.lu_solve(Pd, Pi) if dep else mp.matrix(0, len(ind))
     N = mp.matrix(model.n, len(ind))
     for k, i in enumerate(ind):
         N[i, k] = 1
-    for r, i in enumerate(dep):
-        for k in range(len(ind)):
-            N[i, k] = X[r, k]
+        if dep:
+            x = -mp.lu_solve(Pd, Pi.column(k))
+            for r, d in enumerate(dep):
+                N[d, k] = x[r]
     return N
+
+
+def least_squares_multipliers(model, q):
+    """lam minimizing |f(q, 0) + Phi_q' lam| (normal equations)."""
+    n, m = model.n, len(model.constraints)
+    f = mp.matrix(model.forcing(q, [mp.mpf(0)] * n))
+    P = mp.matrix(model.phi_q(q))
+    return list(mp.lu_solve(P * P.T, -(P * f)))
 
 
 def solve_dependent(model, q_guess, independent, q_ind):
@@ -493,7 +501,8 @@ def solve_dependent(model, q_guess, independent, q_ind):
 def constrained_equilibrium(model, q_guess, tol=None):
     """Solves f(q, 0) + Phi_q' lam = 0, phi(q) = 0 by Newton (differences) from q_guess."""
     n, m = model.n, len(model.constraints)
-    tol = tol or mp.mpf(10) ** (-DPS + 10)
+    # f comes from first differences (truncation ~ H^2 = 1e-24): no residual below that
+    tol = tol or mp.mpf("1e-21")
 
     def F(x):
         q = x[:n]
@@ -503,7 +512,7 @@ def constrained_equilibrium(model, q_guess, tol=None):
         out = [f[i] + mp.fsum(Pq[k][i] * lam[k] for k in range(m)) for i in range(n)]
         return out + model.phi(q)
 
-    x = list(q_guess) + [mp.mpf(0)] * m
+    x = list(q_guess) + (least_squares_multipliers(model, q_guess) if m else [])
     for _ in range(60):
         r = mp.matrix(F(x))
         if mp.norm(r) < tol:

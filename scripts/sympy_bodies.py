@@ -306,7 +306,7 @@ def equilibrium_values(case):
 # SymPy: derive, linearize, evaluate (in a child process).
 
 
-def _derive_and_linearize(case):
+def _derive_and_linearize(case, send=None):
     import sympy as sp
     from sympy.physics import mechanics as me
 
@@ -314,6 +314,8 @@ def _derive_and_linearize(case):
     p = {name: sp.Symbol(name) for name in case["params"]}
     KM, q, u, r = case["model"](p)
     t1 = time.perf_counter()
+    if send:  # kept when the linearization is cut at the limit
+        send("put", "last_derive_s", t1 - t0)
     qe = {qi: (sp.pi if case["equilibrium"].get(c) == "pi" else sp.S.Zero)
           for qi, c in zip(q, case["coordinates"])}
     t = me.dynamicsymbols._t
@@ -392,7 +394,7 @@ def sympy_work(case, repeats, max_seconds, post_seconds, send):
     phases = []
 
     def fn():
-        ph, res = _derive_and_linearize(case)
+        ph, res = _derive_and_linearize(case, send)
         phases.append(ph)
         return ph, res
 
@@ -596,7 +598,8 @@ def main():
             o = ref.run_case(oracle_work, (case, args.oracle_max_seconds), args.oracle_max_seconds)
             for e in o["errors"]:
                 print(f"{name} oracle: {e}", file=sys.stderr)
-            entry["oracle"] = dict(o["results"], cut=o["cut"])
+            entry["oracle"] = dict(o["results"], cut=o["cut"], errors=o["errors"])
+            checks.append(("oracle finished", 0.0 if not o["errors"] and not o["cut"] else math.inf))
             ol = o["results"].get("linear")
             if ol and "linear" in entry:
                 for key in ("mass", "stiffness", "damping", "input"):
