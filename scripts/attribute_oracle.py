@@ -484,7 +484,7 @@ def solve_dependent(model, q_guess, independent, q_ind):
     q = list(q_guess)
     for k, i in enumerate(ind):
         q[i] = q_ind[k]
-    for _ in range(100):
+    for _ in range(40):
         r = mp.matrix(model.phi(q))
         if mp.norm(r) < mp.mpf(10) ** (-DPS + 5):
             break

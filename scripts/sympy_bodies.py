@@ -415,6 +415,31 @@ def sympy_work(case, repeats, max_seconds, post_seconds, send):
     send("put", "linear", linear)
     send("put", "kinematic_rows_error", kin_err)
 
+    Ms, fs, qs, us, rs = _nonlinear_numbers(case, KM, q, u, r, p, send, post_seconds)
+
+    send("phase", "Linearizer vs Jacobians of Kane's forcing", post_seconds)
+    qe = equilibrium_values(case)
+    point = {**{qs[i]: (sp.pi if qe[i] else 0) for i in range(n)}, **{w: 0 for w in us},
+             **{x: 0 for x in rs}}
+    point.update(sub)
+    Kj = -fs.jacobian(qs)
+    Cj = -fs.jacobian(us)
+    Kj = np.array([[float(Kj[i, j].xreplace(point).evalf(30)) for j in range(n)] for i in range(n)])
+    Cj = np.array([[float(Cj[i, j].xreplace(point).evalf(30)) for j in range(n)] for i in range(n)])
+    send("put", "jacobian_check", dict(stiffness=ref.rel_errors(Kj.tolist(), KH.tolist()),
+                                       damping=float(np.max(np.abs(Cj - CG)))))
+
+    send("phase", "count_ops of cse(mass_matrix, forcing)", post_seconds)
+    send("put", "ops", ref.op_counts({"mass": list(Ms), "forcing": list(fs)}))
+
+
+def _nonlinear_numbers(case, KM, q, u, r, p, send, post_seconds):
+    """M(q), f(q, dq, u) of Kane's mass_matrix and forcing at the random states, and the
+    equilibrium residual; returns the symbolized M, f and their symbols."""
+    import mpmath as mp
+    import sympy as sp
+
+    n = len(q)
     send("phase", "M(q), f(q, dq, u) at random states", post_seconds)
     Ms, fs, qs, us, rs = _symbolize(KM, q, u, r)
     args = qs + us + rs + [p[k] for k in case["params"]]
@@ -433,22 +458,24 @@ def sympy_work(case, repeats, max_seconds, post_seconds, send):
     a = [mp.mpf(x) for x in equilibrium_values(case)] + [mp.mpf(0)] * (n + len(r)) + pv
     fe = ff(*a)
     send("put", "equilibrium_residual", max(abs(float(fe[i])) for i in range(n)))
+    return Ms, fs, qs, us, rs
 
-    send("phase", "Linearizer vs Jacobians of Kane's forcing", post_seconds)
-    qe = equilibrium_values(case)
-    point = {**{qs[i]: (sp.pi if qe[i] else 0) for i in range(n)}, **{w: 0 for w in us},
-             **{x: 0 for x in rs}}
-    point.update(sub)
-    Kj = -fs.jacobian(qs)
-    Cj = -fs.jacobian(us)
-    Kj = np.array([[float(Kj[i, j].xreplace(point).evalf(30)) for j in range(n)] for i in range(n)])
-    Cj = np.array([[float(Cj[i, j].xreplace(point).evalf(30)) for j in range(n)] for i in range(n)])
-    send("put", "jacobian_check", dict(stiffness=ref.rel_errors(Kj.tolist(), KH.tolist()),
-                                       damping=float(np.max(np.abs(Cj - CG)))))
 
+def derive_only_work(case, max_seconds, post_seconds, send):
+    """After a linearization cut at the limit: Kane's equations alone (timed, once), then the
+    numbers at the random states and the op counts, which need no linearization."""
+    import sympy as sp
+    from sympy.core.cache import clear_cache
+
+    send("phase", "derive (for the op counts)", max_seconds)
+    clear_cache()
+    t0 = time.perf_counter()
+    p = {name: sp.Symbol(name) for name in case["params"]}
+    KM, q, u, r = case["model"](p)
+    send("put", "derive_only_s", time.perf_counter() - t0)
+    Ms, fs, *_ = _nonlinear_numbers(case, KM, q, u, r, p, send, post_seconds)
     send("phase", "count_ops of cse(mass_matrix, forcing)", post_seconds)
-    ops = ref.op_counts({"mass": list(Ms), "forcing": list(fs)})
-    send("put", "ops", ops)
+    send("put", "ops", ref.op_counts({"mass": list(Ms), "forcing": list(fs)}))
 
 
 # --------------------------------------------------------------------------------------------
@@ -492,9 +519,23 @@ def oracle_work(case, max_seconds, send):
 # Comparison with eom's output.
 
 
+def reference(case):
+    """(source, linear, states) of one case of this script's JSON: SymPy's numbers, or the
+    attribute oracle's where SymPy did not finish (timed out or skipped)."""
+    o = case.get("oracle") or {}
+    if case.get("linear"):
+        return "sympy", case["linear"], case.get("states") or []
+    if case.get("states"):  # the linearization was cut, the derivation was not
+        return "oracle (linear), sympy (states)", o.get("linear"), case["states"]
+    return "oracle", o.get("linear"), o.get("states") or []
+
+
 def compare(ours, eom, tol=ref.TARGET):
     """Rows comparing this script's JSON (a path or the loaded document) with eom's JSON of the
-    same cases: the linear matrices and, where eom reports them, M(q) and f at the states."""
+    same cases, {"cases": [{"name", "mass", "damping", "gyroscopic", "stiffness",
+    "circulatory", "input", "states": [{"mass", "forcing"}]}]} (eom's states evaluated at this
+    JSON's states' q, dq, u): the linear matrices and M(q), f at the states. Where SymPy did not
+    finish, the oracle's numbers stand in (noted in the row)."""
     import json
 
     if isinstance(ours, str):
@@ -503,20 +544,29 @@ def compare(ours, eom, tol=ref.TARGET):
     if isinstance(eom, str):
         with open(eom) as fh:
             eom = json.load(fh)
-    keys = {f"linear.{k}": k for k in
-            ("mass", "damping", "gyroscopic", "stiffness", "circulatory", "input")}
-    rows = ref.compare_documents(ours, eom, keys=keys, tol=tol)
     theirs = {c["name"]: c for c in eom["cases"]}
+    rows = []
     for c in ours["cases"]:
+        source, linear, states = reference(c)
         e = theirs.get(c["name"])
-        for i, st in enumerate(c.get("states") or []):
-            es = (e or {}).get("states")
-            if not es or i >= len(es):
-                continue
-            for key in ("mass", "forcing"):
-                err = ref.rel_errors(st[key], es[i][key])
-                rows.append(dict(case=c["name"], key=f"state {i} {key}", error=err, ok=err <= tol,
-                                 note=""))
+        if e is None or linear is None:
+            rows.append(dict(case=c["name"], key="-", error=None, ok=False,
+                             note="not in eom's JSON" if e is None else "no reference numbers"))
+            continue
+        size = max(abs(x) for key in ("mass", "stiffness") for row in linear[key] for x in row)
+        note = "" if source == "sympy" else "(oracle)"
+        state_note = "" if source.endswith("sympy (states)") or source == "sympy" else "(oracle)"
+        for key in ("mass", "damping", "gyroscopic", "stiffness", "circulatory", "input"):
+            if key in linear and key in e:
+                err = ref.rel_errors(linear[key], e[key], scale=size)
+                rows.append(dict(case=c["name"], key=key, error=err, ok=err <= tol, note=note))
+        for i, st in enumerate(states):
+            es = e.get("states") or []
+            if i < len(es):
+                for key in ("mass", "forcing"):
+                    err = ref.rel_errors(st[key], es[i][key])
+                    rows.append(dict(case=c["name"], key=f"state {i} {key}", error=err,
+                                     ok=err <= tol, note=state_note))
     return rows
 
 
@@ -534,6 +584,8 @@ def main():
     ap.add_argument("--oracle-max-seconds", type=float, default=300.0)
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--skip-oracle", action="store_true")
+    ap.add_argument("--no-derive-only", action="store_true",
+                    help="after a cut linearization, do not derive alone for M(q), f and op counts")
     ap.add_argument("--eom-json", help="compare with eom's JSON of the same cases")
     args = ap.parse_args()
     only = [s for s in args.only.split(",") if s]
@@ -566,6 +618,19 @@ def main():
             entry.update(status=res["status"], cut=res["cut"], runs=res["runs"],
                          median_s=ref.medians(res["runs"]), load_1min=os.getloadavg()[0])
             entry.update(res["results"])
+            if res["status"] == "timeout" and not args.no_derive_only:
+                # the derivation alone: M(q), f at the states and the op counts
+                d = ref.run_case(derive_only_work, (case, args.max_seconds, args.post_max_seconds),
+                                 args.max_seconds)
+                for e in d["errors"]:
+                    print(f"{name} (derive only): {e}", file=sys.stderr)
+                entry["derive_only"] = dict(cut=d["cut"], **{k: d["results"][k] for k in
+                                                            ("derive_only_s",) if k in d["results"]})
+                for k in ("states", "equilibrium_residual", "ops"):
+                    if k in d["results"]:
+                        entry[k] = d["results"][k]
+                print(f"{name:22} derive only: {ref.fmt_time(d['results'].get('derive_only_s'))}"
+                      + (f"; cut: {d['cut']}" if d["cut"] else ""), file=sys.stderr)
         med = entry.get("median_s") or {}
         print(f"{name:22} SymPy {res['status']:8} derive {ref.fmt_time(med.get('derive'))}, "
               f"linearize {ref.fmt_time(med.get('linearize'))}, total "
@@ -613,6 +678,8 @@ def main():
                     for key in ("mass", "forcing"):
                         checks.append((f"oracle state {i} {key}",
                                        ref.rel_errors(entry["states"][i][key], st[key])))
+        if entry["status"] == "error":
+            checks.append(("SymPy finished", math.inf))
         entry["checks"] = [dict(check=c, error=e, ok=e <= 1e-10) for c, e in checks]
         for c in entry["checks"]:
             checks_ok &= c["ok"]

@@ -93,7 +93,7 @@ PARAMETERS = {
     "cartesian_double_pendulum": dict(m1=1.1, m2=0.6, l1=0.8, l2=0.5, g=9.81),
     "four_bar": dict(l0=1.0, l1=0.4, l2=1.1, l3=0.8, m1=0.5, m2=1.2, m3=0.9, j1=0.007,
                      j2=0.12, j3=0.05, k=20.0, beta=1.0, c3=0.3, g=9.81),
-    "closed_chain": dict(l=1.0, m=0.5, j=0.04, k=15.0, c=0.2, g=9.81),
+    "closed_chain": dict(l=1.0, m=0.3, j=0.025, k=50.0, c=0.2, g=9.81),
 }
 FOUR_BAR_GUESS = ("1.0", "0.4", "1.3")
 
@@ -578,9 +578,12 @@ def make_states(case, q_e, count=N_STATES, seed=SEED):
     rng = np.random.default_rng(seed + sum(map(ord, case["name"])))
     ind_idx = [case["coordinates"].index(c) for c in case["independent"]]
     states = []
-    for _ in range(count):
-        qi = [mp.mpf(float(q_e[i] + rng.uniform(-0.15, 0.15))) for i in ind_idx]
-        q = ao.solve_dependent(model, q_e, case["independent"], qi)
+    while len(states) < count:
+        qi = [mp.mpf(float(q_e[i] + rng.uniform(-0.1, 0.1))) for i in ind_idx]
+        try:
+            q = ao.solve_dependent(model, q_e, case["independent"], qi)
+        except RuntimeError:  # the loop does not close there: draw again
+            continue
         N = ao.null_basis(model, q, case["independent"])
         dqi = mp.matrix([float(rng.uniform(-1.0, 1.0)) for _ in ind_idx])
         dq = N * dqi
@@ -666,10 +669,24 @@ def oracle_work(case, max_seconds, send):
 # Comparison with eom's output.
 
 
+def reference(case):
+    """(source, linear, states) of one case of this script's JSON: SymPy's numbers, or the
+    attribute oracle's (numeric elimination) where SymPy did not finish."""
+    if case.get("linear"):
+        return "sympy", case["linear"], [s for s in case.get("states") or [] if "ddq" in s]
+    o = case.get("oracle") or {}
+    lin = dict(o["linear"], multipliers=o.get("multipliers"), equilibrium=o.get("equilibrium")) \
+        if o.get("linear") else None
+    states = [dict(st, **x) for st, x in zip(case.get("states") or [], o.get("states") or [])]
+    return "oracle", lin, states
+
+
 def compare(ours, eom, tol=ref.TARGET):
-    """Rows comparing this script's JSON (path or document) with eom's JSON of the same cases:
-    the reduced matrices, the multipliers and, where eom reports them, q'' and lam at the
-    states."""
+    """Rows comparing this script's JSON (path or document) with eom's JSON of the same cases,
+    {"cases": [{"name", "mass", "damping", "stiffness", ... (the reduced matrices),
+    "multipliers", "equilibrium", "states": [{"ddq", "multipliers"}]}]} (eom's states at this
+    JSON's states' q, dq): the reduced matrices, the multipliers, the equilibrium and q'', lam
+    at the states. Where SymPy did not finish, the oracle's numbers stand in (noted)."""
     import json
 
     if isinstance(ours, str):
@@ -678,18 +695,29 @@ def compare(ours, eom, tol=ref.TARGET):
     if isinstance(eom, str):
         with open(eom) as fh:
             eom = json.load(fh)
-    keys = {f"linear.{k}": k for k in ("mass", "damping", "gyroscopic", "stiffness",
-                                       "circulatory", "multipliers", "equilibrium")}
-    rows = ref.compare_documents(ours, eom, keys=keys, tol=tol)
     theirs = {c["name"]: c for c in eom["cases"]}
+    rows = []
     for c in ours["cases"]:
-        es = (theirs.get(c["name"]) or {}).get("states") or []
-        for i, st in enumerate(c.get("states") or []):
+        source, linear, states = reference(c)
+        e = theirs.get(c["name"])
+        if e is None or linear is None:
+            rows.append(dict(case=c["name"], key="-", error=None, ok=False,
+                             note="not in eom's JSON" if e is None else "no reference numbers"))
+            continue
+        note = "" if source == "sympy" else "(oracle)"
+        size = max(abs(x) for key in ("mass", "stiffness") for row in linear[key] for x in row)
+        for key in ("mass", "damping", "gyroscopic", "stiffness", "circulatory", "multipliers",
+                    "equilibrium"):
+            if linear.get(key) is not None and key in e:
+                err = ref.rel_errors(linear[key], e[key], scale=size)
+                rows.append(dict(case=c["name"], key=key, error=err, ok=err <= tol, note=note))
+        es = e.get("states") or []
+        for i, st in enumerate(states):
             if i < len(es):
                 for key in ("ddq", "multipliers"):
                     err = ref.rel_errors(st[key], es[i][key])
                     rows.append(dict(case=c["name"], key=f"state {i} {key}", error=err,
-                                     ok=err <= tol, note=""))
+                                     ok=err <= tol, note=note))
     return rows
 
 
@@ -746,6 +774,8 @@ def main():
             if "eq" not in eq["results"]:
                 entry.update(status="error", note="equilibrium: " + "; ".join(eq["errors"] or [str(eq["cut"])]))
                 print(f"{name}: equilibrium failed {eq['errors']} {eq['cut']}", file=sys.stderr)
+                entry["checks"] = [dict(check="equilibrium solved", error=math.inf, ok=False)]
+                checks_ok = False
                 doc["cases"].append(entry)
                 continue
             mp.mp.dps = EQ_DPS
@@ -822,6 +852,8 @@ def main():
                     for key in ("ddq", "multipliers"):
                         checks.append((f"oracle state {i} {key}",
                                        ref.rel_errors(entry["states"][i][key], st[key])))
+        if entry["status"] == "error":
+            checks.append(("SymPy finished", math.inf))
         entry["checks"] = [dict(check=c, error=e, ok=e <= 1e-10) for c, e in checks]
         for c in entry["checks"]:
             checks_ok &= c["ok"]

@@ -3,14 +3,18 @@ under time limits, timing, op counts, JSON, tables, and the comparison with eom'
 
 Comparison (for the later join script):
 
-  rel_errors(a, b, floor=1e-5)    entry-wise |a_ij - b_ij| / max(|a_ij|, |b_ij|, floor * s),
-                                  s = the largest |entry| of a and b: a true relative error for
+  rel_errors(a, b, floor=1e-5, scale=0)
+                                  entry-wise |a_ij - b_ij| / max(|a_ij|, |b_ij|, floor * s),
+                                  s = the largest |entry| of a and b (at least `scale`, which
+                                  the modules' compare() set to the largest entry of the
+                                  case's M and K): a true relative error for
                                   every entry above floor * s, and the error against floor * s
                                   for the (near-)zero ones, so rounding noise in a structural
                                   zero (sin(PI) = 1.2e-16) does not count as a relative error 1.
   compare_documents(ours, eom, keys=..., tol=1e-10)
                                   per case and matrix, the largest entry-wise error; a case or
-                                  matrix missing on either side is reported, not skipped.
+                                  matrix missing on either side is reported, not skipped (the
+                                  modules' own compare() build on rel_errors directly).
 """
 
 import json
@@ -153,14 +157,17 @@ def _flat(x):
     return [float(x)]
 
 
-def rel_errors(a, b, floor=1e-5):
-    """Largest entry-wise relative error between a and b (nested lists of equal shape)."""
+def rel_errors(a, b, floor=1e-5, scale=0.0):
+    """Largest entry-wise relative error between a and b (nested lists of equal shape).
+    `scale` raises the size the floor is taken of (for a matrix that should be zero, e.g. G of
+    a system without gyroscopic terms, pass the size of the system's M and K: otherwise
+    rounding noise on one side would count as a relative error 1)."""
     fa, fb = _flat(a), _flat(b)
     if len(fa) != len(fb):
         raise ValueError(f"shapes differ: {len(fa)} vs {len(fb)} entries")
     if not fa:
         return 0.0
-    s = max(max(abs(x) for x in fa), max(abs(x) for x in fb))
+    s = max(max(abs(x) for x in fa), max(abs(x) for x in fb), scale)
     if s == 0:
         return 0.0
     return max(abs(x - y) / max(abs(x), abs(y), floor * s) for x, y in zip(fa, fb))
