@@ -279,6 +279,10 @@ def systems(only=None):
             equilibrium={}, model=lambda p, n=n: chain_model(n, p, False),
             hand=lambda v=v, n=n: chain_hand(n, v, False)))
     if only:
+        unknown = set(only) - {s["name"] for s in out}
+        if unknown:
+            raise SystemExit(f"unknown case(s): {', '.join(sorted(unknown))}; "
+                             f"known: {', '.join(s['name'] for s in out)}")
         out = [s for s in out if s["name"] in only]
     return out
 

@@ -349,6 +349,10 @@ def systems(only=None):
                         guess=[float(rest_angle(n, i)) for i in range(1, n + 1)],
                         model=lambda p, n=n: closed_chain_model(n, p), expected=None))
     if only:
+        unknown = set(only) - {s["name"] for s in out}
+        if unknown:
+            raise SystemExit(f"unknown case(s): {', '.join(sorted(unknown))}; "
+                             f"known: {', '.join(s['name'] for s in out)}")
         out = [s for s in out if s["name"] in only]
     return out
 
