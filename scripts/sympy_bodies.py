@@ -391,18 +391,11 @@ def _symbolize(KM, q, u, r):
 
 
 def sympy_work(case, repeats, max_seconds, post_seconds, send):
-    import mpmath as mp
     import numpy as np
     import sympy as sp
 
-    phases = []
-
-    def fn():
-        ph, res = _derive_and_linearize(case, send)
-        phases.append(ph)
-        return ph, res
-
-    KM, q, u, r, p, Mlin, Alin, Blin, op = ref.timed_runs(send, repeats, max_seconds, fn)
+    KM, q, u, r, p, Mlin, Alin, Blin, op = ref.timed_runs(
+        send, repeats, max_seconds, lambda: _derive_and_linearize(case, send))
     n = len(q)
     sub = {p[k]: sp.Rational(str(v)) for k, v in case["params"].items()}
 

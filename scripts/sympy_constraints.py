@@ -869,21 +869,30 @@ def main():
           f"medians; load {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     print()
     print("| system | n / dof | status | derive | linearize | total | runs | A_and_B=True "
-          "| M_r | K_r | C_r | lam | checks |")
-    print("|" + "---|" * 13)
+          "| M_r | K_r | C_r | undamped frequencies (rad/s) | lam | checks |")
+    print("|" + "---|" * 14)
     for e in doc["cases"]:
         med = e.get("median_s") or {}
         lin = e.get("linear") or {}
         ss = e.get("state_space") or {}
         nbad = sum(not c["ok"] for c in e.get("checks", []))
-        mt = lambda k: ref.matrix_text(lin[k], 5) if k in lin else "-"  # noqa: E731
+        small = len(e["independent"]) <= 2
+        mt = lambda k: ref.matrix_text(lin[k], 5) if k in lin and small else (  # noqa: E731
+            "(JSON)" if k in lin else "-")
+        if lin:
+            import numpy as np
+
+            w2 = np.sort(np.linalg.eigvals(np.linalg.solve(lin["mass"], lin["stiffness"])).real)
+            freqs = ", ".join(f"{math.copysign(math.sqrt(abs(x)), x):.5g}" for x in w2)
+        else:
+            freqs = "-"
         lam = ", ".join(f"{x:.5g}" for x in lin.get("multipliers", [])) or "-"
         print(f"| {e['name']} | {len(e['coordinates'])} / {len(e['independent'])} | {e['status']}"
               f"{' (cut: ' + e['cut'] + ')' if e.get('cut') else ''} | "
               f"{ref.fmt_time(med.get('derive'))} | {ref.fmt_time(med.get('linearize'))} | "
               f"{ref.fmt_time(med.get('total'))} | {len(e.get('runs', []))} | "
               f"{ss.get('status', '-')} {ref.fmt_time(ss.get('seconds'))} | {mt('mass')} | "
-              f"{mt('stiffness')} | {mt('damping')} | {lam} | "
+              f"{mt('stiffness')} | {mt('damping')} | {freqs} | {lam} | "
               f"{len(e.get('checks', [])) - nbad}/{len(e.get('checks', []))} |")
     print()
     print(f"all checks <= 1e-10: {'yes' if checks_ok else 'NO'}")

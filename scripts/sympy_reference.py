@@ -97,6 +97,7 @@ def timed_runs(send, repeats, max_seconds, fn):
     a run takes more than ONE_RUN_ABOVE_S; clears SymPy's cache before each run, so every run
     starts cold. Returns the last result."""
     from sympy.core.cache import clear_cache
+    from sympy.physics import mechanics  # noqa: F401  (imported before the clock starts)
 
     result = None
     for _ in range(repeats):
