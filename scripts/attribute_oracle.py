@@ -17,9 +17,10 @@ before either is compared with eom:
       - (d2T/ddq dq) dq, constraints phi(q), Phi_q by differences.
 
 Supported language: the subset the comparison systems use (scalars, 2- and 3-vectors, planar
-and spatial rotations, the functions and methods of the design, `define`, `body`, `particle`,
-`gravity`, `torque`, `force`, `potential`, `kinetic`, `dissipation`, `constraints`,
-`independent`, `equilibrium`, `inputs`). Time `t` and prescribed motion are not supported.
+and spatial rotations, the functions and methods of eom's expression language; the keys
+`define`, `body`, `particle`, `gravity`, `torque`, `force`, `generalized_force`, `potential`,
+`kinetic`, `dissipation`, `constraints`, `independent`, `equilibrium`, `inputs`). Time `t`,
+prescribed motion, springs and dampers between points are not supported.
 
 Precision: mp.dps = 60, difference step 1e-12 (central differences: truncation ~1e-24 relative,
 rounding ~1e-36 for second differences), so every number this module returns is good to far
