@@ -593,39 +593,17 @@ impl Derivation {
 /// A bound on the size of the terms of `e`: sums of absolute values, |sin|, |cos|, |tanh| ≤ 1.
 fn magnitude(a: &mut Arena, e: ExprId) -> ExprId {
     match a.node(e).clone() {
-        Node::Number(r) => {
-            let v = if r.is_negative() {
-                r.checked_neg().unwrap_or(r)
-            } else {
-                r
-            };
-            a.number(v)
-        }
+        Node::Number(r) => a.number(r.abs()),
         Node::Add { constant, terms } => {
-            let c = if constant.is_negative() {
-                constant.checked_neg().unwrap_or(constant)
-            } else {
-                constant
-            };
-            let mut parts = vec![a.number(c)];
+            let mut parts = vec![a.number(constant.abs())];
             for (t, k) in terms.iter() {
                 let m = magnitude(a, *t);
-                let k = if k.is_negative() {
-                    k.checked_neg().unwrap_or(*k)
-                } else {
-                    *k
-                };
-                parts.push(a.scale(m, k));
+                parts.push(a.scale(m, k.abs()));
             }
             a.add(&parts)
         }
         Node::Mul { coeff, factors } => {
-            let c = if coeff.is_negative() {
-                coeff.checked_neg().unwrap_or(coeff)
-            } else {
-                coeff
-            };
-            let mut parts = vec![a.number(c)];
+            let mut parts = vec![a.number(coeff.abs())];
             for f in factors.iter() {
                 parts.push(magnitude(a, *f));
             }

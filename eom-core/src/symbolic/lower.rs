@@ -411,14 +411,7 @@ fn lower_literal(
         return arena.undefined();
     }
     match Rational::from_decimal(&digits) {
-        Some(r) => {
-            let r = if negative {
-                r.checked_neg().unwrap_or(r)
-            } else {
-                r
-            };
-            arena.number(r)
-        }
+        Some(r) => arena.number(if negative { -r } else { r }),
         None => {
             errors.push(LowerError::new(
                 lit,

@@ -625,8 +625,7 @@ impl Lowering<'_, '_, '_> {
             TextNode::Name(name) => self.name(name),
             TextNode::Neg(operand) => {
                 if let TextNode::Number { value, .. } = self.nodes[*operand] {
-                    let r = value.checked_neg().unwrap_or(value);
-                    return self.arena.number(r);
+                    return self.arena.number(-value);
                 }
                 let x = self.inner(*operand, depth + 1);
                 self.arena.neg(x)

@@ -295,9 +295,12 @@ impl Arena {
     pub fn number(&mut self, r: Rational) -> ExprId {
         self.intern(Node::Number(r))
     }
-    /// The integer `n`.
+    /// The integer `n` (undefined for `i128::MIN`, outside the numbers' symmetric range).
     pub fn integer(&mut self, n: i128) -> ExprId {
-        self.number(Rational::integer(n))
+        match Rational::checked_integer(n) {
+            Some(r) => self.number(r),
+            None => self.overflow(),
+        }
     }
     /// `num/den`; undefined for `den = 0`.
     pub fn fraction(&mut self, num: i128, den: i128) -> ExprId {
@@ -718,15 +721,7 @@ impl Arena {
                 };
             }
             if f == Func::Abs {
-                let a = if r.is_negative() {
-                    r.checked_neg()
-                } else {
-                    Some(r)
-                };
-                return match a {
-                    Some(v) => self.number(v),
-                    None => self.overflow(),
-                };
+                return self.number(r.abs());
             }
             if r.is_one() {
                 match f {

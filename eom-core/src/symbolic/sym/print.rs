@@ -170,12 +170,7 @@ impl Arena {
                     } else {
                         out.push_str(if negative { " - " } else { " + " });
                     }
-                    let magnitude = if negative {
-                        c.checked_neg().unwrap_or(c)
-                    } else {
-                        c
-                    };
-                    self.write_product(magnitude, &self.factors_of(t), out);
+                    self.write_product(c.abs(), &self.factors_of(t), out);
                     first = false;
                 }
             }
@@ -183,7 +178,7 @@ impl Arena {
                 let mut c = *coeff;
                 if c.is_negative() {
                     out.push('-');
-                    c = c.checked_neg().unwrap_or(c);
+                    c = -c;
                 }
                 self.write_product(c, factors, out);
             }
@@ -200,26 +195,26 @@ impl Arena {
 
     /// `c · Π factors` with `c ≥ 0`: numerator factors, then `/denominator`.
     fn write_product(&self, c: Rational, factors: &[ExprId], out: &mut String) {
-        let mut numerator: Vec<(ExprId, Option<Rational>)> = Vec::new();
-        let mut denominator: Vec<(ExprId, Option<Rational>)> = Vec::new();
+        let mut numerator: Vec<ExprId> = Vec::new();
+        let mut denominator: Vec<(ExprId, Rational)> = Vec::new();
         let mut sorted = factors.to_vec();
         sorted.sort_by(|p, q| self.structural_cmp(*p, *q));
         for f in sorted {
             match self.node(f) {
                 Node::Pow(b, x) => match self.as_number(*x) {
                     Some(r) if r.is_negative() => {
-                        denominator.push((*b, r.checked_neg()));
+                        denominator.push((*b, -r));
                     }
-                    _ => numerator.push((f, None)),
+                    _ => numerator.push(f),
                 },
-                _ => numerator.push((f, None)),
+                _ => numerator.push(f),
             }
         }
         let mut text = Vec::new();
         if c.numer() != 1 || numerator.is_empty() {
             text.push(c.numer().to_string());
         }
-        for (f, _) in &numerator {
+        for f in &numerator {
             text.push(self.factor_text(*f));
         }
         out.push_str(&text.join("*"));
@@ -227,9 +222,8 @@ impl Arena {
         if c.denom() != 1 {
             den.push(c.denom().to_string());
         }
-        for (b, r) in &denominator {
-            let r = r.unwrap_or(Rational::ONE);
-            den.push(self.power_text(*b, r));
+        for &(b, r) in &denominator {
+            den.push(self.power_text(b, r));
         }
         if !den.is_empty() {
             out.push('/');
@@ -264,10 +258,7 @@ impl Arena {
         match self.node(f) {
             Node::Pow(b, x) => match self.as_number(*x) {
                 Some(r) if !r.is_negative() => self.power_text(*b, r),
-                Some(r) => {
-                    let pos = r.checked_neg().unwrap_or(r);
-                    format!("1/{}", self.power_text(*b, pos))
-                }
+                Some(r) => format!("1/{}", self.power_text(*b, -r)),
                 None => format!("{}^{}", self.atom_text(*b), self.atom_text(*x)),
             },
             Node::Add { .. } => format!("({})", self.to_text(f)),

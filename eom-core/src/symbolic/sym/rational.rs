@@ -1,21 +1,23 @@
 //! Exact rational numbers `p/q` with `i128` parts, in lowest terms with `q > 0`.
 //!
 //! Every operation is checked: an overflow returns `None`, and the arena turns that into an
-//! undefined expression with a reason (never a wrong number, never a panic).
+//! undefined expression with a reason (never a wrong number, never a panic). The numerator's
+//! range is symmetric, `|p| ≤ i128::MAX` (`i128::MIN` is never a numerator), so negation and
+//! the absolute value are exact and total.
 
 use std::cmp::Ordering;
 use std::fmt;
 
-/// An exact rational `num/den`, `den > 0`, `gcd(num, den) = 1`.
+/// An exact rational `num/den`, `den > 0`, `gcd(num, den) = 1`, `num > i128::MIN`.
 #[derive(Copy, Clone, PartialEq, Eq, Hash, Debug)]
 pub struct Rational {
     num: i128,
     den: i128,
 }
 
-fn gcd(mut a: i128, mut b: i128) -> i128 {
-    a = a.abs();
-    b = b.abs();
+/// `gcd(|a|, |b|)`, at most 2¹²⁷ (for `a = b = i128::MIN`).
+fn gcd(a: i128, b: i128) -> u128 {
+    let (mut a, mut b) = (a.unsigned_abs(), b.unsigned_abs());
     // Word-sized operands (nearly all of them) take the fast 64-bit path.
     if let (Ok(mut x), Ok(mut y)) = (u64::try_from(a), u64::try_from(b)) {
         while y != 0 {
@@ -23,7 +25,7 @@ fn gcd(mut a: i128, mut b: i128) -> i128 {
             x = y;
             y = r;
         }
-        return x as i128;
+        return u128::from(x);
     }
     while b != 0 {
         let r = a % b;
@@ -31,6 +33,13 @@ fn gcd(mut a: i128, mut b: i128) -> i128 {
         b = r;
     }
     a
+}
+
+/// `gcd(|a|, |b|)` when `b` is a numerator or denominator (never `i128::MIN`): it divides
+/// `|b| ≤ i128::MAX`, so it is an `i128`.
+fn gcd_with_part(a: i128, b: i128) -> i128 {
+    debug_assert!(b != i128::MIN, "parts of a rational are never i128::MIN");
+    gcd(a, b) as i128
 }
 
 /// `a · b`, checked; word-sized operands (nearly all of them) multiply without the 128-bit
@@ -42,6 +51,11 @@ fn mul_integers(a: i128, b: i128) -> Option<i128> {
     }
 }
 
+/// `n` as a numerator: `None` for `i128::MIN`, outside the symmetric range.
+fn numerator(n: i128) -> Option<i128> {
+    (n != i128::MIN).then_some(n)
+}
+
 impl Rational {
     /// Zero.
     pub const ZERO: Rational = Rational { num: 0, den: 1 };
@@ -50,15 +64,22 @@ impl Rational {
     /// Minus one.
     pub const MINUS_ONE: Rational = Rational { num: -1, den: 1 };
 
-    /// `num/den` in lowest terms; `None` if `den = 0` or on overflow.
+    /// `num/den` in lowest terms; `None` if `den = 0` or on overflow (a numerator of
+    /// `i128::MIN` in lowest terms).
     pub fn new(num: i128, den: i128) -> Option<Rational> {
         if den == 1 {
-            return Some(Rational { num, den });
+            return Some(Rational {
+                num: numerator(num)?,
+                den,
+            });
         }
         if den == 0 {
             return None;
         }
-        let g = gcd(num, den);
+        // The gcd exceeds i128::MAX only for num = den = i128::MIN, whose ratio is 1.
+        let Ok(g) = i128::try_from(gcd(num, den)) else {
+            return Some(Rational::ONE);
+        };
         let (mut num, mut den) = if g > 1 {
             (num / g, den / g)
         } else {
@@ -68,12 +89,26 @@ impl Rational {
             num = num.checked_neg()?;
             den = den.checked_neg()?;
         }
-        Some(Rational { num, den })
+        Some(Rational {
+            num: numerator(num)?,
+            den,
+        })
     }
 
-    /// The integer `n`.
-    pub const fn integer(n: i128) -> Rational {
-        Rational { num: n, den: 1 }
+    /// The integer `n` (any `i64`: always in range).
+    pub const fn integer(n: i64) -> Rational {
+        Rational {
+            num: n as i128,
+            den: 1,
+        }
+    }
+
+    /// The integer `n`; `None` for `i128::MIN`, outside the range.
+    pub fn checked_integer(n: i128) -> Option<Rational> {
+        Some(Rational {
+            num: numerator(n)?,
+            den: 1,
+        })
     }
 
     /// Numerator.
@@ -104,7 +139,7 @@ impl Rational {
     /// `self + other`.
     pub fn checked_add(self, other: Rational) -> Option<Rational> {
         if self.den == 1 && other.den == 1 {
-            return Some(Rational::integer(self.num.checked_add(other.num)?));
+            return Rational::checked_integer(self.num.checked_add(other.num)?);
         }
         if other.num == 0 {
             return Some(self);
@@ -115,7 +150,7 @@ impl Rational {
         if self.den == other.den {
             return Rational::new(self.num.checked_add(other.num)?, self.den);
         }
-        let g = gcd(self.den, other.den);
+        let g = gcd_with_part(self.den, other.den);
         let a = self.num.checked_mul(other.den / g)?;
         let b = other.num.checked_mul(self.den / g)?;
         Rational::new(a.checked_add(b)?, (self.den / g).checked_mul(other.den)?)
@@ -123,7 +158,7 @@ impl Rational {
     /// `self · other`.
     pub fn checked_mul(self, other: Rational) -> Option<Rational> {
         if self.den == 1 && other.den == 1 {
-            return Some(Rational::integer(mul_integers(self.num, other.num)?));
+            return Rational::checked_integer(mul_integers(self.num, other.num)?);
         }
         if other.is_one() {
             return Some(self);
@@ -132,21 +167,21 @@ impl Rational {
             return Some(other);
         }
         if other == Rational::MINUS_ONE {
-            return self.checked_neg();
+            return Some(-self);
         }
-        let g1 = gcd(self.num, other.den).max(1);
-        let g2 = gcd(other.num, self.den).max(1);
+        let g1 = gcd_with_part(self.num, other.den).max(1);
+        let g2 = gcd_with_part(other.num, self.den).max(1);
         Rational::new(
             mul_integers(self.num / g1, other.num / g2)?,
             mul_integers(self.den / g2, other.den / g1)?,
         )
     }
-    /// `−self`.
-    pub fn checked_neg(self) -> Option<Rational> {
-        Some(Rational {
-            num: self.num.checked_neg()?,
+    /// `|self|`, exact (the numerator's range is symmetric).
+    pub fn abs(self) -> Rational {
+        Rational {
+            num: self.num.abs(),
             den: self.den,
-        })
+        }
     }
     /// `1/self`; `None` for zero.
     pub fn checked_recip(self) -> Option<Rational> {
@@ -177,7 +212,9 @@ impl Rational {
         let root = |v: i128| -> Option<i128> {
             let approx = (v as f64).powf(1.0 / q as f64).round() as i128;
             (approx.saturating_sub(1)..=approx.saturating_add(1)).find(|&r| {
-                r >= 0 && Rational::integer(r).checked_pow(q) == Some(Rational::integer(v))
+                r >= 0
+                    && Rational::checked_integer(r).and_then(|r| r.checked_pow(q))
+                        == Rational::checked_integer(v)
             })
         };
         Rational::new(root(self.num)?, root(self.den)?)
@@ -213,11 +250,23 @@ impl Rational {
         }
         let scale = exponent.checked_sub(i32::try_from(frac_part.len()).ok()?)?;
         let ten = Rational::integer(10).checked_pow(scale.unsigned_abs() as i128)?;
-        let value = Rational::integer(num);
+        let value = Rational::checked_integer(num)?;
         if scale >= 0 {
             value.checked_mul(ten)
         } else {
             value.checked_mul(ten.checked_recip()?)
+        }
+    }
+}
+
+impl std::ops::Neg for Rational {
+    type Output = Rational;
+
+    /// `−self`, exact: `|num| ≤ i128::MAX`, so `−num` is in range.
+    fn neg(self) -> Rational {
+        Rational {
+            num: -self.num,
+            den: self.den,
         }
     }
 }
@@ -285,9 +334,28 @@ mod tests {
 
     #[test]
     fn overflow_is_none() {
-        let big = Rational::integer(i128::MAX);
+        let big = q(i128::MAX, 1);
         assert_eq!(big.checked_add(Rational::ONE), None);
         assert_eq!(big.checked_mul(Rational::integer(2)), None);
-        assert_eq!(Rational::integer(i128::MIN).checked_neg(), None);
+    }
+
+    #[test]
+    fn the_range_is_symmetric_so_negation_and_abs_are_exact() {
+        // i128::MIN has no negation in i128: it is no numerator.
+        assert_eq!(Rational::new(i128::MIN, 1), None);
+        assert_eq!(Rational::checked_integer(i128::MIN), None);
+        assert_eq!(Rational::new(i128::MIN, -1), None);
+        assert_eq!(Rational::new(i128::MIN, 2), Some(q(-(1 << 126), 1)));
+        assert_eq!(Rational::new(i128::MIN, i128::MIN), Some(Rational::ONE));
+        assert_eq!(Rational::new(3, i128::MIN), None);
+        assert_eq!(Rational::new(2, i128::MIN), Some(q(-1, 1 << 126)));
+        let low = q(-i128::MAX, 1);
+        assert_eq!(low.checked_add(q(-1, 1)), None);
+        assert_eq!(q(i128::MIN / 2, 1).checked_mul(Rational::integer(2)), None);
+        assert_eq!(-low, q(i128::MAX, 1));
+        assert_eq!(low.abs(), q(i128::MAX, 1));
+        assert_eq!(-q(3, 7), q(-3, 7));
+        assert_eq!(q(-3, 7).abs(), q(3, 7));
+        assert_eq!(q(3, 7).abs(), q(3, 7));
     }
 }

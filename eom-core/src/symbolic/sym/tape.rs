@@ -71,7 +71,13 @@ impl Tape {
         let mut ops = Vec::new();
         for e in reachable {
             let operand = |x: &ExprId, slot_of: &FxHashMap<ExprId, Operand>| -> Operand {
-                slot_of.get(x).copied().unwrap_or(Operand::Const(f64::NAN))
+                #[allow(
+                    clippy::expect_used,
+                    reason = "children have smaller ids, so they are compiled first"
+                )]
+                *slot_of
+                    .get(x)
+                    .expect("a child is compiled before its parent")
             };
             let op = match arena.node(e) {
                 Node::Number(r) => {
@@ -118,9 +124,13 @@ impl Tape {
             slot_of.insert(e, Operand::Slot(ops.len()));
             ops.push(op);
         }
+        #[allow(
+            clippy::expect_used,
+            reason = "every root is reachable from itself, so it is compiled"
+        )]
         let roots = roots
             .iter()
-            .map(|r| slot_of.get(r).copied().unwrap_or(Operand::Const(f64::NAN)))
+            .map(|r| *slot_of.get(r).expect("every root is compiled"))
             .collect();
         Tape { ops, roots }
     }
@@ -147,7 +157,8 @@ impl Tape {
             match o {
                 Operand::Const(c) => c,
                 Operand::Symbol(s) => symbols.get(s).copied().unwrap_or(f64::NAN),
-                Operand::Slot(k) => scratch.get(k).copied().unwrap_or(f64::NAN),
+                // A slot names an earlier operation, whose value is already pushed.
+                Operand::Slot(k) => scratch[k],
             }
         };
         for op in &self.ops {

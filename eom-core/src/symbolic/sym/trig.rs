@@ -131,12 +131,12 @@ impl Arena {
                 // c·R cos² + c2·R sin² = m·R + (c − m)·R cos² + (c2 − m)·R sin², m the coefficient
                 // of smaller magnitude (so one of the two vanishes).
                 let common = if c.checked_mul(c2).is_some_and(|p| !p.is_negative()) {
-                    if abs(c) <= abs(c2) { c } else { c2 }
+                    if c.abs() <= c2.abs() { c } else { c2 }
                 } else {
                     continue;
                 };
-                let left = c.checked_add(common.checked_neg()?)?;
-                let right = c2.checked_add(common.checked_neg()?)?;
+                let left = c.checked_add(-common)?;
+                let right = c2.checked_add(-common)?;
                 used[index] = true;
                 used[j] = true;
                 out.push((rest, common));
@@ -189,7 +189,7 @@ impl Arena {
                     }
                     let c2 = terms[j].1;
                     let same = c2 == c;
-                    let opposite = c2.checked_neg() == Some(c);
+                    let opposite = -c2 == c;
                     if !same && !opposite {
                         continue;
                     }
@@ -230,14 +230,6 @@ impl Arena {
                 .map(|(t, _)| *t),
         );
         Some(out)
-    }
-}
-
-fn abs(r: Rational) -> Rational {
-    if r.is_negative() {
-        r.checked_neg().unwrap_or(r)
-    } else {
-        r
     }
 }
 
