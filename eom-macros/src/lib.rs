@@ -3,8 +3,8 @@
 //! runtime entry point), and turns the result into tokens — or into errors at the user's tokens,
 //! all at once, beside a stub impl so that no cascade follows.
 
+use eom_core::symbolic::LowerError;
 use eom_core::symbolic::emit::{emit_impl, emit_stub};
-use eom_core::symbolic::lower::LowerError;
 use eom_core::symbolic::{Derivation, ModelSpec};
 use proc_macro::TokenStream;
 use quote::ToTokens;

@@ -238,7 +238,7 @@ fn derive_from_text(attribute: &str, parameters: &[String]) -> Result<Derivation
     derivation
 }
 
-fn describe(errors: &[crate::symbolic::lower::LowerError]) -> Error {
+fn describe(errors: &[crate::symbolic::LowerError]) -> Error {
     let parts: Vec<String> = errors
         .iter()
         .map(|e| {

@@ -15,9 +15,10 @@
 // that user input controls is unchecked.
 #![allow(clippy::needless_range_loop)]
 
-use super::keyword as kw;
-use super::spec::{EquilibriumSpec, ModelSpec};
-use crate::symbolic::lower::{Lower, LowerError, Name, NameKind, Scope};
+use super::front::keys::{Assignment, Equilibrium, Keys, NameRef};
+use super::front::keyword as kw;
+use super::front::{Diagnostic, LowerError, ModelSpec, NodeId, Spot, Tree};
+use crate::symbolic::lower::{Name, NameKind, Scope, lower_node};
 use crate::symbolic::sym::{Arena, ExprId, Func, Node, Rational, Substitution};
 use proc_macro2::Ident;
 use rustc_hash::FxHashMap;
@@ -92,42 +93,62 @@ fn velocity_name(q: &str) -> String {
     format!("dot({q})")
 }
 
-impl Derivation {
-    /// Derives a model from its spec and the struct's field names (the parameters). Returns every
-    /// problem found, each at its token.
-    pub fn new<E: Lower>(
-        spec: &ModelSpec<E>,
-        parameters: &[Ident],
-    ) -> Result<Derivation, Vec<LowerError>> {
-        let mut errors = Vec::new();
-        let mut arena = Arena::new();
-        let mut names: FxHashMap<String, Name> = FxHashMap::default();
-        let reserve = |ident: &Ident, what: &str, errors: &mut Vec<LowerError>| {
-            let text = ident.to_string();
-            if kw::RESERVED.contains(&text.as_str()) {
-                errors.push(LowerError::new(
-                    ident,
-                    format!(
-                        "`{text}` is reserved by the expression language and cannot name {what}"
-                    ),
-                ));
-            }
-        };
-        let coordinates: Vec<Ident> = match &spec.coordinates {
-            Some((_, c)) => c.clone(),
-            None => {
-                errors.push(LowerError::at(proc_macro2::Span::call_site(), "missing `coordinates(...)`: name the generalized coordinates, as in `#[lagrangian(coordinates(x, theta), kinetic = ...)]`"));
-                Vec::new()
-            }
-        };
-        if spec.kinetic.is_none() {
-            errors.push(LowerError::at(proc_macro2::Span::call_site(), "missing `kinetic = ...`: give the kinetic energy T in the coordinates and their velocities `dot(q)`"));
+/// The names of a model in scope, as its key list declared them.
+struct Names {
+    arena: Arena,
+    names: FxHashMap<String, Name>,
+    errors: Vec<Diagnostic>,
+}
+
+impl Names {
+    /// Reports `name` (at `at`) if the language reserves it.
+    fn reserve(&mut self, name: &str, what: &str, at: Spot) {
+        if kw::RESERVED.contains(&name) {
+            self.errors.push(Diagnostic::new(
+                at,
+                format!("`{name}` is reserved by the expression language and cannot name {what}"),
+            ));
         }
-        for p in parameters {
-            reserve(p, "a parameter", &mut errors);
-            let e = arena.symbol(&p.to_string());
-            names.insert(
-                p.to_string(),
+    }
+}
+
+impl Derivation {
+    /// Derives the model of a parsed attribute for a struct whose fields are `parameters`.
+    /// Returns every problem found, each at its tokens.
+    pub fn new(spec: &ModelSpec, parameters: &[Ident]) -> Result<Derivation, Vec<LowerError>> {
+        let names: Vec<String> = parameters.iter().map(ToString::to_string).collect();
+        Derivation::from_tree(spec.tree(), spec.keys(), &names)
+            .map_err(|problems| spec.errors(&problems, parameters))
+    }
+
+    /// Derives the model of `keys` (read from `tree`) for a struct whose fields are
+    /// `parameters`. Returns every problem found, each at its spot.
+    pub(crate) fn from_tree(
+        tree: &Tree,
+        keys: &Keys,
+        parameters: &[String],
+    ) -> Result<Derivation, Vec<Diagnostic>> {
+        let mut scope_names = Names {
+            arena: Arena::new(),
+            names: FxHashMap::default(),
+            errors: Vec::new(),
+        };
+        let names = &mut scope_names;
+        let coordinates: &[NameRef] = match &keys.coordinates {
+            Some(c) => c,
+            None => {
+                names.errors.push(Diagnostic::new(Spot::Attribute, "missing `coordinates(...)`: name the generalized coordinates, as in `#[lagrangian(coordinates(x, theta), kinetic = ...)]`"));
+                &[]
+            }
+        };
+        if keys.kinetic.is_none() {
+            names.errors.push(Diagnostic::new(Spot::Attribute, "missing `kinetic = ...`: give the kinetic energy T in the coordinates and their velocities `dot(q)`"));
+        }
+        for (k, p) in parameters.iter().enumerate() {
+            names.reserve(p, "a parameter", Spot::Parameter(k));
+            let e = names.arena.symbol(p);
+            names.names.insert(
+                p.clone(),
                 Name {
                     expr: e,
                     kind: NameKind::Parameter,
@@ -136,22 +157,22 @@ impl Derivation {
         }
         let mut q = Vec::new();
         let mut dq = Vec::new();
-        for c in &coordinates {
-            reserve(c, "a coordinate", &mut errors);
-            let text = c.to_string();
-            if let Some(previous) = names.get(&text) {
+        for c in coordinates {
+            let text = tree.str(c.text).to_string();
+            names.reserve(&text, "a coordinate", Spot::node(c.node));
+            if let Some(previous) = names.names.get(&text) {
                 let msg = match previous.kind {
                     NameKind::Parameter => format!(
                         "the coordinate `{text}` has the name of a field of the struct; rename one of them (fields are parameters)"
                     ),
                     _ => format!("the coordinate `{text}` is listed twice in `coordinates(...)`"),
                 };
-                errors.push(LowerError::new(c, msg));
+                names.errors.push(Diagnostic::new(Spot::node(c.node), msg));
                 continue;
             }
-            let qe = arena.symbol(&text);
-            let ve = arena.symbol(&velocity_name(&text));
-            names.insert(
+            let qe = names.arena.symbol(&text);
+            let ve = names.arena.symbol(&velocity_name(&text));
+            names.names.insert(
                 text,
                 Name {
                     expr: qe,
@@ -162,10 +183,10 @@ impl Derivation {
             dq.push(ve);
         }
         let mut u = Vec::new();
-        for i in &spec.inputs {
-            reserve(i, "an input", &mut errors);
-            let text = i.to_string();
-            if let Some(previous) = names.get(&text) {
+        for i in &keys.inputs {
+            let text = tree.str(i.text).to_string();
+            names.reserve(&text, "an input", Spot::node(i.node));
+            if let Some(previous) = names.names.get(&text) {
                 let msg = match previous.kind {
                     NameKind::Parameter => format!(
                         "the input `{text}` has the name of a field of the struct; rename one of them"
@@ -175,11 +196,11 @@ impl Derivation {
                     ),
                     _ => format!("the input `{text}` is listed twice in `inputs(...)`"),
                 };
-                errors.push(LowerError::new(i, msg));
+                names.errors.push(Diagnostic::new(Spot::node(i.node), msg));
                 continue;
             }
-            let e = arena.symbol(&text);
-            names.insert(
+            let e = names.arena.symbol(&text);
+            names.names.insert(
                 text,
                 Name {
                     expr: e,
@@ -188,14 +209,20 @@ impl Derivation {
             );
             u.push(e);
         }
-        let t = arena.symbol("t");
+        let t = names.arena.symbol(kw::TIME);
         // A coordinate wrongly named `t` has been reported; keep it a coordinate so that its
         // uses add no further errors.
-        names.entry("t".to_string()).or_insert(Name {
+        names.names.entry(kw::TIME.to_string()).or_insert(Name {
             expr: t,
             kind: NameKind::Time,
         });
 
+        let Names {
+            mut arena,
+            names,
+            mut errors,
+            ..
+        } = scope_names;
         let scope = |what, velocities, inputs, time, coordinates| Scope {
             names: &names,
             what,
@@ -205,40 +232,45 @@ impl Derivation {
             coordinates,
         };
         let zero = arena.zero();
-        let kinetic = match &spec.kinetic {
-            Some(e) => e.lower_into(
-                &mut arena,
-                &scope("the kinetic energy", true, false, false, true),
-                &mut errors,
-            ),
+        let mut lower = |e: Option<NodeId>, scope: &Scope, errors: &mut Vec<Diagnostic>| match e {
+            Some(e) => lower_node(tree, e, &mut arena, scope, errors),
             None => zero,
         };
-        let potential = match &spec.potential {
-            Some(e) => e.lower_into(
-                &mut arena,
-                &scope("the potential energy", false, true, false, true),
-                &mut errors,
-            ),
-            None => zero,
-        };
-        let dissipation = match &spec.dissipation {
-            Some(e) => e.lower_into(
-                &mut arena,
-                &scope("the dissipation function", true, true, false, true),
-                &mut errors,
-            ),
-            None => zero,
-        };
+        let kinetic = lower(
+            keys.kinetic,
+            &scope("the kinetic energy", true, false, false, true),
+            &mut errors,
+        );
+        let potential = lower(
+            keys.potential,
+            &scope("the potential energy", false, true, false, true),
+            &mut errors,
+        );
+        let dissipation = lower(
+            keys.dissipation,
+            &scope("the dissipation function", true, true, false, true),
+            &mut errors,
+        );
         let n = q.len();
         let mut generalized_forces = vec![zero; n];
-        let coordinate_index = |ident: &Ident| coordinates.iter().position(|c| c == ident);
-        for f in &spec.forces {
-            let force = f.force.lower_into(
+        // The position of a coordinate in `coordinates(...)` as written (duplicates included).
+        let coordinate_index = |name: NameRef| {
+            let text = tree.str(name.text);
+            coordinates.iter().position(|c| tree.str(c.text) == text)
+        };
+        for f in &keys.forces {
+            let force = lower_node(
+                tree,
+                f.force,
                 &mut arena,
                 &scope("a force", true, true, true, true),
                 &mut errors,
             );
-            let along = f.along.lower_into(&mut arena, &scope(
+            let along = lower_node(
+                tree,
+                f.along,
+                &mut arena,
+                &scope(
                     "the `along` displacement of a force (it depends on the coordinates and parameters only)",
                     false,
                     false,
@@ -256,49 +288,55 @@ impl Derivation {
                 generalized_forces[i] = arena.add2(generalized_forces[i], work);
             }
         }
-        for g in &spec.generalized_forces {
-            let value = g.value.lower_into(
+        for g in &keys.generalized_forces {
+            let value = lower_node(
+                tree,
+                g.value,
                 &mut arena,
                 &scope("a generalized force", true, true, true, true),
                 &mut errors,
             );
-            match coordinate_index(&g.name) {
+            let name = tree.str(g.name.text);
+            match coordinate_index(g.name) {
                 Some(i) if i < n => generalized_forces[i] = arena.add2(generalized_forces[i], value),
-                _ => errors.push(LowerError::new(&g.name, format!("`generalized_force({} = ...)`: `{}` is not a coordinate; name one of `coordinates(...)`", g.name, g.name))),
+                _ => errors.push(Diagnostic::new(Spot::node(g.name.node), format!("`generalized_force({name} = ...)`: `{name}` is not a coordinate; name one of `coordinates(...)`"))),
             }
         }
         let (equilibrium_given, equilibrium_guess) = {
-            let mut read = |list: &[super::spec::Assignment<E>],
+            let mut read = |list: &[Assignment],
                             what: &'static str,
-                            errors: &mut Vec<LowerError>| {
+                            errors: &mut Vec<Diagnostic>| {
                 let mut values = vec![zero; n];
                 let mut set = vec![false; n];
                 for a in list {
-                    let value = a.value.lower_into(
+                    let value = lower_node(
+                        tree,
+                        a.value,
                         &mut arena,
                         &scope(what, false, false, false, false),
                         errors,
                     );
-                    match coordinate_index(&a.name) {
+                    let name = tree.str(a.name.text);
+                    match coordinate_index(a.name) {
                         Some(i) if i < n => {
                             if set[i] {
-                                errors.push(LowerError::new(&a.name, format!("`{}` is given twice in `equilibrium(...)`", a.name)));
+                                errors.push(Diagnostic::new(Spot::node(a.name.node), format!("`{name}` is given twice in `equilibrium(...)`")));
                             }
                             set[i] = true;
                             values[i] = value;
                         }
-                        _ => errors.push(LowerError::new(&a.name, format!("`equilibrium({} = ...)`: `{}` is not a coordinate; name one of `coordinates(...)`", a.name, a.name))),
+                        _ => errors.push(Diagnostic::new(Spot::node(a.name.node), format!("`equilibrium({name} = ...)`: `{name}` is not a coordinate; name one of `coordinates(...)`"))),
                     }
                 }
                 values
             };
-            match &spec.equilibrium {
+            match &keys.equilibrium {
                 None => (Some(vec![zero; n]), None),
-                Some(EquilibriumSpec::Given(list)) => (
+                Some(Equilibrium::Given(list)) => (
                     Some(read(list, "an equilibrium position", &mut errors)),
                     None,
                 ),
-                Some(EquilibriumSpec::Solve(list)) => {
+                Some(Equilibrium::Solve(list)) => {
                     (None, Some(read(list, "an equilibrium guess", &mut errors)))
                 }
             }
@@ -309,9 +347,16 @@ impl Derivation {
 
         let mut d = Derivation {
             arena,
-            coordinates: coordinates.iter().map(ToString::to_string).collect(),
-            inputs: spec.inputs.iter().map(ToString::to_string).collect(),
-            parameters: parameters.iter().map(ToString::to_string).collect(),
+            coordinates: coordinates
+                .iter()
+                .map(|c| tree.str(c.text).to_string())
+                .collect(),
+            inputs: keys
+                .inputs
+                .iter()
+                .map(|i| tree.str(i.text).to_string())
+                .collect(),
+            parameters: parameters.to_vec(),
             q,
             dq,
             u,
@@ -333,8 +378,8 @@ impl Derivation {
             d.linearized = Some(d.linearize_at_symbolic(&qe));
         }
         if let Some(problem) = d.arena.problems().first() {
-            return Err(vec![LowerError::at(
-                proc_macro2::Span::call_site(),
+            return Err(vec![Diagnostic::new(
+                Spot::Attribute,
                 format!("the derivation produced an undefined value: {problem}"),
             )]);
         }

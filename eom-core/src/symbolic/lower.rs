@@ -1,56 +1,68 @@
-//! Lowering: the expression language (Rust syntax, see the crate README) from a `syn::Expr`
-//! into the symbolic engine. One code path for the `#[lagrangian]` macro and the runtime entry
-//! point; every unsupported construct is an error at its own span that says what is supported.
+//! Lowering: the expression language (Rust syntax, see the crate README) from the model tree
+//! into the symbolic engine — one code path for the `#[lagrangian]` macro and the runtime entry
+//! point, whichever reader built the tree. Every unsupported construct is an error at its own
+//! spot that says what is supported.
 
-use crate::symbolic::sym::{Arena, ExprId, Func, Rational};
-use proc_macro2::{Span, TokenStream};
-use quote::ToTokens;
+use crate::symbolic::front::keyword as kw;
+use crate::symbolic::front::{Diagnostic, LowerError, Node, NodeId, NumberKind, Operator, Part};
+use crate::symbolic::front::{Spot, Tree, tokens};
+use crate::symbolic::sym::{Arena, ExprId, Func};
 use rustc_hash::FxHashMap;
-use syn::{BinOp, Expr, Lit, UnOp};
+use std::sync::LazyLock;
 
-/// What the language supports, quoted by every "unsupported syntax" error.
-pub const SUPPORTED: &str = "the expression language has numbers, the struct's fields (parameters), coordinates, `dot(q)` for a coordinate's velocity, inputs, `t`, `PI`, `+ - * /`, unary `-`, parentheses, and the functions sin cos tan asin acos atan sinh cosh tanh exp ln sqrt powi powf, written `x.sin()` or `sin(x)`";
-
-/// An error at the user's tokens.
-#[derive(Debug, Clone)]
-pub struct LowerError {
-    /// The offending tokens (their spans locate the error).
-    pub tokens: TokenStream,
-    /// What, as a sentence.
-    pub message: String,
+/// A function of the language.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+enum Function {
+    /// `x.sin()`, … — the elementary functions of the engine users may write.
+    Elementary(Func),
+    /// `x.sqrt()`.
+    Sqrt,
+    /// `x.powi(n)`, n an integer literal.
+    Powi,
+    /// `x.powf(y)`.
+    Powf,
 }
 
-impl LowerError {
-    /// An error at `tokens`.
-    pub fn new(tokens: &dyn ToTokens, message: impl Into<String>) -> Self {
-        LowerError {
-            tokens: tokens.to_token_stream(),
-            message: message.into(),
-        }
+/// The functions besides the elementary ones, by name.
+const POWERS_AND_ROOTS: [(&str, Function); 3] = [
+    ("sqrt", Function::Sqrt),
+    ("powi", Function::Powi),
+    ("powf", Function::Powf),
+];
+
+impl Function {
+    /// The function a user calls `name`.
+    fn named(name: &str) -> Option<Function> {
+        Func::USER
+            .iter()
+            .find(|(_, n)| *n == name)
+            .map(|&(f, _)| Function::Elementary(f))
+            .or_else(|| {
+                POWERS_AND_ROOTS
+                    .iter()
+                    .find(|(n, _)| *n == name)
+                    .map(|&(_, f)| f)
+            })
     }
-    /// An error at a single span.
-    pub fn at(span: Span, message: impl Into<String>) -> Self {
-        let mut tokens = TokenStream::new();
-        tokens.extend([proc_macro2::TokenTree::Ident(proc_macro2::Ident::new(
-            "x", span,
-        ))]);
-        LowerError {
-            tokens,
-            message: message.into(),
-        }
-    }
-    /// The offending source text (for messages outside a compiler, where spans have no file).
-    pub fn snippet(&self) -> String {
-        self.tokens.to_string()
-    }
-    /// Converts into a `syn::Error` spanning the same tokens.
-    pub fn to_syn(&self) -> syn::Error {
-        if self.tokens.is_empty() {
-            syn::Error::new(Span::call_site(), &self.message)
-        } else {
-            syn::Error::new_spanned(&self.tokens, &self.message)
-        }
-    }
+}
+
+/// What the language supports, quoted by every "unsupported syntax" error (its function list is
+/// [`Func::USER`] and the powers and roots, in that order).
+pub static SUPPORTED: LazyLock<String> = LazyLock::new(|| {
+    let functions: Vec<&str> = Func::USER
+        .iter()
+        .map(|&(_, name)| name)
+        .chain(POWERS_AND_ROOTS.iter().map(|&(name, _)| name))
+        .collect();
+    format!(
+        "the expression language has numbers, the struct's fields (parameters), coordinates, `dot(q)` for a coordinate's velocity, inputs, `t`, `PI`, `+ - * /`, unary `-`, parentheses, and the functions {}, written `x.sin()` or `sin(x)`",
+        functions.join(" ")
+    )
+});
+
+/// [`SUPPORTED`], for messages.
+fn supported() -> &'static str {
+    SUPPORTED.as_str()
 }
 
 /// The kind of a name in scope.
@@ -95,543 +107,520 @@ pub struct Scope<'a> {
     pub coordinates: bool,
 }
 
-/// An expression of the language in some syntax, lowerable into an arena.
-pub trait Lower {
-    /// Lowers `self` (see [`lower`]).
-    fn lower_into(&self, arena: &mut Arena, scope: &Scope, errors: &mut Vec<LowerError>) -> ExprId;
-}
+/// The deepest nesting of the expression tree (each parenthesis, call, operator chain is a
+/// level) the language accepts; deeper input is an error (not a stack overflow). The runtime
+/// entry point runs on a thread with a stack large enough for it.
+pub const MAX_NESTING: usize = 50_000;
 
-impl Lower for Expr {
-    fn lower_into(&self, arena: &mut Arena, scope: &Scope, errors: &mut Vec<LowerError>) -> ExprId {
-        lower(arena, self, scope, errors)
-    }
-}
-
-/// Lowers `expr`, pushing every error found (the result is then undefined, but lowering goes on
-/// to report the others).
+/// Lowers one expression written in Rust syntax (as `syn` reads it), pushing every error found
+/// at its tokens (the result is then undefined, but lowering goes on to report the others).
 pub fn lower(
     arena: &mut Arena,
-    expr: &Expr,
+    expr: &syn::Expr,
     scope: &Scope,
     errors: &mut Vec<LowerError>,
 ) -> ExprId {
+    let (tree, root, source) = tokens::expression(expr);
+    let mut diagnostics = Vec::new();
+    let e = lower_node(&tree, root, arena, scope, &mut diagnostics);
+    errors.extend(source.errors(&tree, &diagnostics, &[]));
+    e
+}
+
+/// Lowers node `root` of `tree`, pushing every problem found (the result is then undefined,
+/// but lowering goes on to report the others).
+pub(crate) fn lower_node(
+    tree: &Tree,
+    root: NodeId,
+    arena: &mut Arena,
+    scope: &Scope,
+    errors: &mut Vec<Diagnostic>,
+) -> ExprId {
     let before = errors.len();
-    TOO_DEEP_REPORTED.with(|r| r.set(false));
-    let e = lower_inner(arena, expr, scope, errors);
-    if arena.is_undefined(e) && errors.len() == before {
-        let why = arena
-            .problems()
-            .last()
-            .cloned()
-            .unwrap_or_else(|| "undefined value".to_string());
-        errors.push(LowerError::new(
-            expr,
+    let mut lowering = Lowering {
+        tree,
+        arena,
+        scope,
+        errors,
+        too_deep_reported: false,
+    };
+    let e = lowering.inner(root, 0);
+    if lowering.arena.is_undefined(e) && lowering.errors.len() == before {
+        let why = lowering.why_undefined();
+        lowering.errors.push(Diagnostic::new(
+            Spot::node(root),
             format!("this expression is undefined: {why}"),
         ));
     }
     e
 }
 
-/// The deepest nesting of the expression tree (each parenthesis, call, operator chain is a
-/// level) the language accepts; deeper input is an error
-/// (not a stack overflow). The runtime entry point runs on a thread with a stack large enough for
-/// it.
-pub const MAX_NESTING: usize = 50_000;
-
-thread_local! {
-    static DEPTH: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
-    static TOO_DEEP_REPORTED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+/// One expression being lowered.
+struct Lowering<'t, 'a, 's> {
+    tree: &'t Tree<'t>,
+    arena: &'a mut Arena,
+    scope: &'s Scope<'s>,
+    errors: &'a mut Vec<Diagnostic>,
+    /// Only the first node too deep is reported.
+    too_deep_reported: bool,
 }
 
-fn lower_inner(
-    arena: &mut Arena,
-    expr: &Expr,
-    scope: &Scope,
-    errors: &mut Vec<LowerError>,
-) -> ExprId {
-    let depth = DEPTH.with(|d| {
-        let v = d.get() + 1;
-        d.set(v);
-        v
-    });
-    let out = if depth > MAX_NESTING {
-        if !TOO_DEEP_REPORTED.with(|r| r.replace(true)) {
-            errors.push(LowerError::new(
-                expr,
-                format!("this expression is nested deeper than {MAX_NESTING} levels"),
+impl Lowering<'_, '_, '_> {
+    fn error(&mut self, at: Spot, message: impl Into<String>) -> ExprId {
+        self.errors.push(Diagnostic::new(at, message));
+        self.arena.undefined()
+    }
+
+    /// Why the arena made a value undefined: an operation on defined values that is undefined
+    /// records its reason before it returns the undefined value.
+    fn why_undefined(&self) -> String {
+        #[allow(
+            clippy::expect_used,
+            reason = "the arena records a reason for every undefined value it makes"
+        )]
+        self.arena
+            .problems()
+            .last()
+            .cloned()
+            .expect("an undefined value made by the arena has a reason")
+    }
+
+    /// Reports `at` as undefined when `out` is and none of `inputs` was (the arena says why).
+    fn check_defined(&mut self, out: ExprId, inputs: &[ExprId], at: Spot) -> ExprId {
+        if self.arena.is_undefined(out) && !inputs.iter().any(|&x| self.arena.is_undefined(x)) {
+            let why = self.why_undefined();
+            self.errors.push(Diagnostic::new(
+                at,
+                format!("this expression is undefined: {why}"),
             ));
         }
-        arena.undefined()
-    } else {
-        lower_node(arena, expr, scope, errors)
-    };
-    DEPTH.with(|d| d.set(d.get().saturating_sub(1)));
-    out
-}
+        out
+    }
 
-fn lower_node(
-    arena: &mut Arena,
-    expr: &Expr,
-    scope: &Scope,
-    errors: &mut Vec<LowerError>,
-) -> ExprId {
-    let undefined = arena.undefined();
-    match expr {
-        Expr::Lit(lit) => lower_literal(arena, &lit.lit, false, errors),
-        Expr::Paren(p) => lower_inner(arena, &p.expr, scope, errors),
-        Expr::Group(g) => lower_inner(arena, &g.expr, scope, errors),
-        Expr::Path(p) if p.qself.is_none() => {
-            let segments: Vec<String> = p
-                .path
-                .segments
-                .iter()
-                .map(|s| s.ident.to_string())
-                .collect();
-            if p.path.segments.iter().any(|s| !s.arguments.is_none()) {
-                errors.push(LowerError::new(
-                    expr,
-                    format!("generic arguments are not supported here; {SUPPORTED}"),
+    /// Lowers `id` at nesting `depth` (its parent's plus one).
+    fn inner(&mut self, id: NodeId, depth: usize) -> ExprId {
+        let depth = depth + 1;
+        if depth > MAX_NESTING {
+            if !std::mem::replace(&mut self.too_deep_reported, true) {
+                self.errors.push(Diagnostic::new(
+                    Spot::node(id),
+                    format!("this expression is nested deeper than {MAX_NESTING} levels"),
                 ));
-                return undefined;
             }
-            if segments.len() > 1 {
-                let joined = segments.join("::");
-                if matches!(
-                    joined.as_str(),
-                    "std::f64::consts::PI"
-                        | "core::f64::consts::PI"
-                        | "f64::consts::PI"
-                        | "consts::PI"
-                ) {
-                    return arena.pi();
-                }
-                errors.push(LowerError::new(
-                    expr,
-                    format!("unknown path `{joined}`; {SUPPORTED}"),
-                ));
-                return undefined;
-            }
-            // A syn path has at least one segment, and this one has exactly one.
-            lower_name(arena, &p.path.segments[0].ident, scope, errors)
+            return self.arena.undefined();
         }
-        Expr::Unary(u) => match u.op {
-            UnOp::Neg(_) => {
-                if let Expr::Lit(lit) = &*u.expr {
-                    return lower_literal(arena, &lit.lit, true, errors);
+        self.node(id, depth)
+    }
+
+    fn node(&mut self, id: NodeId, depth: usize) -> ExprId {
+        let tree = self.tree;
+        match tree.node(id) {
+            Node::Number { .. } | Node::Literal { .. } => self.literal(id, false),
+            Node::Paren(inner) => self.inner(inner, depth),
+            Node::Name(name) => self.name(tree.str(name), id),
+            Node::Path(p) if !p.qualified => {
+                if p.generic_arguments {
+                    return self.error(
+                        Spot::node(id),
+                        format!("generic arguments are not supported here; {}", supported()),
+                    );
                 }
-                let x = lower_inner(arena, &u.expr, scope, errors);
-                arena.neg(x)
-            }
-            _ => {
-                errors.push(LowerError::new(
-                    &u.op,
-                    format!(
-                        "the operator `{}` is not supported; only unary `-` is; {SUPPORTED}",
-                        u.op.to_token_stream()
-                    ),
-                ));
-                lower_inner(arena, &u.expr, scope, errors);
-                undefined
-            }
-        },
-        Expr::Binary(b) if matches!(b.op, BinOp::Add(_) | BinOp::Sub(_)) => {
-            // A chain `a + b - c + …` is flattened iteratively (syn nests it to the left), so a
-            // sum of 100 000 terms is one canonical construction, not 100 000 nested ones.
-            let mut terms = Vec::new();
-            let mut current: &Expr = expr;
-            while let Expr::Binary(bb) = strip_parens(current) {
-                let negate = match bb.op {
-                    BinOp::Add(_) => false,
-                    BinOp::Sub(_) => true,
-                    _ => break,
-                };
-                terms.push((negate, &*bb.right));
-                current = &bb.left;
-            }
-            terms.push((false, current));
-            let mut lowered = Vec::with_capacity(terms.len());
-            for (negate, t) in terms.into_iter().rev() {
-                let x = lower_inner(arena, t, scope, errors);
-                lowered.push(if negate { arena.neg(x) } else { x });
-            }
-            arena.add(&lowered)
-        }
-        Expr::Binary(b) if matches!(b.op, BinOp::Mul(_)) => {
-            let mut factors = Vec::new();
-            let mut current: &Expr = expr;
-            while let Expr::Binary(bb) = strip_parens(current) {
-                if !matches!(bb.op, BinOp::Mul(_)) {
-                    break;
-                }
-                factors.push(&*bb.right);
-                current = &bb.left;
-            }
-            factors.push(current);
-            let mut lowered = Vec::with_capacity(factors.len());
-            for f in factors.into_iter().rev() {
-                lowered.push(lower_inner(arena, f, scope, errors));
-            }
-            arena.mul(&lowered)
-        }
-        Expr::Binary(b) => {
-            let l = lower_inner(arena, &b.left, scope, errors);
-            let r = lower_inner(arena, &b.right, scope, errors);
-            let out = match b.op {
-                BinOp::Add(_) => arena.add2(l, r),
-                BinOp::Sub(_) => arena.sub(l, r),
-                BinOp::Mul(_) => arena.mul2(l, r),
-                BinOp::Div(_) => {
-                    if arena.is_zero(r) {
-                        errors.push(LowerError::new(
-                            &*b.right,
-                            "division by zero: this divisor is identically 0",
-                        ));
-                        return undefined;
+                let joined = tree.str(p.joined);
+                if p.segments > 1 {
+                    if kw::PI_PATHS.contains(&joined) {
+                        return self.arena.pi();
                     }
-                    arena.div(l, r)
+                    return self.error(
+                        Spot::node(id),
+                        format!("unknown path `{joined}`; {}", supported()),
+                    );
                 }
-                _ => {
-                    errors.push(LowerError::new(
-                        &b.op,
-                        format!(
-                            "the operator `{}` is not supported (powers are `x.powi(n)` or `x.powf(y)`); {SUPPORTED}",
-                            b.op.to_token_stream()
-                        ),
-                    ));
-                    return undefined;
+                self.name(joined, id)
+            }
+            Node::Neg(operand) => {
+                if let Node::Number { .. } | Node::Literal { .. } = tree.node(operand) {
+                    return self.literal(operand, true);
                 }
-            };
-            if arena.is_undefined(out) && !arena.is_undefined(l) && !arena.is_undefined(r) {
-                let why = arena.problems().last().cloned().unwrap_or_default();
-                errors.push(LowerError::new(
-                    expr,
-                    format!("this expression is undefined: {why}"),
-                ));
+                let x = self.inner(operand, depth);
+                self.arena.neg(x)
             }
-            out
-        }
-        Expr::MethodCall(m) => {
-            if m.turbofish.is_some() {
-                errors.push(LowerError::new(
-                    expr,
-                    format!("turbofish `::<…>` is not supported; {SUPPORTED}"),
-                ));
-                return undefined;
+            Node::Unary { operator, operand } => {
+                let message = format!(
+                    "the operator `{}` is not supported; only unary `-` is; {}",
+                    tree.str(operator),
+                    supported()
+                );
+                self.errors
+                    .push(Diagnostic::new(Spot::Node(id, Part::Operator), message));
+                self.inner(operand, depth);
+                self.arena.undefined()
             }
-            let name = m.method.to_string();
-            let receiver = lower_inner(arena, &m.receiver, scope, errors);
-            let args: Vec<&Expr> = m.args.iter().collect();
-            apply_function(
-                arena, &name, &m.method, receiver, &args, expr, scope, errors,
-            )
-        }
-        Expr::Call(c) => {
-            let Expr::Path(p) = &*c.func else {
-                errors.push(LowerError::new(
-                    &*c.func,
-                    format!("only named functions can be called; {SUPPORTED}"),
-                ));
-                return undefined;
-            };
-            let Some(ident) = p.path.get_ident() else {
-                errors.push(LowerError::new(
-                    &*c.func,
-                    format!(
-                        "unknown function `{}`; {SUPPORTED}",
-                        p.path.to_token_stream()
-                    ),
-                ));
-                return undefined;
-            };
-            let name = ident.to_string();
-            let args: Vec<&Expr> = c.args.iter().collect();
-            if name == "dot" {
-                return lower_dot(arena, &args, expr, scope, errors);
+            Node::Binary {
+                operator: Operator::Add | Operator::Sub,
+                ..
+            } => self.sum(id, depth),
+            Node::Binary {
+                operator: Operator::Mul,
+                ..
+            } => self.product(id, depth),
+            Node::Binary {
+                operator,
+                left,
+                right,
+            } => {
+                let l = self.inner(left, depth);
+                let r = self.inner(right, depth);
+                let out = match operator {
+                    Operator::Div => {
+                        if self.arena.is_zero(r) {
+                            return self.error(
+                                Spot::node(right),
+                                "division by zero: this divisor is identically 0",
+                            );
+                        }
+                        self.arena.div(l, r)
+                    }
+                    Operator::Other(text) => {
+                        let message = format!(
+                            "the operator `{}` is not supported (powers are `x.powi(n)` or `x.powf(y)`); {}",
+                            tree.str(text),
+                            supported()
+                        );
+                        return self.error(Spot::Node(id, Part::Operator), message);
+                    }
+                    Operator::Add | Operator::Sub | Operator::Mul => {
+                        unreachable!("sums and products are lowered as chains above")
+                    }
+                };
+                self.check_defined(out, &[l, r], Spot::node(id))
             }
-            let Some((first, rest)) = args.split_first() else {
-                errors.push(LowerError::new(
-                    expr,
-                    format!("`{name}` needs an argument, as in `{name}(x)`"),
-                ));
-                return undefined;
-            };
-            let x = lower_inner(arena, first, scope, errors);
-            apply_function(arena, &name, ident, x, rest, expr, scope, errors)
-        }
-        other => {
-            let what = match other {
-                Expr::Closure(_) => "a closure",
-                Expr::Index(_) => "indexing",
-                Expr::If(_) => "`if`",
-                Expr::Macro(_) => "a macro call",
-                Expr::Assign(_) => "an assignment",
-                Expr::Block(_) => "a block",
-                Expr::Field(_) => {
-                    "a field access (write the field's name alone: parameters are in scope)"
+            Node::Method {
+                receiver,
+                method,
+                arguments,
+                turbofish,
+            } => {
+                if turbofish {
+                    return self.error(
+                        Spot::node(id),
+                        format!("turbofish `::<…>` is not supported; {}", supported()),
+                    );
                 }
-                Expr::Match(_) => "`match`",
-                Expr::Cast(_) => "a cast",
-                Expr::Reference(_) => "a reference",
-                Expr::Tuple(_) => "a tuple",
-                Expr::Array(_) => "an array",
-                Expr::Range(_) => "a range",
-                Expr::Try(_) => "`?`",
-                Expr::Let(_) => "`let`",
-                Expr::Loop(_) | Expr::While(_) | Expr::ForLoop(_) => "a loop",
-                _ => "this syntax",
-            };
-            errors.push(LowerError::new(
-                other,
-                format!("{what} is not supported in {}; {SUPPORTED}", scope.what),
-            ));
-            undefined
+                let x = self.inner(receiver, depth);
+                let rest = tree.nodes(arguments);
+                self.apply(
+                    tree.str(method),
+                    Spot::Node(id, Part::Method),
+                    x,
+                    rest,
+                    id,
+                    depth,
+                )
+            }
+            Node::Call {
+                callee, arguments, ..
+            } => {
+                let name = match tree.node(callee) {
+                    Node::Name(name) => tree.str(name),
+                    Node::Path(p) => {
+                        if p.leading_colon || p.segments != 1 || p.generic_arguments {
+                            let message = format!(
+                                "unknown function `{}`; {}",
+                                tree.str(p.display),
+                                supported()
+                            );
+                            return self.error(Spot::node(callee), message);
+                        }
+                        tree.str(p.joined)
+                    }
+                    _ => {
+                        return self.error(
+                            Spot::node(callee),
+                            format!("only named functions can be called; {}", supported()),
+                        );
+                    }
+                };
+                let arguments = tree.nodes(arguments);
+                if name == kw::DOT {
+                    return self.dot(arguments, id);
+                }
+                let Some((&first, rest)) = arguments.split_first() else {
+                    return self.error(
+                        Spot::node(id),
+                        format!("`{name}` needs an argument, as in `{name}(x)`"),
+                    );
+                };
+                let x = self.inner(first, depth);
+                self.apply(name, Spot::Node(callee, Part::Ident), x, rest, id, depth)
+            }
+            other => {
+                let what = match other {
+                    Node::Unsupported { construct, .. } => construct.description(),
+                    Node::Assign { .. } => "an assignment",
+                    Node::Tuple(_) => "a tuple",
+                    Node::Array(_) => "an array",
+                    _ => "this syntax",
+                };
+                let message = format!(
+                    "{what} is not supported in {}; {}",
+                    self.scope.what,
+                    supported()
+                );
+                self.error(Spot::node(id), message)
+            }
         }
     }
-}
 
-fn lower_literal(
-    arena: &mut Arena,
-    lit: &Lit,
-    negative: bool,
-    errors: &mut Vec<LowerError>,
-) -> ExprId {
-    let (digits, suffix) = match lit {
-        Lit::Int(i) => (i.base10_digits().to_string(), i.suffix().to_string()),
-        Lit::Float(f) => (f.base10_digits().to_string(), f.suffix().to_string()),
-        other => {
-            errors.push(LowerError::new(
-                other,
-                format!("only number literals are supported; {SUPPORTED}"),
-            ));
-            return arena.undefined();
+    /// `id`'s operands of a chain of `+` and `-` (nested to the left, through parentheses),
+    /// flattened iteratively: a sum of 100 000 terms is one canonical construction, not 100 000
+    /// nested ones.
+    fn sum(&mut self, id: NodeId, depth: usize) -> ExprId {
+        let tree = self.tree;
+        let mut terms = Vec::new();
+        let mut current = id;
+        while let Node::Binary {
+            operator,
+            left,
+            right,
+        } = tree.node(strip_parens(tree, current))
+        {
+            let negate = match operator {
+                Operator::Add => false,
+                Operator::Sub => true,
+                _ => break,
+            };
+            terms.push((negate, right));
+            current = left;
         }
-    };
-    if !suffix.is_empty() && suffix != "f64" {
-        errors.push(LowerError::new(lit, format!("the literal suffix `{suffix}` is not supported: every quantity is an f64 (write `2.0` or `2.0_f64`)")));
-        return arena.undefined();
+        terms.push((false, current));
+        let mut lowered = Vec::with_capacity(terms.len());
+        for (negate, t) in terms.into_iter().rev() {
+            let x = self.inner(t, depth);
+            lowered.push(if negate { self.arena.neg(x) } else { x });
+        }
+        self.arena.add(&lowered)
     }
-    match Rational::from_decimal(&digits) {
-        Some(r) => arena.number(if negative { -r } else { r }),
-        None => {
-            errors.push(LowerError::new(
-                lit,
+
+    /// The factors of a chain of `*`, flattened like [`Lowering::sum`].
+    fn product(&mut self, id: NodeId, depth: usize) -> ExprId {
+        let tree = self.tree;
+        let mut factors = Vec::new();
+        let mut current = id;
+        while let Node::Binary {
+            operator: Operator::Mul,
+            left,
+            right,
+        } = tree.node(strip_parens(tree, current))
+        {
+            factors.push(right);
+            current = left;
+        }
+        factors.push(current);
+        let mut lowered = Vec::with_capacity(factors.len());
+        for f in factors.into_iter().rev() {
+            lowered.push(self.inner(f, depth));
+        }
+        self.arena.mul(&lowered)
+    }
+
+    /// A literal, negated when written `-literal`.
+    fn literal(&mut self, id: NodeId, negative: bool) -> ExprId {
+        let tree = self.tree;
+        let Node::Number { digits, suffix, .. } = tree.node(id) else {
+            let message = format!("only number literals are supported; {}", supported());
+            return self.error(Spot::Node(id, Part::Literal), message);
+        };
+        let (digits, suffix) = (tree.str(digits), tree.str(suffix));
+        if !suffix.is_empty() && suffix != "f64" {
+            return self.error(Spot::Node(id, Part::Literal), format!("the literal suffix `{suffix}` is not supported: every quantity is an f64 (write `2.0` or `2.0_f64`)"));
+        }
+        match crate::symbolic::sym::Rational::from_decimal(digits) {
+            Some(r) => self.arena.number(if negative { -r } else { r }),
+            None => self.error(
+                Spot::Node(id, Part::Literal),
                 format!("the literal `{digits}` cannot be represented exactly (numbers are exact rationals with 128-bit parts); make it a parameter (a struct field)"),
-            ));
-            arena.undefined()
-        }
-    }
-}
-
-fn lower_name(
-    arena: &mut Arena,
-    ident: &syn::Ident,
-    scope: &Scope,
-    errors: &mut Vec<LowerError>,
-) -> ExprId {
-    let text = ident.to_string();
-    if text == "PI" {
-        return arena.pi();
-    }
-    let Some(name) = scope.names.get(&text) else {
-        let mut known: Vec<&String> = scope.names.keys().collect();
-        known.sort();
-        let known: Vec<String> = known.iter().map(|k| format!("`{k}`")).collect();
-        errors.push(LowerError::new(
-            ident,
-            format!(
-                "unknown name `{text}`: the names in scope are {}, and `PI`",
-                known.join(", ")
             ),
-        ));
-        return arena.undefined();
-    };
-    match name.kind {
-        NameKind::Input if !scope.inputs => {
-            errors.push(LowerError::new(ident, format!("the input `{text}` cannot appear in {}: inputs may appear in the potential energy, the dissipation and the forces", scope.what)));
-            arena.undefined()
         }
-        NameKind::Time if !scope.time => {
-            errors.push(LowerError::new(
-                ident,
+    }
+
+    /// A name (node `id`, a name or a one-segment path).
+    fn name(&mut self, text: &str, id: NodeId) -> ExprId {
+        let at = Spot::Node(id, Part::Ident);
+        if text == kw::PI {
+            return self.arena.pi();
+        }
+        let scope = self.scope;
+        let Some(name) = scope.names.get(text) else {
+            let mut known: Vec<&String> = scope.names.keys().collect();
+            known.sort();
+            let known: Vec<String> = known.iter().map(|k| format!("`{k}`")).collect();
+            return self.error(
+                at,
+                format!(
+                    "unknown name `{text}`: the names in scope are {}, and `PI`",
+                    known.join(", ")
+                ),
+            );
+        };
+        match name.kind {
+            NameKind::Input if !scope.inputs => self.error(at, format!("the input `{text}` cannot appear in {}: inputs may appear in the potential energy, the dissipation and the forces", scope.what)),
+            NameKind::Time if !scope.time => self.error(
+                at,
                 format!(
                     "time `t` cannot appear in {}: only forces may depend on time explicitly",
                     scope.what
                 ),
-            ));
-            arena.undefined()
-        }
-        NameKind::Coordinate { .. } if !scope.coordinates => {
-            errors.push(LowerError::new(
-                ident,
+            ),
+            NameKind::Coordinate { .. } if !scope.coordinates => self.error(
+                at,
                 format!(
                     "the coordinate `{text}` cannot appear in {}: it may use parameters only",
                     scope.what
                 ),
-            ));
-            arena.undefined()
+            ),
+            _ => name.expr,
         }
-        _ => name.expr,
     }
-}
 
-fn lower_dot(
-    arena: &mut Arena,
-    args: &[&Expr],
-    expr: &Expr,
-    scope: &Scope,
-    errors: &mut Vec<LowerError>,
-) -> ExprId {
-    if args.len() != 1 {
-        errors.push(LowerError::new(
-            expr,
-            "`dot` takes exactly one coordinate, as in `dot(theta1)`",
-        ));
-        return arena.undefined();
-    }
-    let arg = args[0]; // args.len() == 1, checked above
-    let ident = match arg {
-        Expr::Path(p) => p.path.get_ident(),
-        _ => None,
-    };
-    let Some(ident) = ident else {
-        errors.push(LowerError::new(
-            arg,
-            "`dot` takes a coordinate's name, as in `dot(theta1)`",
-        ));
-        return arena.undefined();
-    };
-    let text = ident.to_string();
-    match scope.names.get(&text).map(|n| n.kind) {
-        Some(NameKind::Coordinate { velocity }) => {
-            if !scope.velocities || !scope.coordinates {
-                errors.push(LowerError::new(expr, format!("`dot({text})` cannot appear in {}: velocities may appear in the kinetic energy, the dissipation and the forces", scope.what)));
-                return arena.undefined();
-            }
-            velocity
-        }
-        _ => {
-            errors.push(LowerError::new(ident, format!("`dot({text})`: `{text}` is not a coordinate; `dot` takes one of the names in `coordinates(...)`")));
-            arena.undefined()
-        }
-    }
-}
-
-#[allow(clippy::too_many_arguments)]
-fn apply_function(
-    arena: &mut Arena,
-    name: &str,
-    at: &dyn ToTokens,
-    x: ExprId,
-    args: &[&Expr],
-    whole: &Expr,
-    scope: &Scope,
-    errors: &mut Vec<LowerError>,
-) -> ExprId {
-    let undefined = arena.undefined();
-    if let Some((f, _)) = Func::USER.iter().find(|(_, n)| *n == name) {
-        if !args.is_empty() {
-            errors.push(LowerError::new(
-                whole,
-                format!("`{name}` takes no further argument: write `x.{name}()` or `{name}(x)`"),
-            ));
-            return undefined;
-        }
-        let out = arena.func(*f, x);
-        if arena.is_undefined(out) && !arena.is_undefined(x) {
-            let why = arena.problems().last().cloned().unwrap_or_default();
-            errors.push(LowerError::new(
-                whole,
-                format!("this expression is undefined: {why}"),
-            ));
-        }
-        return out;
-    }
-    match name {
-        "sqrt" => {
-            if !args.is_empty() {
-                errors.push(LowerError::new(
-                    whole,
-                    "`sqrt` takes no further argument: write `x.sqrt()` or `sqrt(x)`",
-                ));
-                return undefined;
-            }
-            arena.sqrt(x)
-        }
-        "powi" => {
-            let [n] = args else {
-                errors.push(LowerError::new(
-                    whole,
-                    "`powi` takes one integer exponent: write `x.powi(2)` or `powi(x, 2)`",
-                ));
-                return undefined;
-            };
-            match integer_literal(n) {
-                Some(k) => {
-                    let out = arena.powi(x, k);
-                    if arena.is_undefined(out) && !arena.is_undefined(x) {
-                        errors.push(LowerError::new(whole, "division by zero: a negative power of an expression that is identically 0"));
-                    }
-                    out
-                }
-                None => {
-                    errors.push(LowerError::new(*n, format!("`powi` takes an integer literal such as `2` or `-1`, not `{}`; for other exponents use `powf`", n.to_token_stream())));
-                    undefined
-                }
-            }
-        }
-        "powf" => {
-            let [y] = args else {
-                errors.push(LowerError::new(
-                    whole,
-                    "`powf` takes one exponent: write `x.powf(y)` or `powf(x, y)`",
-                ));
-                return undefined;
-            };
-            let y = lower_inner(arena, y, scope, errors);
-            let out = arena.pow(x, y);
-            if arena.is_undefined(out) && !arena.is_undefined(x) && !arena.is_undefined(y) {
-                errors.push(LowerError::new(
-                    whole,
-                    "division by zero: a negative power of an expression that is identically 0",
-                ));
-            }
-            out
-        }
-        _ => {
-            errors.push(LowerError::new(
-                at,
-                format!("unknown function `{name}`; {SUPPORTED}"),
-            ));
-            undefined
-        }
-    }
-}
-
-/// `e` without the parentheses and invisible groups around it.
-fn strip_parens(mut e: &Expr) -> &Expr {
-    loop {
-        match e {
-            Expr::Paren(p) => e = &p.expr,
-            Expr::Group(g) => e = &g.expr,
-            _ => return e,
-        }
-    }
-}
-
-/// An integer literal, possibly negated or parenthesized (`2`, `-1`, `(3)`).
-fn integer_literal(e: &Expr) -> Option<i128> {
-    match e {
-        Expr::Lit(l) => match &l.lit {
-            Lit::Int(i) if i.suffix().is_empty() || ["i32", "i64"].contains(&i.suffix()) => {
-                i.base10_digits().parse().ok()
+    /// `dot(q)`, call node `call`.
+    fn dot(&mut self, arguments: &[NodeId], call: NodeId) -> ExprId {
+        let tree = self.tree;
+        let [argument] = arguments else {
+            return self.error(
+                Spot::node(call),
+                "`dot` takes exactly one coordinate, as in `dot(theta1)`",
+            );
+        };
+        let text = match tree.node(*argument) {
+            Node::Name(name) => Some(tree.str(name)),
+            Node::Path(p) if !p.leading_colon && p.segments == 1 && !p.generic_arguments => {
+                Some(tree.str(p.joined))
             }
             _ => None,
-        },
-        Expr::Unary(u) if matches!(u.op, UnOp::Neg(_)) => {
-            integer_literal(&u.expr).and_then(i128::checked_neg)
+        };
+        let Some(text) = text else {
+            return self.error(
+                Spot::node(*argument),
+                "`dot` takes a coordinate's name, as in `dot(theta1)`",
+            );
+        };
+        let scope = self.scope;
+        match scope.names.get(text).map(|n| n.kind) {
+            Some(NameKind::Coordinate { velocity }) => {
+                if !scope.velocities || !scope.coordinates {
+                    return self.error(Spot::node(call), format!("`dot({text})` cannot appear in {}: velocities may appear in the kinetic energy, the dissipation and the forces", scope.what));
+                }
+                velocity
+            }
+            _ => self.error(Spot::Node(*argument, Part::Ident), format!("`dot({text})`: `{text}` is not a coordinate; `dot` takes one of the names in `coordinates(...)`")),
         }
-        Expr::Paren(p) => integer_literal(&p.expr),
-        Expr::Group(g) => integer_literal(&g.expr),
+    }
+
+    /// The function `name` (written at `at`) of `x` and the further arguments `rest`, in the
+    /// call or method call `whole`.
+    fn apply(
+        &mut self,
+        name: &str,
+        at: Spot,
+        x: ExprId,
+        rest: &[NodeId],
+        whole: NodeId,
+        depth: usize,
+    ) -> ExprId {
+        let whole_spot = Spot::node(whole);
+        let Some(function) = Function::named(name) else {
+            return self.error(at, format!("unknown function `{name}`; {}", supported()));
+        };
+        match function {
+            Function::Elementary(f) => {
+                if !rest.is_empty() {
+                    return self.error(
+                        whole_spot,
+                        format!(
+                            "`{name}` takes no further argument: write `x.{name}()` or `{name}(x)`"
+                        ),
+                    );
+                }
+                let out = self.arena.func(f, x);
+                self.check_defined(out, &[x], whole_spot)
+            }
+            Function::Sqrt => {
+                if !rest.is_empty() {
+                    return self.error(
+                        whole_spot,
+                        "`sqrt` takes no further argument: write `x.sqrt()` or `sqrt(x)`",
+                    );
+                }
+                self.arena.sqrt(x)
+            }
+            Function::Powi => {
+                let [n] = rest else {
+                    return self.error(
+                        whole_spot,
+                        "`powi` takes one integer exponent: write `x.powi(2)` or `powi(x, 2)`",
+                    );
+                };
+                match integer_literal(self.tree, *n) {
+                    Some(k) => {
+                        let out = self.arena.powi(x, k);
+                        if self.arena.is_undefined(out) && !self.arena.is_undefined(x) {
+                            self.errors.push(Diagnostic::new(whole_spot, "division by zero: a negative power of an expression that is identically 0"));
+                        }
+                        out
+                    }
+                    None => {
+                        self.errors.push(Diagnostic::quoting(
+                            Spot::node(*n),
+                            "`powi` takes an integer literal such as `2` or `-1`, not `",
+                            *n,
+                            "`; for other exponents use `powf`",
+                        ));
+                        self.arena.undefined()
+                    }
+                }
+            }
+            Function::Powf => {
+                let [y] = rest else {
+                    return self.error(
+                        whole_spot,
+                        "`powf` takes one exponent: write `x.powf(y)` or `powf(x, y)`",
+                    );
+                };
+                let y = self.inner(*y, depth);
+                let out = self.arena.pow(x, y);
+                if self.arena.is_undefined(out)
+                    && !self.arena.is_undefined(x)
+                    && !self.arena.is_undefined(y)
+                {
+                    self.errors.push(Diagnostic::new(
+                        whole_spot,
+                        "division by zero: a negative power of an expression that is identically 0",
+                    ));
+                }
+                out
+            }
+        }
+    }
+}
+
+/// `id` without the parentheses around it.
+fn strip_parens(tree: &Tree, mut id: NodeId) -> NodeId {
+    while let Node::Paren(inner) = tree.node(id) {
+        id = inner;
+    }
+    id
+}
+
+/// An integer literal, possibly negated or parenthesized (`2`, `-1`, `(3)`): `powi`'s exponent.
+fn integer_literal(tree: &Tree, id: NodeId) -> Option<i128> {
+    match tree.node(id) {
+        Node::Number {
+            digits,
+            suffix,
+            kind: NumberKind::Integer,
+        } if ["", "i32", "i64"].contains(&tree.str(suffix)) => tree.str(digits).parse().ok(),
+        Node::Neg(inner) => integer_literal(tree, inner).and_then(i128::checked_neg),
+        Node::Paren(inner) => integer_literal(tree, inner),
         _ => None,
     }
 }

@@ -1,20 +1,19 @@
 //! The symbolic part: [`sym`] (expressions: arena, canonical construction, differentiation,
-//! substitution, evaluation, printing, code emission) and the model pipeline — the attribute's
-//! keys ([`spec`], [`keyword`]; the runtime's direct reader [`text_parser`]), lowering
-//! ([`lower`]), the derivation ([`derive`](mod@derive)), compiled tapes ([`program`]), emission
-//! ([`emit`]) and the canonical text ([`text`]). Never depends on nalgebra or on the numeric
-//! part.
+//! substitution, evaluation, printing, code emission) and the model pipeline — one front end
+//! (the attribute, macro tokens or runtime text, becomes one model tree: [`ModelSpec`] reads
+//! tokens, [`text_parser`] is the runtime's fast direct reader), one lowering ([`lower`]), the
+//! derivation ([`Derivation`]), compiled tapes, emission ([`emit`]) and the canonical text
+//! ([`SymbolicText`]). Never depends on nalgebra or on the numeric part.
 
 pub mod derive;
 pub mod emit;
-pub mod keyword;
+mod front;
 pub mod lower;
 pub mod program;
-pub mod spec;
 pub mod sym;
 pub mod text;
-pub mod text_parser;
 
 pub use derive::{Derivation, ExprMatrix, LinearizedMatrices};
-pub use spec::ModelSpec;
+pub use front::text_parser;
+pub use front::{LowerError, ModelSpec};
 pub use text::SymbolicText;
