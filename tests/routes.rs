@@ -11,17 +11,17 @@ fn both_routes_agree<M: Lagrangian>(text: &str) {
     let model = runtime::<M>(text);
     let mut d = model.derivation().clone();
     let qe = d
-        .equilibrium
-        .clone()
+        .equilibrium()
+        .map(<[_]>::to_vec)
         .unwrap_or_else(|| panic!("no equilibrium"));
     let lin = d
-        .linearized
-        .clone()
+        .linearized()
+        .cloned()
         .unwrap_or_else(|| panic!("not linearized"));
     let (k, c, g) = d.energy_route(&qe);
     let show = |m: &Vec<Vec<eom_core::symbolic::sym::ExprId>>| -> Vec<Vec<String>> {
         m.iter()
-            .map(|r| r.iter().map(|&e| d.arena.to_text(e)).collect())
+            .map(|r| r.iter().map(|&e| d.arena().to_text(e)).collect())
             .collect()
     };
     assert_eq!(show(&lin.stiffness), show(&k), "K of {text}");
@@ -31,7 +31,7 @@ fn both_routes_agree<M: Lagrangian>(text: &str) {
         lin.circulatory
             .iter()
             .flatten()
-            .all(|&e| d.arena.is_zero(e)),
+            .all(|&e| d.arena().is_zero(e)),
         "H of {text}"
     );
 }
@@ -52,13 +52,13 @@ fn routes_differ_for_a_follower_force_as_they_must() {
     // Jacobian route splits −∂f/∂q = [[k, −p], [0, k]] into K and H.
     let model = runtime::<FollowerForce>(FOLLOWER_FORCE);
     let mut d = model.derivation().clone();
-    let qe = d.equilibrium.clone().unwrap_or_default();
+    let qe = d.equilibrium().map(<[_]>::to_vec).unwrap_or_default();
     let (k, _, _) = d.energy_route(&qe);
     let lin = d
-        .linearized
-        .clone()
+        .linearized()
+        .cloned()
         .unwrap_or_else(|| panic!("not linearized"));
-    assert_eq!(d.arena.to_text(k[0][1]), "0");
-    assert_eq!(d.arena.to_text(lin.stiffness[0][1]), "-p/2");
-    assert_eq!(d.arena.to_text(lin.circulatory[1][0]), "p/2");
+    assert_eq!(d.arena().to_text(k[0][1]), "0");
+    assert_eq!(d.arena().to_text(lin.stiffness[0][1]), "-p/2");
+    assert_eq!(d.arena().to_text(lin.circulatory[1][0]), "p/2");
 }

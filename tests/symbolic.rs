@@ -151,7 +151,7 @@ fn same_arena_both_ways<M: Lagrangian>(text: &str) {
         .unwrap_or_else(|| panic!("the direct reader declined {text}"));
     let general = eom_core::bridge::__private::derive_general(text, &params)
         .unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(direct.arena.len(), general.arena.len(), "{text}");
+    assert_eq!(direct.arena().len(), general.arena().len(), "{text}");
     assert!(direct == general, "{text}: the two derivations differ");
 }
 

@@ -52,41 +52,41 @@ pub struct LinearizedMatrices {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Derivation {
     /// The arena holding every expression.
-    pub arena: Arena,
+    pub(crate) arena: Arena,
     /// Coordinate names, in order.
-    pub coordinates: Vec<String>,
+    pub(crate) coordinates: Vec<String>,
     /// Input names, in order.
-    pub inputs: Vec<String>,
+    pub(crate) inputs: Vec<String>,
     /// Parameter names, in order.
-    pub parameters: Vec<String>,
+    pub(crate) parameters: Vec<String>,
     /// Coordinate symbols q.
-    pub q: Vec<ExprId>,
+    pub(crate) q: Vec<ExprId>,
     /// Velocity symbols q̇ (named `dot(q)`).
-    pub dq: Vec<ExprId>,
+    pub(crate) dq: Vec<ExprId>,
     /// Input symbols u.
-    pub u: Vec<ExprId>,
+    pub(crate) u: Vec<ExprId>,
     /// Parameter symbols.
-    pub p: Vec<ExprId>,
+    pub(crate) p: Vec<ExprId>,
     /// Time.
-    pub t: ExprId,
+    pub(crate) t: ExprId,
     /// T.
-    pub kinetic: ExprId,
+    pub(crate) kinetic: ExprId,
     /// V.
-    pub potential: ExprId,
+    pub(crate) potential: ExprId,
     /// D.
-    pub dissipation: ExprId,
+    pub(crate) dissipation: ExprId,
     /// Q (virtual-work coefficients of every force and generalized force).
-    pub generalized_forces: Vec<ExprId>,
+    pub(crate) generalized_forces: Vec<ExprId>,
     /// M(q).
-    pub mass_matrix: ExprMatrix,
+    pub(crate) mass_matrix: ExprMatrix,
     /// f(q, q̇, u, t).
-    pub forcing: Vec<ExprId>,
+    pub(crate) forcing: Vec<ExprId>,
     /// The equilibrium position q_e, in the parameters (None when it is to be solved for).
-    pub equilibrium: Option<Vec<ExprId>>,
+    pub(crate) equilibrium: Option<Vec<ExprId>>,
     /// The Newton guess when `equilibrium(solve(...))`.
-    pub equilibrium_guess: Option<Vec<ExprId>>,
+    pub(crate) equilibrium_guess: Option<Vec<ExprId>>,
     /// The linearized matrices at q_e (None when q_e is to be solved for).
-    pub linearized: Option<LinearizedMatrices>,
+    pub(crate) linearized: Option<LinearizedMatrices>,
 }
 
 fn velocity_name(q: &str) -> String {
@@ -384,6 +384,32 @@ impl Derivation {
             )]);
         }
         Ok(d)
+    }
+
+    /// The arena holding every expression of the derivation.
+    pub fn arena(&self) -> &Arena {
+        &self.arena
+    }
+    /// The coordinates' names, in order.
+    pub fn coordinates(&self) -> &[String] {
+        &self.coordinates
+    }
+    /// The inputs' names, in order.
+    pub fn inputs(&self) -> &[String] {
+        &self.inputs
+    }
+    /// The parameters' names (the struct's fields), in order.
+    pub fn parameters(&self) -> &[String] {
+        &self.parameters
+    }
+    /// The equilibrium position q_e, in the parameters (`None` when it is solved for at run
+    /// time).
+    pub fn equilibrium(&self) -> Option<&[ExprId]> {
+        self.equilibrium.as_deref()
+    }
+    /// The linearized matrices at q_e (`None` when q_e is solved for at run time).
+    pub fn linearized(&self) -> Option<&LinearizedMatrices> {
+        self.linearized.as_ref()
     }
 
     fn sym(&self, e: ExprId) -> crate::symbolic::sym::SymbolId {
