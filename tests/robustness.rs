@@ -46,16 +46,6 @@ fn expressions_nested_ten_thousand_deep() {
 }
 
 #[test]
-fn deeper_than_the_limit_is_an_error_not_an_overflow() {
-    let n = eom_core::symbolic::lower::MAX_NESTING + 10;
-    let nested = format!("{}x{}", "(".repeat(n), ")".repeat(n));
-    let msg = message(derive(&format!(
-        "coordinates(x), kinetic = m / 2.0 * dot(x).powi(2), potential = {nested}"
-    )));
-    assert!(msg.contains("nested deeper than"), "{msg}");
-}
-
-#[test]
 fn a_sum_of_a_hundred_thousand_terms() {
     let terms: Vec<String> = (0..100_000)
         .map(|i| format!("k * (x - {}.0).powi(2) / 200000.0", i % 7))

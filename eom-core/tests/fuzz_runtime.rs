@@ -3,10 +3,12 @@
 //! then random parameter values and states. Nothing may panic; every rejection is an `Error`;
 //! the runtime's direct reader of the text and the general parser derive the same models.
 //!
-//! `cargo test --test fuzz_runtime` runs a short pass; `EOM_FUZZ_CASES=2000000 cargo test
-//! --release --test fuzz_runtime -- --nocapture` runs a long one and prints the executions.
+//! `cargo test -p eom-core --test fuzz_runtime` runs a short pass; `EOM_FUZZ_CASES=2000000
+//! cargo test -p eom-core --release --test fuzz_runtime -- --nocapture` runs a long one and
+//! prints the executions.
 
-use eom::{Error, RuntimeModel};
+use eom_core::Error;
+use eom_core::bridge::RuntimeModel;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
 use std::sync::atomic::{AtomicU64, Ordering};
