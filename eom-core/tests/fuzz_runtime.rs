@@ -3,10 +3,12 @@
 //! then random parameter values and states. Nothing may panic; every rejection is an `Error`;
 //! the runtime's direct reader of the text and the general parser derive the same models.
 //!
-//! `cargo test --test fuzz_runtime` runs a short pass; `EOM_FUZZ_CASES=2000000 cargo test
-//! --release --test fuzz_runtime -- --nocapture` runs a long one and prints the executions.
+//! `cargo test -p eom-core --test fuzz_runtime` runs a short pass; `EOM_FUZZ_CASES=2000000
+//! cargo test -p eom-core --release --test fuzz_runtime -- --nocapture` runs a long one and
+//! prints the executions.
 
-use eom::{Error, RuntimeModel};
+use eom_core::Error;
+use eom_core::bridge::RuntimeModel;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -223,8 +225,8 @@ fn exercise(text: &str, params: &[f64], state: &[f64]) {
     let _ = model.linearize(&p);
     let _ = model.linearize(params);
     if let Ok(nonlinear) = model.nonlinear(&p) {
-        let n = model.derivation().coordinates.len();
-        let r = model.derivation().inputs.len();
+        let n = model.derivation().coordinates().len();
+        let r = model.derivation().inputs().len();
         let pick = |k: usize| state.get(k).copied().unwrap_or(0.3);
         let q: Vec<f64> = (0..n).map(pick).collect();
         let dq: Vec<f64> = (0..n).map(|i| pick(i + n)).collect();
