@@ -23,11 +23,10 @@ mod torsional_rigid_body;
 #[path = "../examples/vibration_absorber.rs"]
 mod vibration_absorber;
 
-use std::path::{Path, PathBuf};
+mod common;
 
-fn close(a: f64, b: f64, tol: f64) -> bool {
-    (a - b).abs() <= tol
-}
+use common::within;
+use std::path::{Path, PathBuf};
 
 /// Every plot exists, is a PNG, and is more than a blank canvas (a white 800×500 PNG compresses
 /// to a few kB; a plot with axes, text and curves does not).
@@ -64,14 +63,14 @@ fn three_dof_chain_reproduces_hatch_chapter_12() {
     let (s2, s3, s6) = (2f64.sqrt(), 3f64.sqrt(), 6f64.sqrt());
     // HATCH12-TDOF-EIG: ω = [0, 1, √3], f = ω/2π, xn with Hatch's signs (1e-12).
     for (w, x) in r.natural_frequencies.iter().zip([0.0, 1.0, s3]) {
-        assert!(close(*w, x, 1e-12), "ω = {w} vs {x}");
+        assert!(within(*w, x, 1e-12), "ω = {w} vs {x}");
     }
     for (f, x) in r
         .natural_frequencies_hz
         .iter()
         .zip([0.0, 0.1591549, 0.2756644])
     {
-        assert!(close(*f, x, 1e-7));
+        assert!(within(*f, x, 1e-7));
     }
     let xn = [
         [1.0 / s3, 1.0 / s2, 1.0 / s6],
@@ -80,7 +79,7 @@ fn three_dof_chain_reproduces_hatch_chapter_12() {
     ];
     for i in 0..3 {
         for j in 0..3 {
-            assert!(close(r.mode_shapes[i][j], xn[i][j], 1e-12), "xn[{i}][{j}]");
+            assert!(within(r.mode_shapes[i][j], xn[i][j], 1e-12), "xn[{i}][{j}]");
         }
     }
     // HATCH12-TDOF-LOADS (1e-12).
@@ -88,11 +87,11 @@ fn three_dof_chain_reproduces_hatch_chapter_12() {
     let zp0 = [0.0, -1.0 / s2, 3.0 / s6];
     let dzp0 = [-1.0 / s3, 1.0 / s2, -7.0 / s6];
     for i in 0..3 {
-        assert!(close(r.modal_force[i], fp[i], 1e-12));
-        assert!(close(r.principal_initial_displacement[i], zp0[i], 1e-12));
-        assert!(close(r.principal_initial_velocity[i], dzp0[i], 1e-12));
+        assert!(within(r.modal_force[i], fp[i], 1e-12));
+        assert!(within(r.principal_initial_displacement[i], zp0[i], 1e-12));
+        assert!(within(r.principal_initial_velocity[i], dzp0[i], 1e-12));
     }
-    assert!(close(r.damping_ratios[1], 0.02, 1e-12) && close(r.damping_ratios[2], 0.02, 1e-12));
+    assert!(within(r.damping_ratios[1], 0.02, 1e-12) && within(r.damping_ratios[2], 0.02, 1e-12));
     // HATCH12-TDOF-Z002: the printed closed-form samples are z = xn zp with the reference case's damped
     // modal step-plus-IC solution (1e-8).
     let w = [0.0, 1.0, s3];
@@ -109,13 +108,13 @@ fn three_dof_chain_reproduces_hatch_chapter_12() {
         for i in 0..3 {
             let z: f64 = (0..3).map(|m| xn[i][m] * zp[m]).sum();
             assert!(
-                close(r.closed_form[k][i], z, 1e-8),
+                within(r.closed_form[k][i], z, 1e-8),
                 "z{} at t = {t}: {} vs {z}",
                 i + 1,
                 r.closed_form[k][i]
             );
             // The acceptance criterion: closed form and integrator agree within 1e-6.
-            assert!(close(r.closed_form[k][i], r.integrator[k][i], 1e-6));
+            assert!(within(r.closed_form[k][i], r.integrator[k][i], 1e-6));
         }
     }
     assert_eq!(r.sample_times, [0.5, 1.0, 2.0, 5.0, 10.0]);
@@ -146,7 +145,7 @@ fn vibration_absorber_reproduces_meir_absorber() {
         .iter()
         .zip([0.8010883, 1.2483019])
     {
-        assert!(close(*w, x, 1e-7), "{w} vs {x}");
+        assert!(within(*w, x, 1e-7), "{w} vs {x}");
     }
     // The closed-form amplitudes (relative 1e-9; X1 = 0 and X2 = −1/μ at r = 1).
     for (k, &ratio) in r.sample_ratios.iter().enumerate() {
@@ -154,15 +153,15 @@ fn vibration_absorber_reproduces_meir_absorber() {
         let d = (1.0 + mu - s) * (1.0 - s) - mu;
         let (x1, x2) = ((1.0 - s) / d, 1.0 / d);
         assert!(
-            close(r.main_mass[k], x1, 1e-9 * x1.abs().max(1.0)),
+            within(r.main_mass[k], x1, 1e-9 * x1.abs().max(1.0)),
             "X1 at r = {ratio}"
         );
         assert!(
-            close(r.absorber[k], x2, 1e-9 * x2.abs()),
+            within(r.absorber[k], x2, 1e-9 * x2.abs()),
             "X2 at r = {ratio}"
         );
     }
-    assert!(r.main_mass[3].abs() < 1e-12 && close(r.absorber[3], -1.0 / mu, 1e-12));
+    assert!(r.main_mass[3].abs() < 1e-12 && within(r.absorber[3], -1.0 / mu, 1e-12));
     // Band edges: |1 − s| = |D(s)| gives s = 1 + μ and s² − (3 + μ)s + 2 = 0.
     let disc = ((3.0 + mu) * (3.0 + mu) - 8.0f64).sqrt();
     let edges = [
@@ -171,7 +170,7 @@ fn vibration_absorber_reproduces_meir_absorber() {
         ((3.0 + mu + disc) / 2.0f64).sqrt(),
     ];
     for (e, x) in r.band_edges.iter().zip(edges) {
-        assert!(close(*e, x, 1e-9), "band edge {e} vs {x}");
+        assert!(within(*e, x, 1e-9), "band edge {e} vs {x}");
     }
     check_plots(&r.plots, 1);
     check_files(
@@ -195,7 +194,7 @@ fn nonproportional_damping_reproduces_meir_ex712() {
             assert!(
                 r.eigenvalues
                     .iter()
-                    .any(|l| close(l[0], re, 1e-10) && close(l[1], sign * im, 1e-10)),
+                    .any(|l| within(l[0], re, 1e-10) && within(l[1], sign * im, 1e-10)),
                 "{re} {sign}·{im}i missing from {:?}",
                 r.eigenvalues
             );
@@ -203,15 +202,15 @@ fn nonproportional_damping_reproduces_meir_ex712() {
     }
     let mut zeta = r.damping_ratios.clone();
     zeta.sort_by(f64::total_cmp);
-    assert!(close(zeta[0], 0.20094166, 1e-7) && close(zeta[3], 0.345614, 1e-6));
+    assert!(within(zeta[0], 0.20094166, 1e-7) && within(zeta[3], 0.345614, 1e-6));
     let mut wn = r.natural_frequencies.clone();
     wn.sort_by(f64::total_cmp);
-    assert!(close(wn[0], 0.5494312, 1e-7) && close(wn[3], 2.5739593, 1e-7));
+    assert!(within(wn[0], 0.5494312, 1e-7) && within(wn[3], 2.5739593, 1e-7));
     // Exact discretization against the complex-mode closed form (1e-8 absolute).
     assert_eq!(r.sample_times.len(), 12);
     assert!(r.max_difference < 1e-8, "{:e}", r.max_difference);
     // Settles at K⁻¹ [0, 4]ᵀ = [4, 5].
-    assert!(close(r.settled[0], 4.0, 1e-9) && close(r.settled[1], 5.0, 1e-9));
+    assert!(within(r.settled[0], 4.0, 1e-9) && within(r.settled[1], 5.0, 1e-9));
     // The peaks lie where the plot shows them: overshoot after the ramp ends.
     assert!(r.peaks[0][0] > 4.0 && r.peaks[1][0] > 5.0);
     assert!(r.peaks[0][1] > 4.0 && r.peaks[0][1] < 12.0);
@@ -228,7 +227,7 @@ fn torsional_rigid_body_reproduces_meir_torsion_rbm() {
     assert!(r.eigenvalues[0].abs() < 1e-10);
     // The rigid-body shape is [1, 1, 1] (mass-normalized: 1/√ΣI).
     for row in &r.mode_shapes {
-        assert!(close(row[0], 1.0 / 6f64.sqrt(), 1e-10));
+        assert!(within(row[0], 1.0 / 6f64.sqrt(), 1e-10));
     }
     // C, M', K' of the reference case.
     let c = [[1.0, 0.0], [0.0, 1.0], [-i1 / i3, -i2 / i3]];
@@ -243,16 +242,16 @@ fn torsional_rigid_body_reproduces_meir_torsion_rbm() {
     ];
     for a in 0..2 {
         for b in 0..2 {
-            assert!(close(r.reduced_mass[a][b], m[a][b], 1e-10), "M'[{a}][{b}]");
+            assert!(within(r.reduced_mass[a][b], m[a][b], 1e-10), "M'[{a}][{b}]");
             assert!(
-                close(r.reduced_stiffness[a][b], k[a][b], 1e-10),
+                within(r.reduced_stiffness[a][b], k[a][b], 1e-10),
                 "K'[{a}][{b}]"
             );
         }
     }
     for a in 0..3 {
         for b in 0..2 {
-            assert!(close(r.constraint[a][b], c[a][b], 1e-12));
+            assert!(within(r.constraint[a][b], c[a][b], 1e-12));
         }
     }
     // The reduced ω² are the nonzero ω² of the full model, and those of det(K' − λM') = 0.
@@ -264,8 +263,8 @@ fn torsional_rigid_body_reproduces_meir_torsion_rbm() {
     let disc = (b * b - 4.0 * a * cc).sqrt();
     let lambda = [(-b - disc) / (2.0 * a), (-b + disc) / (2.0 * a)];
     for j in 0..2 {
-        assert!(close(r.reduced_eigenvalues[j], lambda[j], 1e-10));
-        assert!(close(r.eigenvalues[j + 1], lambda[j], 1e-10));
+        assert!(within(r.reduced_eigenvalues[j], lambda[j], 1e-10));
+        assert!(within(r.eigenvalues[j + 1], lambda[j], 1e-10));
     }
     // The torque step: the inertia-weighted mean rotation is exactly τt²/(2ΣI), and the
     // vibration about it carries no angular momentum.
@@ -289,19 +288,19 @@ fn double_pendulum_reproduces_meir_dp_lagrange() {
     let k = [[9.81, 0.0], [0.0, 4.905]];
     for i in 0..2 {
         for j in 0..2 {
-            assert!(close(r.mass[i][j], m[i][j], 1e-12));
-            assert!(close(r.stiffness[i][j], k[i][j], 1e-12));
+            assert!(within(r.mass[i][j], m[i][j], 1e-12));
+            assert!(within(r.stiffness[i][j], k[i][j], 1e-12));
         }
-        assert!(close(r.input[i][0], 1.0, 1e-12));
+        assert!(within(r.input[i][0], 1.0, 1e-12));
     }
     for (w, x) in r.natural_frequencies.iter().zip([2.5078280, 9.5817952]) {
-        assert!(close(*w, x, 1e-7), "{w} vs {x}");
+        assert!(within(*w, x, 1e-7), "{w} vs {x}");
     }
     for (f, x) in r.natural_frequencies_hz.iter().zip([0.3991332, 1.5249901]) {
-        assert!(close(*f, x, 1e-7));
+        assert!(within(*f, x, 1e-7));
     }
     for (q, x) in r.mode_ratios.iter().zip([1.1196330, -1.7862996]) {
-        assert!(close(*q, x, 1e-7));
+        assert!(within(*q, x, 1e-7));
     }
     // Small amplitude: the linear model is the nonlinear one to within a few per cent of the
     // amplitude over 10 s; large amplitude: it is not. Energy conserved by the tight integrator.
@@ -326,7 +325,7 @@ fn double_pendulum_reproduces_meir_dp_lagrange() {
     // E(0) = m g [L1 (1 − cos a) + L2/2 (1 − cos a)] for θ(0) = a·[1, 1] at rest.
     for c in &r.comparisons {
         let e = 9.81 * 1.5 * (1.0 - c.amplitude.cos());
-        assert!(close(c.energy, e, 1e-12));
+        assert!(within(c.energy, e, 1e-12));
     }
     check_plots(&r.plots, 3);
     check_files(

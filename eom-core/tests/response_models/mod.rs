@@ -1,8 +1,8 @@
 //! Models of the reference cases shared by the response tests.
 #![allow(dead_code, clippy::unwrap_used)]
 
-use eom::LinearModel;
-use eom::nalgebra::{DMatrix, DVector};
+use eom_core::numeric::LinearModel;
+use nalgebra::{DMatrix, DVector};
 
 pub fn diag(v: &[f64]) -> DMatrix<f64> {
     DMatrix::from_diagonal(&DVector::from_column_slice(v))
@@ -90,8 +90,4 @@ pub fn absorber() -> LinearModel {
     .input_matrix(DMatrix::from_column_slice(2, 1, &[1.0, 0.0]))
     .build()
     .unwrap()
-}
-
-pub fn rel_close(a: eom::nalgebra::Complex<f64>, b: eom::nalgebra::Complex<f64>, tol: f64) -> bool {
-    (a - b).norm() <= tol * b.norm().max(1e-300)
 }

@@ -3,13 +3,14 @@
 // A failed unwrap is a failed test; index loops mirror the subscripts of the formulas.
 #![allow(clippy::unwrap_used, clippy::needless_range_loop)]
 
-use eom::nalgebra::DMatrix;
-use eom::{Direction, DormandPrince, Event, simulate_dormand_prince};
-use eom::{Error, LinearModel};
+use eom_core::Error;
+use eom_core::numeric::LinearModel;
+use eom_core::numeric::{Direction, DormandPrince, Event, simulate_dormand_prince};
+use nalgebra::DMatrix;
 
 /// MEIR-3DOF-EIG chain with Rayleigh damping C = 0.05 M + 0.02 K.
 fn damped_chain() -> LinearModel {
-    let m = DMatrix::from_diagonal(&eom::nalgebra::DVector::from_vec(vec![1.0, 1.0, 2.0]));
+    let m = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1.0, 1.0, 2.0]));
     let k = DMatrix::from_row_slice(3, 3, &[2.0, -1.0, 0.0, -1.0, 3.0, -2.0, 0.0, -2.0, 2.0]);
     let c = &m * 0.05 + &k * 0.02;
     LinearModel::builder(m, k).damping(c).build().unwrap()

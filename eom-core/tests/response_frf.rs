@@ -3,11 +3,13 @@
 // A failed unwrap is a failed test; index loops mirror the subscripts of the formulas.
 #![allow(clippy::unwrap_used, clippy::needless_range_loop)]
 
+mod common;
 mod response_models;
 
-use eom::ModalSuperposition;
-use eom::nalgebra::{Complex, DMatrix, DVector};
-use eom::{FrfKind, frf_complex_modes, frf_direct, frf_modal, harmonic_response};
+use common::within_relative;
+use eom_core::numeric::ModalSuperposition;
+use eom_core::numeric::{FrfKind, frf_complex_modes, frf_direct, frf_modal, harmonic_response};
+use nalgebra::{Complex, DMatrix, DVector};
 use response_models::*;
 
 type C64 = Complex<f64>;
@@ -16,7 +18,7 @@ type C64 = Complex<f64>;
 fn meir_3dof_frf_undamped_receptance_equals_the_modal_sum() {
     // MEIR-3DOF-FRF: G(ω) = (K − ω²M)⁻¹ = Σ u_r u_rᵀ / (ω_r² − ω²), full 3×3, B = I.
     let (m, k) = meir_chain_mk();
-    let model = eom::LinearModel::builder(m.clone(), k.clone())
+    let model = eom_core::numeric::LinearModel::builder(m.clone(), k.clone())
         .input_matrix(DMatrix::identity(3, 3))
         .build()
         .unwrap();
@@ -99,12 +101,12 @@ fn hatch12_tdof_frf_with_modal_damping_and_a_rigid_mode() {
                 expected += xn[(i, r)] * xn[(0, r)] / den;
             }
             assert!(
-                rel_close(direct.entry(kk, i, 0), expected, 1e-9),
+                within_relative(direct.entry(kk, i, 0), expected, 1e-9),
                 "direct H{}1({om})",
                 i + 1
             );
             assert!(
-                rel_close(modal.entry(kk, i, 0), expected, 1e-9),
+                within_relative(modal.entry(kk, i, 0), expected, 1e-9),
                 "modal H{}1({om})",
                 i + 1
             );
@@ -137,7 +139,7 @@ fn meir_propdamp_harmonic_amplitude_direct_vs_modal() {
     }
     for i in 0..3 {
         assert!(
-            rel_close(x[i], expected[i], 1e-9),
+            within_relative(x[i], expected[i], 1e-9),
             "X{i}: {} vs {}",
             x[i],
             expected[i]
@@ -195,45 +197,46 @@ fn ex712_direct_equals_complex_modes_for_non_proportional_damping() {
     let modal = frf_complex_modes(&model, &omegas, FrfKind::Receptance).unwrap();
     for kk in 0..omegas.len() {
         for (i, j) in [(0, 0), (0, 1), (1, 1)] {
-            assert!(rel_close(
+            assert!(within_relative(
                 modal.entry(kk, i, j),
                 direct.entry(kk, i, j),
                 1e-9
             ));
         }
         // Z(ω) H(ω) = I.
-        let z = eom::dynamic_stiffness(&model, omegas[kk]);
+        let z = eom_core::numeric::dynamic_stiffness(&model, omegas[kk]);
         let residual = (&z * direct.matrix(kk) - DMatrix::<C64>::identity(2, 2)).norm();
         assert!(residual < 1e-13);
     }
     // A non-proportional model is refused by the real-mode superposition.
     assert!(matches!(
         ModalSuperposition::new(&model),
-        Err(eom::Error::NotProportionallyDamped { .. })
+        Err(eom_core::Error::NotProportionallyDamped { .. })
     ));
 }
 
 #[test]
 fn mobility_accelerance_and_bode_data() {
     // SDOF m = k = 1, c = 0.1: H = 1/(1 − ω² + 0.1iω).
-    let model = eom::LinearModel::builder(DMatrix::identity(1, 1), DMatrix::identity(1, 1))
-        .damping(DMatrix::from_element(1, 1, 0.1))
-        .input_matrix(DMatrix::identity(1, 1))
-        .build()
-        .unwrap();
+    let model =
+        eom_core::numeric::LinearModel::builder(DMatrix::identity(1, 1), DMatrix::identity(1, 1))
+            .damping(DMatrix::from_element(1, 1, 0.1))
+            .input_matrix(DMatrix::identity(1, 1))
+            .build()
+            .unwrap();
     let omegas = [0.5, 1.0, 2.0];
     let h = frf_direct(&model, &omegas, FrfKind::Receptance).unwrap();
     let v = frf_direct(&model, &omegas, FrfKind::Mobility).unwrap();
     let a = frf_direct(&model, &omegas, FrfKind::Accelerance).unwrap();
     for (kk, &w) in omegas.iter().enumerate() {
         let expect = C64::new(1.0 - w * w, 0.1 * w).inv();
-        assert!(rel_close(h.entry(kk, 0, 0), expect, 1e-14));
-        assert!(rel_close(
+        assert!(within_relative(h.entry(kk, 0, 0), expect, 1e-14));
+        assert!(within_relative(
             v.entry(kk, 0, 0),
             expect * C64::new(0.0, w),
             1e-14
         ));
-        assert!(rel_close(a.entry(kk, 0, 0), expect * (-w * w), 1e-14));
+        assert!(within_relative(a.entry(kk, 0, 0), expect * (-w * w), 1e-14));
     }
     let db = h.magnitude_db(0, 0);
     let phase = h.phase_deg(0, 0);
@@ -252,7 +255,7 @@ fn frequency_response_serializes_and_writes_csv() {
     let model = hatch_tdof(0.02);
     let frf = frf_direct(&model, &[0.5, 1.5], FrfKind::Receptance).unwrap();
     let json = serde_json::to_string(&frf).unwrap();
-    let back: eom::FrequencyResponse = serde_json::from_str(&json).unwrap();
+    let back: eom_core::numeric::FrequencyResponse = serde_json::from_str(&json).unwrap();
     assert_eq!(back, frf);
     let mut csv = Vec::new();
     frf.write_csv(&mut csv).unwrap();
@@ -271,18 +274,19 @@ fn frequency_response_serializes_and_writes_csv() {
 fn undamped_resonance_and_bad_frequencies_are_errors() {
     let model = meir_chain();
     let w1 = model.modes().unwrap().natural_frequencies()[0];
-    let chain = eom::LinearModel::builder(model.mass().clone(), model.stiffness().clone())
-        .input_matrix(DMatrix::identity(3, 3))
-        .build()
-        .unwrap();
+    let chain =
+        eom_core::numeric::LinearModel::builder(model.mass().clone(), model.stiffness().clone())
+            .input_matrix(DMatrix::identity(3, 3))
+            .build()
+            .unwrap();
     // Exactly at ω₁ the LU may or may not meet an exact zero pivot; a NaN frequency always fails.
     let _ = frf_direct(&chain, &[w1], FrfKind::Receptance);
     assert!(matches!(
         frf_direct(&chain, &[f64::NAN], FrfKind::Receptance),
-        Err(eom::Error::NonFiniteValue { .. })
+        Err(eom_core::Error::NonFiniteValue { .. })
     ));
     assert!(matches!(
         harmonic_response(&chain, 1.0, &[C64::new(1.0, 0.0)]),
-        Err(eom::Error::DimensionMismatch { .. })
+        Err(eom_core::Error::DimensionMismatch { .. })
     ));
 }

@@ -6,12 +6,13 @@
 
 mod response_models;
 
-use eom::nalgebra::{Complex, DMatrix, DVector};
-use eom::{DormandPrince, Error, LinearModel, TimeResponse};
-use eom::{
+use eom_core::Error;
+use eom_core::numeric::{DormandPrince, LinearModel, TimeResponse};
+use eom_core::numeric::{
     Hold, Load, ModalStepper, ModalSuperposition, Newmark, NewmarkScheme, simulate_dormand_prince,
     simulate_exact,
 };
+use nalgebra::{Complex, DMatrix, DVector};
 use response_models::*;
 
 const HATCH_TIMES: [f64; 6] = [0.0, 0.5, 1.0, 2.0, 5.0, 10.0];

@@ -4,8 +4,8 @@
 // Index loops mirror the subscripts of the formulas.
 #![allow(clippy::needless_range_loop)]
 
-use eom::LinearModel;
-use eom::nalgebra::{Complex, DMatrix, DVector};
+use eom_core::numeric::LinearModel;
+use nalgebra::{Complex, DMatrix, DVector};
 use proptest::prelude::*;
 
 /// A random SPD matrix `GᵀG/n + shift·I` from entries in [−1, 1].

@@ -1,7 +1,8 @@
 //! Errors of the modal, damping and state-space API: each is a value that names what failed.
 
-use eom::nalgebra::{DMatrix, DVector, dmatrix, dvector};
-use eom::{Error, LinearModel, RayleighDamping};
+use eom_core::Error;
+use eom_core::numeric::{LinearModel, RayleighDamping};
+use nalgebra::{DMatrix, DVector, dmatrix, dvector};
 
 fn chain() -> LinearModel {
     LinearModel::new(

@@ -6,51 +6,12 @@
 // The 20-digit reference eigenvalues are kept as printed (f64 rounds them).
 #![allow(clippy::needless_range_loop, clippy::excessive_precision)]
 
-use eom::nalgebra::{Complex, DMatrix, DVector, dmatrix, dvector};
-use eom::{Error, LinearModel, Output, RayleighDamping};
+mod common;
 
-fn close(found: f64, expected: f64, tol: f64, what: &str) {
-    assert!(
-        (found - expected).abs() <= tol,
-        "{what}: found {found:.16e}, expected {expected:.16e} (tolerance {tol:e})"
-    );
-}
-
-fn close_relative(found: f64, expected: f64, tol: f64, what: &str) {
-    close(
-        found,
-        expected,
-        tol * expected.abs().max(f64::MIN_POSITIVE),
-        what,
-    );
-}
-
-fn close_matrix(found: &DMatrix<f64>, expected: &DMatrix<f64>, tol: f64, what: &str) {
-    assert_eq!(found.shape(), expected.shape(), "{what}: shape");
-    for i in 0..found.nrows() {
-        for j in 0..found.ncols() {
-            close(
-                found[(i, j)],
-                expected[(i, j)],
-                tol,
-                &format!("{what}[{i},{j}]"),
-            );
-        }
-    }
-}
-
-fn close_complex(
-    found: &DMatrix<Complex<f64>>,
-    expected: &DMatrix<Complex<f64>>,
-    tol: f64,
-    what: &str,
-) {
-    assert_eq!(found.shape(), expected.shape(), "{what}: shape");
-    let gap = (found - expected)
-        .iter()
-        .fold(0.0_f64, |m, z| m.max(z.norm()));
-    assert!(gap <= tol, "{what}: largest gap {gap:e} > {tol:e}");
-}
+use common::*;
+use eom_core::Error;
+use eom_core::numeric::{LinearModel, Output, RayleighDamping};
+use nalgebra::{Complex, DMatrix, DVector, dmatrix, dvector};
 
 /// ω² of MEIR-3DOF-EIG (k = m = 1): roots of λ³ − 6λ² + 8λ − 1, by the trigonometric formula.
 fn chain_3dof_eigenvalues() -> [f64; 3] {
@@ -254,15 +215,15 @@ fn meir_ex712_state_space_and_complex_modes() {
     let y = modes.left_eigenvectors();
     let ac = a.map(|v| Complex::new(v, 0.0));
     let lambda = DMatrix::from_diagonal(modes.eigenvalues());
-    close_complex(
+    close_complex_matrix(
         &(y.transpose() * x),
         &DMatrix::identity(4, 4),
         1e-12,
         "Yᵀ X = I",
     );
-    close_complex(&(y.transpose() * &ac * x), &lambda, 1e-12, "Yᵀ A X = Λ");
-    close_complex(&(&ac * x), &(x * &lambda), 1e-12, "A X = X Λ");
-    close_complex(&(x * &lambda * y.transpose()), &ac, 1e-12, "A = X Λ Yᵀ");
+    close_complex_matrix(&(y.transpose() * &ac * x), &lambda, 1e-12, "Yᵀ A X = Λ");
+    close_complex_matrix(&(&ac * x), &(x * &lambda), 1e-12, "A X = X Λ");
+    close_complex_matrix(&(x * &lambda * y.transpose()), &ac, 1e-12, "A = X Λ Yᵀ");
     // Conjugate pairs: the partner vectors are exact conjugates.
     for k in [0, 2] {
         assert_eq!(x.column(k + 1), x.column(k).map(|z| z.conj()));
@@ -398,7 +359,7 @@ fn repeated_damped_modes_are_biorthonormalized() {
     let modes = model.complex_modes().unwrap_or_else(|e| panic!("{e}"));
     let x = modes.right_eigenvectors();
     let y = modes.left_eigenvectors();
-    close_complex(
+    close_complex_matrix(
         &(y.transpose() * x),
         &DMatrix::identity(4, 4),
         1e-12,
@@ -410,6 +371,6 @@ fn repeated_damped_modes_are_biorthonormalized() {
         .a()
         .map(|v| Complex::new(v, 0.0));
     let lambda = DMatrix::from_diagonal(modes.eigenvalues());
-    close_complex(&(x * &lambda * y.transpose()), &a, 1e-12, "A = X Λ Yᵀ");
+    close_complex_matrix(&(x * &lambda * y.transpose()), &a, 1e-12, "A = X Λ Yᵀ");
     let _ = DVector::<f64>::zeros(0);
 }

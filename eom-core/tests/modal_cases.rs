@@ -6,29 +6,11 @@
 // are compared as printed, not replaced by library constants.
 #![allow(clippy::needless_range_loop, clippy::approx_constant)]
 
-use eom::LinearModel;
-use eom::nalgebra::{DMatrix, DVector, dmatrix, dvector};
+mod common;
 
-fn close(found: f64, expected: f64, tol: f64, what: &str) {
-    assert!(
-        (found - expected).abs() <= tol,
-        "{what}: found {found:.16e}, expected {expected:.16e} (tolerance {tol:e})"
-    );
-}
-
-fn close_matrix(found: &DMatrix<f64>, expected: &DMatrix<f64>, tol: f64, what: &str) {
-    assert_eq!(found.shape(), expected.shape(), "{what}: shape");
-    for i in 0..found.nrows() {
-        for j in 0..found.ncols() {
-            close(
-                found[(i, j)],
-                expected[(i, j)],
-                tol,
-                &format!("{what}[{i},{j}]"),
-            );
-        }
-    }
-}
+use common::*;
+use eom_core::numeric::LinearModel;
+use nalgebra::{DMatrix, DVector, dmatrix, dvector};
 
 fn model(m: DMatrix<f64>, k: DMatrix<f64>) -> LinearModel {
     LinearModel::new(m, k).unwrap_or_else(|e| panic!("{e}"))
@@ -120,7 +102,7 @@ fn hatch12_tdof_eig_free_free_chain() {
     // The stiffness is singular: no flexibility matrix.
     assert!(matches!(
         model.flexibility(),
-        Err(eom::Error::SingularMatrix {
+        Err(eom_core::Error::SingularMatrix {
             matrix: "stiffness",
             ..
         })
