@@ -2,7 +2,7 @@
 //! gyroscopic, circulatory). The conventions are documented on [`ComplexModes`].
 use crate::Error;
 use crate::numeric::LinearModel;
-use crate::numeric::linalg::backend;
+use crate::numeric::linalg::{self, Lu};
 use crate::numeric::modal::RIGID_BODY_TOLERANCE;
 use crate::numeric::state_space::StateSpace;
 use nalgebra::{Complex, DMatrix, DVector};
@@ -72,7 +72,7 @@ impl StateSpace {
 
 fn decompose(a: &DMatrix<f64>) -> Result<ComplexModes, Error> {
     let size = a.nrows();
-    let eig = backend::general_eigen(a)?;
+    let eig = linalg::general_eigen(a)?;
     if let Some(bad) = eig
         .re
         .iter()
@@ -115,11 +115,16 @@ fn decompose(a: &DMatrix<f64>) -> Result<ComplexModes, Error> {
         let norm = x.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
         if norm > 0.0 {
             let largest = x.iter().fold(0.0_f64, |m, z| m.max(z.norm()));
-            let pivot = x
-                .iter()
-                .copied()
-                .find(|z| z.norm() >= (1.0 - 1e-8) * largest)
-                .unwrap_or(C64::new(1.0, 0.0));
+            // The first component within 1e-8 of the largest; the largest itself qualifies, so
+            // the pivot is nonzero (norm > 0).
+            let threshold = (1.0 - 1e-8) * largest;
+            let mut pivot = C64::new(0.0, 0.0);
+            for z in x.iter().rev() {
+                if z.norm() >= threshold {
+                    pivot = *z;
+                }
+            }
+            debug_assert!(pivot.norm() > 0.0);
             let phase = pivot.conj() / pivot.norm() / C64::new(norm, 0.0);
             for z in x.iter_mut() {
                 *z *= phase;
@@ -195,9 +200,11 @@ fn decompose(a: &DMatrix<f64>) -> Result<ComplexModes, Error> {
         let yg = DMatrix::from_fn(size, p, |i, k| left[(i, group[k])]);
         let s = yg.transpose() * &xg; // p × p
         // Y_g ← Y_g S⁻ᵀ, i.e. Y_gᵀ ← S⁻¹ Y_gᵀ.
-        let Some(solved) = s.lu().solve(&yg.transpose()) else {
+        let lu = Lu::factor(&s);
+        if lu.pivot_ratio() <= 0.0 {
             return Err(defective(group[0], f64::INFINITY));
-        };
+        }
+        let solved = lu.solve(&yg.transpose());
         for (k, &col) in group.iter().enumerate() {
             for i in 0..size {
                 left[(i, col)] = solved[(k, i)];
@@ -225,7 +232,10 @@ fn decompose(a: &DMatrix<f64>) -> Result<ComplexModes, Error> {
 fn rigid_body_count(a: &DMatrix<f64>) -> usize {
     let n = a.nrows() / 2;
     let block = a.view((n, 0), (n, n)).into_owned();
-    let sigma = block.singular_values();
+    // Only the error message uses the count: a failed decomposition counts nothing.
+    let Ok(sigma) = linalg::singular_values(&block) else {
+        return 0;
+    };
     let largest = sigma.max();
     sigma
         .iter()

@@ -1,7 +1,7 @@
 //! Viscous damping in modal terms. The conventions are documented on [`ModalDamping`].
 use crate::Error;
 use crate::numeric::LinearModel;
-use crate::numeric::linalg::backend;
+use crate::numeric::linalg;
 use crate::numeric::modal::{MassFactor, Modes, symmetrize};
 use nalgebra::{DMatrix, DVector};
 
@@ -32,7 +32,7 @@ impl LinearModel {
     pub fn proportional_damping_defect(&self) -> Result<f64, Error> {
         let factor = MassFactor::new(self)?;
         let mk = factor.solve(self.stiffness());
-        let s = backend::matmul(self.damping(), &mk);
+        let s = linalg::matmul(self.damping(), &mk);
         let scale = self.damping().norm() * mk.norm();
         if scale == 0.0 {
             return Ok(0.0);
@@ -62,11 +62,11 @@ impl LinearModel {
             let u = modes.mode_shapes().columns(cluster.start, cluster.len());
             let mut block = u.transpose() * self.damping() * u;
             symmetrize(&mut block);
-            let (_, q) = backend::symmetric_eigen(block)?;
+            let (_, q) = linalg::symmetric_eigen(block)?;
             modes.rotate_cluster(cluster, &q);
         }
         let u = modes.mode_shapes();
-        let mut modal_damping = backend::matmul_tn(u, &backend::matmul(self.damping(), u));
+        let mut modal_damping = linalg::matmul_tn(u, &linalg::matmul(self.damping(), u));
         symmetrize(&mut modal_damping);
         let defect = self.proportional_damping_defect()?;
         let proportional = self.is_proportionally_damped()?;
@@ -145,7 +145,7 @@ impl Modes {
     pub fn damping_matrix(&self, ratios: &DVector<f64>) -> Result<DMatrix<f64>, Error> {
         crate::numeric::modal::check_vector("damping ratio vector", ratios, self.len())?;
         let w = self.natural_frequencies();
-        let mu = backend::matmul(self.mass(), self.mode_shapes());
+        let mu = linalg::matmul(self.mass(), self.mode_shapes());
         let mut weighted = mu.clone();
         for r in 0..self.len() {
             let c = if w[r].is_nan() {
@@ -163,7 +163,7 @@ impl Modes {
             weighted.column_mut(r).scale_mut(c);
         }
         // C = (M U diag(c)) (M U)ᵀ
-        let mut damping = backend::matmul(&weighted, &mu.transpose());
+        let mut damping = linalg::matmul(&weighted, &mu.transpose());
         symmetrize(&mut damping);
         Ok(damping)
     }

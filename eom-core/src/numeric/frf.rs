@@ -2,6 +2,7 @@
 //! conventions are documented on [`FrequencyResponse`].
 use crate::Error;
 use crate::numeric::LinearModel;
+use crate::numeric::linalg::Lu;
 use crate::numeric::response::ModalSuperposition;
 use crate::numeric::response::types::{csv_field, write_row};
 use nalgebra::{Complex, DMatrix, DVector};
@@ -50,7 +51,7 @@ pub struct Extremum {
 /// H(ω) = Z(ω)⁻¹ B,   Z(ω) = K + H − ω² M + iω (C + G)      (receptance, q per u)
 /// ```
 ///
-/// computed directly (one complex LU per frequency, faer's blocked partial-pivoting LU) or by modal superposition for proportional
+/// computed directly (one complex LU per frequency) or by modal superposition for proportional
 /// damping, `H(ω) = Σ_r u_r u_rᵀ B / (ω_r² − ω² + iω c_r)` (a rigid-body mode gives
 /// `−u_r u_rᵀ B / ω²`). Mobility is `iω H` and accelerance `−ω² H`. The steady-state response
 /// to `Q(t) = Re(Q₀ e^{iωt})` is `q(t) = Re(X e^{iωt})` with `X = Z(ω)⁻¹ Q₀`.
@@ -211,17 +212,13 @@ pub fn dynamic_stiffness(model: &LinearModel, omega: f64) -> DMatrix<Complex<f64
     })
 }
 
-/// Solves `Z X = B` by faer's partially pivoted complex LU (blocked; far faster than an unblocked
-/// LU at a few hundred degrees of freedom). `None` when the solution is not finite (Z singular).
+/// Solves `Z X = B` by the complex LU of the linear-algebra layer. `None` when the solution is not
+/// finite (Z singular).
 fn solve_complex(
     z: &DMatrix<Complex<f64>>,
     b: &DMatrix<Complex<f64>>,
 ) -> Option<DMatrix<Complex<f64>>> {
-    use faer::linalg::solvers::Solve;
-    let zf = faer::Mat::<Complex<f64>>::from_fn(z.nrows(), z.ncols(), |i, j| z[(i, j)]);
-    let bf = faer::Mat::<Complex<f64>>::from_fn(b.nrows(), b.ncols(), |i, j| b[(i, j)]);
-    let x = zf.partial_piv_lu().solve(&bf);
-    let out = DMatrix::from_fn(b.nrows(), b.ncols(), |i, j| x[(i, j)]);
+    let out = Lu::factor(z).solve(b);
     out.iter()
         .all(|v| v.re.is_finite() && v.im.is_finite())
         .then_some(out)
@@ -249,10 +246,7 @@ pub fn frf_direct(
     let b = model.input_matrix().map(|v| Complex::new(v, 0.0));
     let mut values = Vec::with_capacity(omegas.len());
     for &w in omegas {
-        let h = dynamic_stiffness(model, w)
-            .lu()
-            .solve(&b)
-            .ok_or_else(|| singular_at(w))?;
+        let h = solve_complex(&dynamic_stiffness(model, w), &b).ok_or_else(|| singular_at(w))?;
         values.push(flatten(&h, kind.factor(w)));
     }
     Ok(FrequencyResponse {

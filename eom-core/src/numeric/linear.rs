@@ -1,5 +1,6 @@
 //! The linear model every solver works on, `M δq̈ + (C + G) δq̇ + (K + H) δq = B δu`. The
 //! conventions are documented on [`LinearModel`].
+use crate::numeric::linalg::Cholesky;
 use crate::{Error, Matrices, MatrixKind};
 use nalgebra::DMatrix;
 
@@ -29,12 +30,12 @@ impl LinearModel {
     /// [`LinearModelBuilder::build`].
     pub fn builder(mass: DMatrix<f64>, stiffness: DMatrix<f64>) -> LinearModelBuilder {
         LinearModelBuilder {
-            matrices: Matrices::default(),
+            mass,
+            stiffness,
+            others: Matrices::default(),
             coordinates: None,
             inputs: None,
         }
-        .matrix(MatrixKind::Mass, mass)
-        .matrix(MatrixKind::Stiffness, stiffness)
     }
 
     /// An undamped model `M q̈ + K q = 0` from plain matrices (validated as in
@@ -105,8 +106,12 @@ impl LinearModel {
 /// Builds a [`LinearModel`] from plain matrices, validating them.
 #[derive(Debug, Clone)]
 pub struct LinearModelBuilder {
-    /// The matrices given so far; `None` defaults to zero (B: n × 0).
-    matrices: Matrices<Option<DMatrix<f64>>>,
+    /// M and K, always given.
+    mass: DMatrix<f64>,
+    stiffness: DMatrix<f64>,
+    /// C, G, H and B as given so far (the M and K slots are unused); `None` defaults to zero
+    /// (B: n × 0).
+    others: Matrices<Option<DMatrix<f64>>>,
     coordinates: Option<Vec<String>>,
     inputs: Option<Vec<String>>,
 }
@@ -114,7 +119,11 @@ pub struct LinearModelBuilder {
 impl LinearModelBuilder {
     /// Sets the matrix of the given kind (replacing an earlier one).
     pub fn matrix(mut self, kind: MatrixKind, matrix: DMatrix<f64>) -> Self {
-        self.matrices[kind] = Some(matrix);
+        match kind {
+            MatrixKind::Mass => self.mass = matrix,
+            MatrixKind::Stiffness => self.stiffness = matrix,
+            _ => self.others[kind] = Some(matrix),
+        }
         self
     }
     /// Sets the (symmetric) damping matrix C.
@@ -149,11 +158,9 @@ impl LinearModelBuilder {
     /// G, H skew-symmetric (relative tolerance [`SYMMETRY_TOLERANCE`]); M positive definite
     /// (the error names the coordinate whose Cholesky pivot fails); names of the right count.
     pub fn build(self) -> Result<LinearModel, Error> {
-        let mut given = self.matrices;
-        // `LinearModel::builder` always sets M and K.
-        let mass = given[MatrixKind::Mass]
-            .take()
-            .unwrap_or_else(|| DMatrix::zeros(0, 0));
+        let mut given = self.others;
+        given[MatrixKind::Stiffness] = Some(self.stiffness);
+        let mass = self.mass;
         let n = mass.nrows();
         if mass.ncols() != n {
             return Err(Error::NotSquare {
@@ -293,42 +300,21 @@ pub(crate) fn check_symmetry(
     Ok(())
 }
 
-/// Cholesky `A = L Lᵀ` pivot by pivot; the first pivot `≤ ε·max|A_ii|` names its coordinate.
+/// `A = L Lᵀ` (the linear-algebra layer's Cholesky); the first pivot `≤ n ε max|A_ii|` names its
+/// coordinate (`coordinates` holds one name per row of A).
 pub(crate) fn check_positive_definite(
     matrix: &'static str,
     a: &DMatrix<f64>,
     coordinates: &[String],
 ) -> Result<(), Error> {
-    let n = a.nrows();
-    let scale = (0..n).map(|i| a[(i, i)].abs()).fold(0.0, f64::max);
-    let threshold = f64::EPSILON * n as f64 * scale;
-    let mut l = DMatrix::<f64>::zeros(n, n);
-    for j in 0..n {
-        let mut pivot = a[(j, j)];
-        for k in 0..j {
-            pivot -= l[(j, k)] * l[(j, k)];
-        }
-        if pivot <= threshold || n == 0 {
-            return Err(Error::NotPositiveDefinite {
-                matrix,
-                coordinate: coordinates
-                    .get(j)
-                    .cloned()
-                    .unwrap_or_else(|| format!("q{}", j + 1)),
-                pivot,
-            });
-        }
-        let d = pivot.sqrt();
-        l[(j, j)] = d;
-        for i in (j + 1)..n {
-            let mut s = a[(i, j)];
-            for k in 0..j {
-                s -= l[(i, k)] * l[(j, k)];
-            }
-            l[(i, j)] = s / d;
-        }
+    match Cholesky::factor(a) {
+        Ok(_) => Ok(()),
+        Err(failure) => Err(Error::NotPositiveDefinite {
+            matrix,
+            coordinate: coordinates[failure.index].clone(),
+            pivot: failure.pivot,
+        }),
     }
-    Ok(())
 }
 
 #[cfg(test)]

@@ -2,7 +2,7 @@
 //! The conventions are documented on [`Modes`].
 use crate::Error;
 use crate::numeric::LinearModel;
-use crate::numeric::linalg::backend;
+use crate::numeric::linalg::{self, Cholesky, Lu};
 use nalgebra::{DMatrix, DVector};
 use std::ops::Range;
 
@@ -66,7 +66,7 @@ impl LinearModel {
         let n = self.dof();
         let factor = MassFactor::new(self)?;
         let a = factor.weighted_lower(self.stiffness());
-        let (mut eigenvalues, v) = backend::symmetric_eigen(a)?;
+        let (mut eigenvalues, v) = linalg::symmetric_eigen(a)?;
         check_finite_result("symmetric eigensolver", eigenvalues.as_slice(), n)?;
         let mut shapes = factor.back_transform(v);
         check_finite_result("symmetric eigensolver", shapes.as_slice(), n)?;
@@ -133,7 +133,7 @@ impl LinearModel {
     /// coordinate i under a unit force on coordinate j), symmetric by Maxwell's reciprocity.
     ///
     /// Errors: [`Error::SingularMatrix`] when K is singular, i.e. when the smallest pivot of its
-    /// fully pivoted LU factorization is at most [`RIGID_BODY_TOLERANCE`] times the largest
+    /// partially pivoted LU factorization is at most [`RIGID_BODY_TOLERANCE`] times the largest
     /// (a model with rigid-body modes has no flexibility matrix).
     pub fn flexibility(&self) -> Result<DMatrix<f64>, Error> {
         let k = self.stiffness();
@@ -141,24 +141,15 @@ impl LinearModel {
         if n == 0 {
             return Ok(DMatrix::zeros(0, 0));
         }
-        let lu = k.clone().full_piv_lu();
-        let pivots = lu.u().diagonal().abs();
-        let (smallest, largest) = (pivots.min(), pivots.max());
-        let relative_pivot = if largest > 0.0 {
-            smallest / largest
-        } else {
-            0.0
-        };
+        let lu = Lu::factor(k);
+        let relative_pivot = lu.pivot_ratio();
         if relative_pivot <= RIGID_BODY_TOLERANCE {
             return Err(Error::SingularMatrix {
                 matrix: "stiffness",
                 relative_pivot,
             });
         }
-        let mut inverse = lu.try_inverse().ok_or(Error::SingularMatrix {
-            matrix: "stiffness",
-            relative_pivot,
-        })?;
+        let mut inverse = lu.inverse();
         symmetrize(&mut inverse);
         Ok(inverse)
     }
@@ -320,7 +311,7 @@ pub(crate) enum MassFactor {
     /// `M = diag(d)²`: the square roots of the diagonal.
     Diagonal(DVector<f64>),
     /// `M = L Lᵀ`.
-    Dense(DMatrix<f64>),
+    Dense(Cholesky),
 }
 
 impl MassFactor {
@@ -329,13 +320,10 @@ impl MassFactor {
         let m = model.mass();
         let n = m.nrows();
         let diagonal = (0..n).all(|j| (0..n).all(|i| i == j || m[(i, j)] == 0.0));
+        // The model's coordinate names are one per row of M (checked by the builder).
         let not_pd = |index: usize, pivot: f64| Error::NotPositiveDefinite {
             matrix: "mass",
-            coordinate: model
-                .coordinates()
-                .get(index)
-                .cloned()
-                .unwrap_or_else(|| format!("q{}", index + 1)),
+            coordinate: model.coordinates()[index].clone(),
             pivot,
         };
         if diagonal {
@@ -345,16 +333,16 @@ impl MassFactor {
             }
             return Ok(MassFactor::Diagonal(d.map(f64::sqrt)));
         }
-        backend::cholesky(m)
+        Cholesky::factor(m)
             .map(MassFactor::Dense)
-            .map_err(|i| not_pd(i, f64::NAN))
+            .map_err(|p| not_pd(p.index, p.pivot))
     }
 
     /// `L` as a matrix.
     pub(crate) fn lower(&self) -> DMatrix<f64> {
         match self {
             MassFactor::Diagonal(d) => DMatrix::from_diagonal(d),
-            MassFactor::Dense(l) => l.clone(),
+            MassFactor::Dense(l) => l.lower().clone(),
         }
     }
 
@@ -380,7 +368,7 @@ impl MassFactor {
             }
             MassFactor::Dense(l) => {
                 let mut y = x.clone();
-                backend::reduce_to_standard(l, &mut y); // lower triangle: L⁻¹ X L⁻ᵀ
+                l.reduce_to_standard(&mut y); // lower triangle: L⁻¹ X L⁻ᵀ
                 return y;
             }
         };
@@ -399,7 +387,7 @@ impl MassFactor {
                     }
                 }
             }
-            MassFactor::Dense(l) => backend::solve_lower_transpose_in_place(l, &mut v),
+            MassFactor::Dense(l) => l.solve_lower_transpose_in_place(&mut v),
         }
         v
     }
@@ -412,8 +400,7 @@ impl MassFactor {
             }
             MassFactor::Dense(l) => {
                 let mut y = x.clone();
-                backend::solve_lower_in_place(l, &mut y);
-                backend::solve_lower_transpose_in_place(l, &mut y);
+                l.solve_in_place(&mut y);
                 y
             }
         }

@@ -2,6 +2,7 @@
 //! rigid-body modes. The conventions are documented on [`RigidBodyReduction`].
 use crate::Error;
 use crate::numeric::LinearModel;
+use crate::numeric::linalg::Lu;
 use crate::numeric::modal::symmetrize;
 use nalgebra::{DMatrix, DVector};
 
@@ -86,10 +87,15 @@ impl LinearModel {
         // q_e = −P_e⁻¹ P_k q_k.
         let pe = DMatrix::from_fn(r, r, |i, j| p[(i, eliminated[j])]);
         let pk = DMatrix::from_fn(r, retained.len(), |i, j| p[(i, retained[j])]);
-        let solved = pe.lu().solve(&pk).ok_or(Error::SingularMatrix {
-            matrix: "rigid-body momentum",
-            relative_pivot: 0.0,
-        })?;
+        let lu = Lu::factor(&pe);
+        let relative_pivot = lu.pivot_ratio();
+        if relative_pivot <= 0.0 {
+            return Err(Error::SingularMatrix {
+                matrix: "rigid-body momentum",
+                relative_pivot,
+            });
+        }
+        let solved = lu.solve(&pk);
         let mut constraint = DMatrix::<f64>::zeros(n, retained.len());
         for (col, &i) in retained.iter().enumerate() {
             constraint[(i, col)] = 1.0;

@@ -7,6 +7,7 @@
 //! ```
 
 use crate::Error;
+use crate::numeric::linalg::Lu;
 use nalgebra::DMatrix;
 
 /// Padé [13/13] coefficients b₀…b₁₃.
@@ -84,12 +85,15 @@ pub fn expm(a: &DMatrix<f64>) -> Result<DMatrix<f64>, Error> {
         + &x4 * b[4]
         + &x2 * b[2]
         + &id * b[0];
-    let lu = (&v - &u).lu();
-    let mut r = lu.solve(&(&v + &u)).ok_or(Error::NoConvergence {
-        method: "Padé approximant of the matrix exponential (singular denominator)",
-        iterations: 0,
-        residual: f64::NAN,
-    })?;
+    let lu = Lu::factor(&(&v - &u));
+    if lu.pivot_ratio() <= 0.0 {
+        return Err(Error::NoConvergence {
+            method: "Padé approximant of the matrix exponential (singular denominator)",
+            iterations: 0,
+            residual: f64::NAN,
+        });
+    }
+    let mut r = lu.solve(&(&v + &u));
     for _ in 0..s {
         r = &r * &r;
     }

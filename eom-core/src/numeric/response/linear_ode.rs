@@ -10,6 +10,7 @@ use super::dopri::DormandPrince;
 use super::types::TimeResponse;
 use crate::Error;
 use crate::numeric::LinearModel;
+use crate::numeric::modal::MassFactor;
 use nalgebra::DMatrix;
 
 /// Row-major copies of `M⁻¹(K + H)`, `M⁻¹(C + G)` and `M⁻¹B`, for a tight right-hand side.
@@ -24,15 +25,7 @@ pub(crate) struct FirstOrderForm {
 impl FirstOrderForm {
     pub(crate) fn new(model: &LinearModel) -> Result<Self, Error> {
         let n = model.dof();
-        let chol = model
-            .mass()
-            .clone()
-            .cholesky()
-            .ok_or_else(|| Error::NotPositiveDefinite {
-                matrix: "mass",
-                coordinate: model.coordinates().first().cloned().unwrap_or_default(),
-                pivot: 0.0,
-            })?;
+        let chol = MassFactor::new(model)?;
         let row_major = |m: &DMatrix<f64>| -> Vec<f64> { m.transpose().as_slice().to_vec() };
         let stiffness = chol.solve(&model.displacement_matrix());
         let damping = chol.solve(&model.velocity_matrix());

@@ -4,6 +4,8 @@ use super::linear_ode::check_len;
 use super::types::TimeResponse;
 use crate::Error;
 use crate::numeric::LinearModel;
+use crate::numeric::linalg::Lu;
+use crate::numeric::modal::MassFactor;
 use nalgebra::{DMatrix, DVector};
 
 /// The parameters (α, γ, β) of a Newmark-family scheme.
@@ -113,22 +115,25 @@ impl Newmark {
         let r = b.ncols();
         let effective: DMatrix<f64> =
             m + (&dmat * (gamma * h) + &smat * (beta * h * h)) * (1.0 + alpha);
-        let lu = effective.lu();
-        let singular = || Error::NotPositiveDefinite {
-            matrix: "Newmark effective",
-            coordinate: model.coordinates().first().cloned().unwrap_or_default(),
-            pivot: 0.0,
-        };
+        let lu = Lu::factor(&effective);
+        let relative_pivot = lu.pivot_ratio();
+        if relative_pivot <= 0.0 {
+            return Err(Error::SingularMatrix {
+                matrix: "Newmark effective M + (1 + α)(γh(C + G) + βh²(K + H))",
+                relative_pivot,
+            });
+        }
         let mut u = vec![0.0; r];
         input(0.0, &mut u);
         let mut force = b * DVector::from_column_slice(&u);
         let mut d = DVector::from_column_slice(q0);
         let mut v = DVector::from_column_slice(dq0);
-        let mut a = m
-            .clone()
-            .cholesky()
-            .ok_or_else(singular)?
-            .solve(&(&force - &dmat * &v - &smat * &d));
+        let initial_force = &force - &dmat * &v - &smat * &d;
+        let mut a = DVector::from_column_slice(
+            MassFactor::new(model)?
+                .solve(&DMatrix::from_column_slice(n, 1, initial_force.as_slice()))
+                .as_slice(),
+        );
         let mut out = TimeResponse {
             coordinates: model.coordinates().to_vec(),
             times: Vec::with_capacity(steps + 1),
@@ -149,7 +154,7 @@ impl Newmark {
                 - &force * alpha
                 - (&dmat * &v_pred + &smat * &d_pred) * (1.0 + alpha)
                 + (&dmat * &v + &smat * &d) * alpha;
-            let a_next = lu.solve(&rhs).ok_or_else(singular)?;
+            let a_next = lu.solve_vector(&rhs);
             d = d_pred + &a_next * (beta * h * h);
             v = v_pred + &a_next * (gamma * h);
             a = a_next;
