@@ -7,7 +7,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use eom::nalgebra::{DMatrix, DVector};
-use eom::{DormandPrince, FrfKind, LinearModel, frf_direct, frf_modal};
+use eom::{DormandPrince, FrfKind, LinearModel, frf_direct};
 use eom::{Hold, ModalStepper, ModalSuperposition};
 use std::hint::black_box;
 
@@ -76,14 +76,9 @@ fn benches(c: &mut Criterion) {
     let modes = ModalSuperposition::new(&chain50).expect("proportional");
     c.bench_function("frf_modal_chain50_100_freqs", |bench| {
         bench.iter(|| {
-            frf_modal(
-                &modes,
-                chain50.input_matrix(),
-                chain50.inputs(),
-                black_box(&omegas),
-                FrfKind::Receptance,
-            )
-            .expect("frf")
+            modes
+                .frequency_response(black_box(&omegas), FrfKind::Receptance)
+                .expect("frf")
         })
     });
 }

@@ -9,7 +9,7 @@
 
 use eom::nalgebra::{DMatrix, DVector};
 use eom::{DormandPrince, FrfKind, LinearModel, frf_direct, frf_modal};
-use eom::{Hold, ModalStepper, ModalSuperposition, simulate_exact};
+use eom::{Hold, ModalStepper, simulate_exact};
 use std::time::Instant;
 
 fn damped_chain3() -> LinearModel {
@@ -186,17 +186,7 @@ fn main() {
         std::hint::black_box(frf_direct(&model, &omegas, FrfKind::Receptance).expect("frf"));
     });
     let modal = time(3, || {
-        let ms = ModalSuperposition::new(&model).expect("proportional damping");
-        std::hint::black_box(
-            frf_modal(
-                &ms,
-                model.input_matrix(),
-                model.inputs(),
-                &omegas,
-                FrfKind::Receptance,
-            )
-            .expect("frf"),
-        );
+        std::hint::black_box(frf_modal(&model, &omegas, FrfKind::Receptance).expect("frf"));
     });
     out.push(format!("\"frf_chain200\": {{\"frequencies\": 1000, \"direct_s\": {direct:e}, \"modal_s\": {modal:e}}}"));
     println!("{{{}}}", out.join(", "));

@@ -153,9 +153,8 @@ pub fn run(out: &Path) -> BoxResult<Report> {
 
     let modal = ModalSuperposition::new(&model)?;
     let step = [Load::step(FORCE)];
-    let fp = xn.transpose() * DVector::from_column_slice(&FORCE);
-    let zp0 = xn.transpose() * undamped.mass() * DVector::from_column_slice(&Z0);
-    let dzp0 = xn.transpose() * undamped.mass() * DVector::from_column_slice(&V0);
+    let fp = modal.modal_load(&step[0])?;
+    let (zp0, dzp0) = modal.modal_initial_conditions(&Z0, &V0)?;
     println!(
         "Loads: F = {} (step), z(0) = {}, ż(0) = {}",
         fmt_vec(&FORCE, 0),

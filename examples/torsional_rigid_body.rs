@@ -148,7 +148,7 @@ pub fn run(out: &Path) -> BoxResult<Report> {
     let response = ModalSuperposition::new(&model)?.response(
         &[0.0; 3],
         &[0.0; 3],
-        &[Load::step([TORQUE, 0.0, 0.0])],
+        &[Load::step([TORQUE])],
         &times,
     )?;
     let rigid: Vec<f64> = times

@@ -13,6 +13,7 @@ pub use eom_core::symbolic::SymbolicText;
 pub use eom_core::{Error, Matrices, MatrixKind};
 
 // ── The linear model and its modes ──────────────────────────────────────────────────────────
+pub use eom_core::numeric::flexibility;
 pub use eom_core::numeric::{
     CLUSTER_TOLERANCE, CONDITION_LIMIT, ComplexModes, LinearModel, LinearModelBuilder,
     ModalDamping, Modes, Output, PROPORTIONAL_DAMPING_TOLERANCE, REPEATED_FREQUENCY_TOLERANCE,
@@ -21,6 +22,7 @@ pub use eom_core::numeric::{
 };
 
 // ── Time response ───────────────────────────────────────────────────────────────────────────
+pub use eom_core::numeric::LoadTarget;
 pub use eom_core::numeric::{
     Direction, Discretization, DormandPrince, ErrorNorm, Event, EventHit, Hold, Load, LoadShape,
     ModalContributions, ModalStepper, ModalSuperposition, Newmark, NewmarkScheme, OdeSolution,

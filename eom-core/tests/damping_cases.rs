@@ -48,7 +48,15 @@ fn meir_propdamp_rayleigh_damping_on_the_3dof_chain() {
         1e-15,
         "C = αM + βK",
     );
-    let model = build(undamped.mass().clone(), c, undamped.stiffness().clone());
+    let model = undamped
+        .with_rayleigh_damping(rayleigh)
+        .unwrap_or_else(|e| panic!("{e}"));
+    close_matrix(
+        model.damping(),
+        &c,
+        0.0,
+        "with_rayleigh_damping sets C = αM + βK",
+    );
     assert!(
         model
             .is_proportionally_damped()

@@ -9,7 +9,7 @@
 mod common;
 
 use common::*;
-use eom_core::numeric::LinearModel;
+use eom_core::numeric::{LinearModel, flexibility};
 use nalgebra::{DMatrix, DVector, dmatrix, dvector};
 
 fn model(m: DMatrix<f64>, k: DMatrix<f64>) -> LinearModel {
@@ -263,8 +263,8 @@ fn meir_3dof_rayleigh_quotient() {
 fn meir_flex_3chain_flexibility() {
     let (k1, k2, k3) = (1.0, 2.0, 4.0);
     let k = dmatrix![k1 + k2, -k2, 0.0; -k2, k2 + k3, -k3; 0.0, -k3, k3];
-    let model = model(DMatrix::identity(3, 3), k.clone());
-    let a = model.flexibility().unwrap_or_else(|e| panic!("{e}"));
+    // The flexibility needs only K.
+    let a = flexibility(&k).unwrap_or_else(|e| panic!("{e}"));
     let (a1, a2, a3) = (
         1.0 / k1,
         1.0 / k1 + 1.0 / k2,

@@ -53,14 +53,7 @@ fn meir_3dof_frf_undamped_receptance_equals_the_modal_sum() {
             }
         }
     }
-    let by_modes = frf_modal(
-        &ModalSuperposition::new(&model).unwrap(),
-        model.input_matrix(),
-        model.inputs(),
-        &omegas,
-        FrfKind::Receptance,
-    )
-    .unwrap();
+    let by_modes = frf_modal(&model, &omegas, FrfKind::Receptance).unwrap();
     for kk in 0..3 {
         for i in 0..3 {
             for j in 0..3 {
@@ -84,14 +77,7 @@ fn hatch12_tdof_frf_with_modal_damping_and_a_rigid_mode() {
     let w = [0.0, 1.0, 3f64.sqrt()];
     let omegas = [0.5, 1.0, 1.5, 2.0];
     let direct = frf_direct(&model, &omegas, FrfKind::Receptance).unwrap();
-    let modal = frf_modal(
-        &ModalSuperposition::new(&model).unwrap(),
-        model.input_matrix(),
-        model.inputs(),
-        &omegas,
-        FrfKind::Receptance,
-    )
-    .unwrap();
+    let modal = frf_modal(&model, &omegas, FrfKind::Receptance).unwrap();
     for (kk, &om) in omegas.iter().enumerate() {
         for i in 0..3 {
             // Unit force on mass 1: H11, H21, H31.

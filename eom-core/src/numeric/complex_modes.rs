@@ -2,10 +2,12 @@
 //! gyroscopic, circulatory). The conventions are documented on [`ComplexModes`].
 use crate::Error;
 use crate::numeric::LinearModel;
+use crate::numeric::display;
 use crate::numeric::linalg::{self, Lu};
 use crate::numeric::modal::RIGID_BODY_TOLERANCE;
 use crate::numeric::state_space::StateSpace;
 use nalgebra::{Complex, DMatrix, DVector};
+use std::fmt;
 
 /// Relative distance under which eigenvalues are treated as one cluster when the left vectors
 /// are biorthonormalized: `|λ_i − λ_j| ≤ CLUSTER_TOLERANCE · max_k |λ_k|`.
@@ -55,6 +57,23 @@ pub struct ComplexModes {
 
 impl LinearModel {
     /// The complex modes of the state-space form (see [`ComplexModes`]).
+    ///
+    /// ```
+    /// use eom_core::numeric::LinearModel;
+    /// use nalgebra::dmatrix;
+    /// // m = 1, c = 0.2, k = 4: λ = −ζω ± iω√(1 − ζ²) with ω = 2, ζ = 0.05.
+    /// let modes = LinearModel::builder(dmatrix![1.0], dmatrix![4.0])
+    ///     .damping(dmatrix![0.2])
+    ///     .build()?
+    ///     .complex_modes()?;
+    /// assert!((modes.natural_frequencies()[0] - 2.0).abs() < 1e-14);
+    /// assert!((modes.damping_ratios()[0] - 0.05).abs() < 1e-14);
+    /// assert!(modes.damped_frequencies()[0] > 0.0); // the positive member of the pair first
+    /// # Ok::<(), eom_core::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// Those of [`LinearModel::state_space`] and [`StateSpace::complex_modes`].
     pub fn complex_modes(&self) -> Result<ComplexModes, Error> {
         self.state_space()?.complex_modes()
     }
@@ -63,8 +82,9 @@ impl LinearModel {
 impl StateSpace {
     /// Solves `A x = λ x`, `yᵀ A = λ yᵀ` with `Yᵀ X = I` (see [`ComplexModes`]).
     ///
-    /// Errors: [`Error::DefectiveStateMatrix`] for a defective A, [`Error::NoConvergence`] if
-    /// the eigensolver fails.
+    /// # Errors
+    /// [`Error::DefectiveStateMatrix`] for a defective A (an undamped rigid-body mode, a
+    /// critically damped mode), [`Error::NoConvergence`] if the eigensolver fails.
     pub fn complex_modes(&self) -> Result<ComplexModes, Error> {
         decompose(self.a())
     }
@@ -241,6 +261,48 @@ fn rigid_body_count(a: &DMatrix<f64>) -> usize {
         .iter()
         .filter(|s| **s <= RIGID_BODY_TOLERANCE * largest)
         .count()
+}
+
+impl fmt::Display for ComplexModes {
+    /// A table of the eigenvalues λ with |λ|, the damping ratio ζ and the condition number κ,
+    /// to the formatter's precision in significant digits (6 by default).
+    ///
+    /// ```
+    /// use eom_core::numeric::LinearModel;
+    /// use nalgebra::dmatrix;
+    /// // m = 1, c = 0.2, k = 1: λ = −0.1 ± 0.994987i.
+    /// let modes = LinearModel::builder(dmatrix![1.0], dmatrix![1.0])
+    ///     .damping(dmatrix![0.2])
+    ///     .build()?
+    ///     .complex_modes()?;
+    /// let text = modes.to_string();
+    /// assert!(text.starts_with("Complex modes: 2 eigenvalues"));
+    /// assert!(text.contains("-0.1 + 0.994987i") && text.contains("-0.1 - 0.994987i"));
+    /// # Ok::<(), eom_core::Error>(())
+    /// ```
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let digits = display::digits(f);
+        writeln!(
+            f,
+            "Complex modes: {} of the state matrix (A x = λ x, Yᵀ X = I)",
+            display::count(self.len(), "eigenvalue", "eigenvalues")
+        )?;
+        let w = self.natural_frequencies();
+        let zeta = self.damping_ratios();
+        let rows: Vec<(String, Vec<String>)> = (0..self.len())
+            .map(|r| {
+                let cells = vec![
+                    display::complex(self.eigenvalues[r], digits),
+                    display::number(w[r], digits),
+                    display::number(zeta[r], digits),
+                    display::number(self.conditions[r], digits.min(3)),
+                ];
+                (format!("{}", r + 1), cells)
+            })
+            .collect();
+        let header = ["λ (1/s)", "|λ| (rad/s)", "ζ", "κ"].map(String::from);
+        display::table(f, &header, &rows)
+    }
 }
 
 impl ComplexModes {

@@ -1,5 +1,6 @@
 //! Viscous damping in modal terms. The conventions are documented on [`ModalDamping`].
 use crate::Error;
+use crate::MatrixKind;
 use crate::numeric::LinearModel;
 use crate::numeric::linalg;
 use crate::numeric::modal::{MassFactor, Modes, symmetrize};
@@ -18,6 +19,21 @@ pub const PROPORTIONAL_DAMPING_TOLERANCE: f64 = 1e-10;
 /// - Modal damping: `Uᵀ C U`, whose diagonal is `2 ζ_r ω_r` for mass-normalized shapes.
 /// - Rayleigh damping `C = α M + β K`, with `ζ(ω) = α / (2ω) + β ω / 2`.
 /// - Modal damping matrix from chosen ratios: `C = M U diag(2 ζ_r ω_r) Uᵀ M`.
+///
+/// ```
+/// use eom_core::numeric::LinearModel;
+/// use nalgebra::dmatrix;
+/// // Rayleigh damping C = 0.1 M + 0.02 K is proportional: Uᵀ C U = diag(α + β ω_r²).
+/// let (m, k) = (dmatrix![1.0, 0.0; 0.0, 1.0], dmatrix![2.0, -1.0; -1.0, 2.0]);
+/// let model = LinearModel::builder(m.clone(), k.clone())
+///     .damping(&m * 0.1 + &k * 0.02)
+///     .build()?;
+/// let modal = model.modal_damping()?;
+/// assert!(modal.is_proportional());
+/// let zeta = modal.damping_ratios(); // ζ = α/(2ω) + βω/2, ω = 1 and √3
+/// assert!((zeta[0] - (0.1 / 2.0 + 0.02 / 2.0)).abs() < 1e-14);
+/// # Ok::<(), eom_core::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModalDamping {
     modes: Modes,
@@ -29,6 +45,21 @@ pub struct ModalDamping {
 impl LinearModel {
     /// The relative asymmetry of `S = C M⁻¹ K`: `‖S − Sᵀ‖_F / (‖C‖_F ‖M⁻¹ K‖_F)` (0 when C or K
     /// vanishes). Zero in exact arithmetic exactly for classically (proportionally) damped models.
+    ///
+    /// ```
+    /// use eom_core::numeric::LinearModel;
+    /// use nalgebra::dmatrix;
+    /// // One damper on mass 1 only: C M⁻¹ K = [[2, −1], [0, 0]] is not symmetric.
+    /// let model = LinearModel::builder(dmatrix![1.0, 0.0; 0.0, 1.0], dmatrix![2.0, -1.0; -1.0, 2.0])
+    ///     .damping(dmatrix![1.0, 0.0; 0.0, 0.0])
+    ///     .build()?;
+    /// assert!(model.proportional_damping_defect()? > 0.1);
+    /// assert!(!model.is_proportionally_damped()?);
+    /// # Ok::<(), eom_core::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::NotPositiveDefinite`] if M cannot be factored (a validated model's can).
     pub fn proportional_damping_defect(&self) -> Result<f64, Error> {
         let factor = MassFactor::new(self)?;
         let mk = factor.solve(self.stiffness());
@@ -41,7 +72,11 @@ impl LinearModel {
     }
 
     /// True when the model has classical normal modes: G = 0, H = 0 and `C M⁻¹ K` symmetric
-    /// within [`PROPORTIONAL_DAMPING_TOLERANCE`] (Caughey's condition).
+    /// within [`PROPORTIONAL_DAMPING_TOLERANCE`] (Caughey's condition); see the example of
+    /// [`proportional_damping_defect`](Self::proportional_damping_defect).
+    ///
+    /// # Errors
+    /// Those of [`proportional_damping_defect`](Self::proportional_damping_defect).
     pub fn is_proportionally_damped(&self) -> Result<bool, Error> {
         let skew_free = self.gyroscopic().iter().all(|x| *x == 0.0)
             && self.circulatory().iter().all(|x| *x == 0.0);
@@ -52,7 +87,11 @@ impl LinearModel {
     ///
     /// Inside each cluster of repeated frequencies the shapes are rotated (an orthogonal change
     /// of basis, which keeps them mass-normalized modes) so that `Uᵀ C U` is diagonal there
-    /// too; for a proportionally damped model the whole `Uᵀ C U` is then diagonal.
+    /// too; for a proportionally damped model the whole `Uᵀ C U` is then diagonal. See
+    /// [`ModalDamping`] for an example.
+    ///
+    /// # Errors
+    /// Those of [`LinearModel::modes`].
     pub fn modal_damping(&self) -> Result<ModalDamping, Error> {
         let mut modes = self.modes()?;
         for cluster in modes.clusters() {
@@ -78,18 +117,69 @@ impl LinearModel {
         })
     }
 
+    /// The same model (M, G, K, H, B and the names) with the damping matrix C replaced.
+    ///
+    /// # Errors
+    /// Those of [`LinearModelBuilder::build`](crate::numeric::LinearModelBuilder::build) for
+    /// the new C: not n × n, a non-finite entry, or not symmetric.
+    ///
+    /// ```
+    /// use eom_core::numeric::LinearModel;
+    /// use nalgebra::dmatrix;
+    /// let undamped = LinearModel::new(dmatrix![1.0], dmatrix![4.0])?;
+    /// let damped = undamped.with_damping(dmatrix![0.4])?; // c = 2 ζ ω m with ζ = 0.1
+    /// assert!((damped.modal_damping()?.damping_ratios()[0] - 0.1).abs() < 1e-15);
+    /// # Ok::<(), eom_core::Error>(())
+    /// ```
+    pub fn with_damping(&self, damping: DMatrix<f64>) -> Result<LinearModel, Error> {
+        self.with_matrix(MatrixKind::Damping, damping)
+    }
+
+    /// The same model with Rayleigh damping `C = α M + β K`
+    /// (see [`RayleighDamping`], e.g. from [`RayleighDamping::from_two_modes`]).
+    ///
+    /// # Errors
+    /// [`Error::NonFiniteValue`] when α or β is not finite.
+    ///
+    /// ```
+    /// use eom_core::numeric::{LinearModel, RayleighDamping};
+    /// use nalgebra::dmatrix;
+    /// let undamped = LinearModel::new(dmatrix![1.0, 0.0; 0.0, 1.0], dmatrix![2.0, -1.0; -1.0, 2.0])?;
+    /// // 2 % at ω = 1 and 5 % at ω = √3 (the two modes).
+    /// let rayleigh = RayleighDamping::from_two_modes((1.0, 0.02), (3f64.sqrt(), 0.05))?;
+    /// let zeta = undamped.with_rayleigh_damping(rayleigh)?.modal_damping()?.damping_ratios();
+    /// assert!((zeta[0] - 0.02).abs() < 1e-14 && (zeta[1] - 0.05).abs() < 1e-14);
+    /// # Ok::<(), eom_core::Error>(())
+    /// ```
+    pub fn with_rayleigh_damping(&self, rayleigh: RayleighDamping) -> Result<LinearModel, Error> {
+        for (name, value) in [("α", rayleigh.alpha), ("β", rayleigh.beta)] {
+            if !value.is_finite() {
+                return Err(Error::NonFiniteValue {
+                    name: format!("the Rayleigh coefficient {name}"),
+                    value,
+                });
+            }
+        }
+        self.with_damping(rayleigh.damping_matrix(self))
+    }
+
     /// The same model with the modal damping matrix `C = M U diag(2 ζ_r ω_r) Uᵀ M` built from
     /// one damping ratio per undamped mode (see [`Modes::damping_matrix`]).
+    ///
+    /// ```
+    /// use eom_core::numeric::LinearModel;
+    /// use nalgebra::{dmatrix, dvector};
+    /// let undamped = LinearModel::new(dmatrix![1.0, 0.0; 0.0, 1.0], dmatrix![2.0, -1.0; -1.0, 2.0])?;
+    /// let damped = undamped.with_modal_damping(&dvector![0.01, 0.03])?;
+    /// let zeta = damped.modal_damping()?.damping_ratios();
+    /// assert!((zeta[1] - 0.03).abs() < 1e-14);
+    /// # Ok::<(), eom_core::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// Those of [`LinearModel::modes`] and [`Modes::damping_matrix`].
     pub fn with_modal_damping(&self, ratios: &DVector<f64>) -> Result<LinearModel, Error> {
-        let damping = self.modes()?.damping_matrix(ratios)?;
-        LinearModel::builder(self.mass().clone(), self.stiffness().clone())
-            .damping(damping)
-            .gyroscopic(self.gyroscopic().clone())
-            .circulatory(self.circulatory().clone())
-            .input_matrix(self.input_matrix().clone())
-            .coordinates(self.coordinates().to_vec())
-            .inputs(self.inputs().to_vec())
-            .build()
+        self.with_damping(self.modes()?.damping_matrix(ratios)?)
     }
 }
 
@@ -140,7 +230,19 @@ impl Modes {
     /// (`Uᵀ C U = diag(2 ζ_r ω_r)` since `Uᵀ M U = I`). Rigid-body modes contribute nothing
     /// (ω = 0).
     ///
-    /// Errors: wrong length, non-finite ratios, or a nonzero ratio for an unstable mode (which
+    /// ```
+    /// use eom_core::numeric::LinearModel;
+    /// use nalgebra::{dmatrix, dvector};
+    /// // m = 1, k = 4 (ω = 2), ζ = 0.1: c = 2 ζ ω m = 0.4.
+    /// let modes = LinearModel::new(dmatrix![1.0], dmatrix![4.0])?.modes()?;
+    /// let c = modes.damping_matrix(&dvector![0.1])?;
+    /// assert!((c[(0, 0)] - 0.4).abs() < 1e-15);
+    /// # Ok::<(), eom_core::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] or [`Error::NonFinite`] for ratios that are not one finite
+    /// number per mode, [`Error::InvalidArgument`] for a nonzero ratio of an unstable mode (which
     /// has no ω).
     pub fn damping_matrix(&self, ratios: &DVector<f64>) -> Result<DMatrix<f64>, Error> {
         crate::numeric::modal::check_vector("damping ratio vector", ratios, self.len())?;
@@ -169,7 +271,16 @@ impl Modes {
     }
 }
 
-/// Rayleigh (proportional) damping `C = α M + β K`: `ζ(ω) = α / (2ω) + β ω / 2`.
+/// Rayleigh (proportional) damping `C = α M + β K`: `ζ(ω) = α / (2ω) + β ω / 2`. Apply it with
+/// [`LinearModel::with_rayleigh_damping`].
+///
+/// ```
+/// use eom_core::numeric::RayleighDamping;
+/// let rayleigh = RayleighDamping::from_two_modes((2.0, 0.03), (7.0, 0.05))?;
+/// assert!((rayleigh.damping_ratio(2.0) - 0.03).abs() < 1e-15);
+/// assert!((rayleigh.damping_ratio(7.0) - 0.05).abs() < 1e-15);
+/// # Ok::<(), eom_core::Error>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RayleighDamping {
     /// The mass coefficient α (1/s).
@@ -183,7 +294,9 @@ impl RayleighDamping {
     /// `α / (2ω_i) + β ω_i / 2 = ζ_i`, i.e.
     /// `α = 2 ω₁ ω₂ (ζ₁ ω₂ − ζ₂ ω₁) / (ω₂² − ω₁²)`, `β = 2 (ζ₂ ω₂ − ζ₁ ω₁) / (ω₂² − ω₁²)`.
     ///
-    /// Errors: non-finite values, a non-positive frequency, or ω₁ = ω₂.
+    /// # Errors
+    /// [`Error::NonFiniteValue`] for a non-finite value, [`Error::InvalidArgument`] for a
+    /// non-positive frequency or ω₁ = ω₂.
     pub fn from_two_modes(first: (f64, f64), second: (f64, f64)) -> Result<Self, Error> {
         let ((w1, z1), (w2, z2)) = (first, second);
         for (name, value) in [("ω₁", w1), ("ζ₁", z1), ("ω₂", w2), ("ζ₂", z2)] {

@@ -9,7 +9,8 @@ use nalgebra::{Complex, DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 use std::io::{self, Write};
 
-/// Which response quantity per unit input.
+/// Which response quantity per unit input, the `kind` argument of [`frf_direct`],
+/// [`frf_modal`] and [`frf_complex_modes`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum FrfKind {
     /// Displacement per input, `H(ω)`.
@@ -55,6 +56,26 @@ pub struct Extremum {
 /// damping, `H(ω) = Σ_r u_r u_rᵀ B / (ω_r² − ω² + iω c_r)` (a rigid-body mode gives
 /// `−u_r u_rᵀ B / ω²`). Mobility is `iω H` and accelerance `−ω² H`. The steady-state response
 /// to `Q(t) = Re(Q₀ e^{iωt})` is `q(t) = Re(X e^{iωt})` with `X = Z(ω)⁻¹ Q₀`.
+///
+/// [`frf_direct`], [`frf_modal`] and [`frf_complex_modes`] take the same arguments (the model,
+/// the frequencies, the quantity) and give the same result where each applies.
+///
+/// ```
+/// use eom_core::numeric::{FrfKind, LinearModel, frf_direct};
+/// use nalgebra::dmatrix;
+/// // m = k = 1, c = 0.1, a force input: H(ω) = 1/(1 − ω² + 0.1iω), |H(1)| = 10.
+/// let model = LinearModel::builder(dmatrix![1.0], dmatrix![1.0])
+///     .damping(dmatrix![0.1])
+///     .input_matrix(dmatrix![1.0])
+///     .build()?;
+/// let omegas: Vec<f64> = (1..=200).map(|k| 0.01 * k as f64).collect();
+/// let frf = frf_direct(&model, &omegas, FrfKind::Receptance)?;
+/// assert!((frf.entry(99, 0, 0).norm() - 10.0).abs() < 1e-12); // ω = 1
+/// assert!((frf.magnitude_db(0, 0)[99] - 20.0).abs() < 1e-12);
+/// let peak = frf.resonances(0, 0)[0];
+/// assert!((peak.frequency - (1.0f64 - 2.0 * 0.05 * 0.05).sqrt()).abs() < 1e-3);
+/// # Ok::<(), eom_core::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FrequencyResponse {
     /// The quantity.
@@ -203,7 +224,18 @@ fn check_frequencies(omegas: &[f64]) -> Result<(), Error> {
     }
 }
 
-/// The dynamic stiffness `Z(ω) = K + H − ω² M + iω (C + G)`.
+/// The dynamic stiffness `Z(ω) = K + H − ω² M + iω (C + G)`, whose inverse times B is the
+/// receptance.
+///
+/// ```
+/// use eom_core::numeric::{LinearModel, dynamic_stiffness};
+/// use nalgebra::{Complex, dmatrix};
+/// let model = LinearModel::builder(dmatrix![2.0], dmatrix![8.0])
+///     .damping(dmatrix![0.5])
+///     .build()?;
+/// assert_eq!(dynamic_stiffness(&model, 1.0)[(0, 0)], Complex::new(6.0, 0.5));
+/// # Ok::<(), eom_core::Error>(())
+/// ```
 pub fn dynamic_stiffness(model: &LinearModel, omega: f64) -> DMatrix<Complex<f64>> {
     let s = model.displacement_matrix() - model.mass() * (omega * omega);
     let d = model.velocity_matrix() * omega;
@@ -232,7 +264,8 @@ fn singular_at(omega: f64) -> Error {
     }
 }
 
-/// The frequency response by a complex LU solve of `Z(ω) H = B` at each ω.
+/// The frequency response by a complex LU solve of `Z(ω) H = B` at each ω: any damping,
+/// gyroscopic and circulatory terms included. See [`FrequencyResponse`] for an example.
 ///
 /// # Errors
 /// [`Error::NonFiniteValue`] for a non-finite frequency, [`Error::InvalidArgument`] where
@@ -270,68 +303,101 @@ fn flatten(h: &DMatrix<Complex<f64>>, factor: Complex<f64>) -> Vec<[f64; 2]> {
 }
 
 /// The frequency response by modal superposition of a proportionally damped model,
-/// `H(ω) = Σ_r u_r (u_rᵀ B) / (ω_r² − ω² + iω c_r)`; O(n² r) per frequency after the modes.
+/// `H(ω) = Σ_r u_r (u_rᵀ B) / (ω_r² − ω² + iω c_r)`: the modes once
+/// ([`ModalSuperposition::new`]), then O(n² r) per frequency. To reuse the modes for several
+/// grids, call [`ModalSuperposition::frequency_response`].
+///
+/// ```
+/// use eom_core::numeric::{FrfKind, LinearModel, frf_direct, frf_modal};
+/// use nalgebra::dmatrix;
+/// let (m, k) = (dmatrix![1.0, 0.0; 0.0, 1.0], dmatrix![2.0, -1.0; -1.0, 2.0]);
+/// let model = LinearModel::builder(m.clone(), k.clone())
+///     .damping(&k * 0.01)
+///     .input_matrix(dmatrix![1.0; 0.0])
+///     .build()?;
+/// let omegas = [0.5, 1.0, 1.5];
+/// let by_modes = frf_modal(&model, &omegas, FrfKind::Accelerance)?;
+/// let direct = frf_direct(&model, &omegas, FrfKind::Accelerance)?;
+/// for k in 0..3 {
+///     assert!((by_modes.entry(k, 1, 0) - direct.entry(k, 1, 0)).norm() < 1e-12);
+/// }
+/// # Ok::<(), eom_core::Error>(())
+/// ```
 ///
 /// # Errors
-/// [`Error::DimensionMismatch`] if `input_matrix` does not have n rows,
-/// [`Error::NonFiniteValue`] for a non-finite frequency, [`Error::InvalidArgument`] at an
-/// undamped resonance.
+/// Those of [`ModalSuperposition::new`] (a model whose damping is not proportional:
+/// use [`frf_direct`] or [`frf_complex_modes`]) and of
+/// [`ModalSuperposition::frequency_response`].
 pub fn frf_modal(
-    modes: &ModalSuperposition,
-    input_matrix: &DMatrix<f64>,
-    input_names: &[String],
+    model: &LinearModel,
     omegas: &[f64],
     kind: FrfKind,
 ) -> Result<FrequencyResponse, Error> {
-    check_frequencies(omegas)?;
-    let u = modes.mode_shapes();
-    let n = u.nrows();
-    if input_matrix.nrows() != n {
-        return Err(Error::DimensionMismatch {
-            matrix: "input matrix",
-            expected: (n, input_matrix.ncols()),
-            found: input_matrix.shape(),
-        });
-    }
-    let r = input_matrix.ncols();
-    let modal_b = u.transpose() * input_matrix; // n_modes × r
-    let k_r = modes.modal_stiffness();
-    let c_r = modes.modal_damping();
-    let mut values = Vec::with_capacity(omegas.len());
-    let mut h = DMatrix::<Complex<f64>>::zeros(n, r);
-    for &w in omegas {
-        h.fill(Complex::new(0.0, 0.0));
-        for m in 0..k_r.len() {
-            let den = Complex::new(k_r[m] - w * w, w * c_r[m]);
-            if den.norm() == 0.0 {
-                return Err(singular_at(w));
-            }
-            let g = den.inv();
-            for j in 0..r {
-                let coef = g * modal_b[(m, j)];
-                for i in 0..n {
-                    h[(i, j)] += coef * u[(i, m)];
+    ModalSuperposition::new(model)?.frequency_response(omegas, kind)
+}
+
+impl ModalSuperposition {
+    /// The frequency response by modal superposition,
+    /// `H(ω) = Σ_r u_r (u_rᵀ B) / (ω_r² − ω² + iω c_r)` (a rigid-body mode gives
+    /// `−u_r u_rᵀ B / ω²`), for the model's inputs; O(n² r) per frequency. The modes are
+    /// computed once, by [`ModalSuperposition::new`], for any number of grids.
+    ///
+    /// # Errors
+    /// [`Error::NonFiniteValue`] for a non-finite frequency, [`Error::InvalidArgument`] at an
+    /// undamped resonance.
+    pub fn frequency_response(
+        &self,
+        omegas: &[f64],
+        kind: FrfKind,
+    ) -> Result<FrequencyResponse, Error> {
+        check_frequencies(omegas)?;
+        let u = self.mode_shapes();
+        let n = u.nrows();
+        let modal_b = self.modal_input_matrix(); // n_modes × r
+        let r = modal_b.ncols();
+        let k_r = self.modal_stiffness();
+        let c_r = self.modal_damping();
+        let mut values = Vec::with_capacity(omegas.len());
+        let mut h = DMatrix::<Complex<f64>>::zeros(n, r);
+        for &w in omegas {
+            h.fill(Complex::new(0.0, 0.0));
+            for m in 0..k_r.len() {
+                let den = Complex::new(k_r[m] - w * w, w * c_r[m]);
+                if den.norm() == 0.0 {
+                    return Err(singular_at(w));
+                }
+                let g = den.inv();
+                for j in 0..r {
+                    let coef = g * modal_b[(m, j)];
+                    for i in 0..n {
+                        h[(i, j)] += coef * u[(i, m)];
+                    }
                 }
             }
+            values.push(flatten(&h, kind.factor(w)));
         }
-        values.push(flatten(&h, kind.factor(w)));
+        Ok(FrequencyResponse {
+            kind,
+            coordinates: self.coordinates().to_vec(),
+            inputs: self.inputs().to_vec(),
+            frequencies: omegas.to_vec(),
+            values,
+        })
     }
-    let coordinates = modes.coordinates().to_vec();
-    Ok(FrequencyResponse {
-        kind,
-        coordinates,
-        inputs: if input_names.len() == r {
-            input_names.to_vec()
-        } else {
-            (0..r).map(|j| format!("u{}", j + 1)).collect()
-        },
-        frequencies: omegas.to_vec(),
-        values,
-    })
 }
 
 /// Steady-state amplitude `X = Z(ω)⁻¹ Q₀` of the response `q(t) = Re(X e^{iωt})` to the
 /// generalized force `Q(t) = Re(Q₀ e^{iωt})`.
+///
+/// ```
+/// use eom_core::numeric::{LinearModel, harmonic_response};
+/// use nalgebra::{Complex, dmatrix};
+/// // The undamped absorber tuned to ω = 1: the main mass stands still there.
+/// let model = LinearModel::new(dmatrix![1.0, 0.0; 0.0, 0.2], dmatrix![1.2, -0.2; -0.2, 0.2])?;
+/// let x = harmonic_response(&model, 1.0, &[Complex::new(1.0, 0.0), Complex::new(0.0, 0.0)])?;
+/// assert!(x[0].norm() < 1e-14 && (x[1].re + 5.0).abs() < 1e-12);
+/// # Ok::<(), eom_core::Error>(())
+/// ```
 ///
 /// # Errors
 /// [`Error::DimensionMismatch`] for `Q₀` of the wrong length, [`Error::InvalidArgument`] at an
@@ -363,6 +429,20 @@ pub fn harmonic_response(
 /// ```
 ///
 /// where `X_q` holds the displacement rows of the right eigenvectors.
+///
+/// ```
+/// use eom_core::numeric::{FrfKind, LinearModel, frf_complex_modes, frf_direct};
+/// use nalgebra::dmatrix;
+/// // A damper on mass 1 only: non-proportional damping.
+/// let model = LinearModel::builder(dmatrix![1.0, 0.0; 0.0, 1.0], dmatrix![2.0, -1.0; -1.0, 2.0])
+///     .damping(dmatrix![0.3, 0.0; 0.0, 0.0])
+///     .input_matrix(dmatrix![1.0; 0.0])
+///     .build()?;
+/// let by_modes = frf_complex_modes(&model, &[0.7, 1.9], FrfKind::Receptance)?;
+/// let direct = frf_direct(&model, &[0.7, 1.9], FrfKind::Receptance)?;
+/// assert!((by_modes.entry(1, 0, 0) - direct.entry(1, 0, 0)).norm() < 1e-12);
+/// # Ok::<(), eom_core::Error>(())
+/// ```
 ///
 /// # Errors
 /// Those of [`LinearModel::complex_modes`] (a defective state matrix, e.g. an undamped

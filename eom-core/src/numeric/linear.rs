@@ -1,8 +1,10 @@
 //! The linear model every solver works on, `M δq̈ + (C + G) δq̇ + (K + H) δq = B δu`. The
 //! conventions are documented on [`LinearModel`].
+use crate::numeric::display;
 use crate::numeric::linalg::Cholesky;
 use crate::{Error, Matrices, MatrixKind};
 use nalgebra::DMatrix;
+use std::fmt;
 
 /// Relative tolerance of the symmetry checks: `|A_ij − A_ji| ≤ SYMMETRY_TOLERANCE · max|A|`.
 pub const SYMMETRY_TOLERANCE: f64 = 1e-10;
@@ -16,7 +18,25 @@ pub const SYMMETRY_TOLERANCE: f64 = 1e-10;
 /// ```
 ///
 /// with M symmetric positive definite (mass), C symmetric (damping), G skew (gyroscopic),
-/// K symmetric (stiffness), H skew (circulatory) and B the input matrix (n × r).
+/// K symmetric (stiffness), H skew (circulatory) and B the input matrix (n × r): the generalized
+/// force of the inputs u is `Q = B u`. `#[lagrangian]` builds one by linearizing a model; by hand,
+/// [`LinearModel::builder`] takes the matrices and names and validates them.
+///
+/// ```
+/// use eom_core::numeric::LinearModel;
+/// use nalgebra::dmatrix;
+/// // Two masses on springs, k₁ = 2 to the ground and k₂ = 1 between them, a force on mass 2.
+/// let model = LinearModel::builder(dmatrix![1.0, 0.0; 0.0, 1.0], dmatrix![3.0, -1.0; -1.0, 1.0])
+///     .damping(dmatrix![0.1, 0.0; 0.0, 0.1])
+///     .input_matrix(dmatrix![0.0; 1.0])
+///     .coordinates(["x1", "x2"])
+///     .inputs(["F"])
+///     .build()?;
+/// assert_eq!(model.dof(), 2);
+/// assert_eq!(model.inputs(), ["F"]);
+/// assert!(!model.is_undamped());
+/// # Ok::<(), eom_core::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinearModel {
     matrices: Matrices<DMatrix<f64>>,
@@ -39,7 +59,19 @@ impl LinearModel {
     }
 
     /// An undamped model `M q̈ + K q = 0` from plain matrices (validated as in
-    /// [`LinearModelBuilder::build`]).
+    /// [`LinearModelBuilder::build`]), without inputs.
+    ///
+    /// ```
+    /// use eom_core::numeric::LinearModel;
+    /// use nalgebra::dmatrix;
+    /// let model = LinearModel::new(dmatrix![2.0], dmatrix![8.0])?;
+    /// assert_eq!(model.coordinates(), ["q1"]);
+    /// assert!((model.modes()?.natural_frequencies()[0] - 2.0).abs() < 1e-15);
+    /// # Ok::<(), eom_core::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// Those of [`LinearModelBuilder::build`].
     pub fn new(mass: DMatrix<f64>, stiffness: DMatrix<f64>) -> Result<Self, Error> {
         Self::builder(mass, stiffness).build()
     }
@@ -96,6 +128,26 @@ impl LinearModel {
     pub fn displacement_matrix(&self) -> DMatrix<f64> {
         self.stiffness() + self.circulatory()
     }
+    /// The same model with the matrix of `kind` replaced (validated as by the builder).
+    pub(crate) fn with_matrix(
+        &self,
+        kind: MatrixKind,
+        matrix: DMatrix<f64>,
+    ) -> Result<Self, Error> {
+        let mut builder = LinearModel::builder(self.mass().clone(), self.stiffness().clone())
+            .coordinates(self.coordinates.iter().cloned())
+            .inputs(self.inputs.iter().cloned());
+        for other in [
+            MatrixKind::Damping,
+            MatrixKind::Gyroscopic,
+            MatrixKind::Circulatory,
+            MatrixKind::Input,
+        ] {
+            builder = builder.matrix(other, self.matrix(other).clone());
+        }
+        builder.matrix(kind, matrix).build()
+    }
+
     /// True when C, G and H are all zero (an undamped conservative model).
     pub fn is_undamped(&self) -> bool {
         let zero = |m: &DMatrix<f64>| m.iter().all(|v| *v == 0.0);
@@ -103,7 +155,56 @@ impl LinearModel {
     }
 }
 
-/// Builds a [`LinearModel`] from plain matrices, validating them.
+impl fmt::Display for LinearModel {
+    /// The model as its names and matrices, zero matrices on one line (`C = 0`); entries to the
+    /// formatter's precision in significant digits (`{:.3}`), 6 by default.
+    ///
+    /// ```
+    /// use eom_core::numeric::LinearModel;
+    /// use nalgebra::dmatrix;
+    /// let model = LinearModel::builder(dmatrix![2.0, 0.0; 0.0, 1.0], dmatrix![3.0, -1.0; -1.0, 1.0])
+    ///     .coordinates(["x", "theta"])
+    ///     .input_matrix(dmatrix![1.0; 0.0])
+    ///     .inputs(["F"])
+    ///     .build()?;
+    /// let text = model.to_string();
+    /// assert!(text.starts_with("LinearModel: 2 coordinates (x, theta), 1 input (F)"));
+    /// assert!(text.contains("C = 0"));
+    /// # Ok::<(), eom_core::Error>(())
+    /// ```
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let (coordinates, inputs) = (&self.coordinates, &self.inputs);
+        writeln!(
+            f,
+            "LinearModel: {} ({}), {}{}",
+            display::count(coordinates.len(), "coordinate", "coordinates"),
+            coordinates.join(", "),
+            display::count(inputs.len(), "input", "inputs"),
+            if inputs.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", inputs.join(", "))
+            }
+        )?;
+        for kind in MatrixKind::ALL {
+            let m = self.matrix(kind);
+            if kind == MatrixKind::Input && m.ncols() == 0 {
+                continue;
+            }
+            let columns = if kind == MatrixKind::Input {
+                inputs
+            } else {
+                coordinates
+            };
+            display::matrix(f, kind.symbol(), m, coordinates, columns)?;
+        }
+        Ok(())
+    }
+}
+
+/// Builds a [`LinearModel`] from plain matrices, validating them: start with
+/// [`LinearModel::builder`]`(M, K)`, add C, G, H, B and names, finish with
+/// [`build`](Self::build). The example on [`LinearModel`] shows it.
 #[derive(Debug, Clone)]
 pub struct LinearModelBuilder {
     /// M and K, always given.
@@ -157,6 +258,12 @@ impl LinearModelBuilder {
     /// square (B: n rows) and of the mass matrix's size; every entry finite; M, C, K symmetric and
     /// G, H skew-symmetric (relative tolerance [`SYMMETRY_TOLERANCE`]); M positive definite
     /// (the error names the coordinate whose Cholesky pivot fails); names of the right count.
+    ///
+    /// # Errors
+    /// [`Error::NotSquare`] or [`Error::DimensionMismatch`] for a matrix or a name list of the
+    /// wrong size, [`Error::NonFinite`] for a NaN or infinite entry, [`Error::NotSymmetric`]
+    /// for a matrix that is not (skew-)symmetric, [`Error::NotPositiveDefinite`] for a mass
+    /// matrix that is not positive definite.
     pub fn build(self) -> Result<LinearModel, Error> {
         let mut given = self.others;
         given[MatrixKind::Stiffness] = Some(self.stiffness);

@@ -1,9 +1,12 @@
 //! Undamped modes: the generalized symmetric eigenproblem `K u = ω² M u` by Cholesky reduction.
 //! The conventions are documented on [`Modes`].
-use crate::Error;
 use crate::numeric::LinearModel;
+use crate::numeric::display;
 use crate::numeric::linalg::{self, Cholesky, Lu};
+use crate::numeric::linear::{check_finite, check_symmetry};
+use crate::{Error, MatrixKind};
 use nalgebra::{DMatrix, DVector};
+use std::fmt;
 use std::ops::Range;
 
 /// Relative tolerance for rigid-body modes: `|ω²_r| ≤ RIGID_BODY_TOLERANCE · max_s |ω²_s|`.
@@ -18,6 +21,21 @@ pub const REPEATED_FREQUENCY_TOLERANCE: f64 = 1e-8;
 pub const SIGN_TOLERANCE: f64 = 1e-8;
 
 /// The undamped modes of a [`LinearModel`]: solutions of `K u = ω² M u`.
+///
+/// ```
+/// use eom_core::numeric::LinearModel;
+/// use nalgebra::dmatrix;
+/// // A free-free pair of unit masses on a unit spring: a rigid-body mode and ω = √2.
+/// let modes = LinearModel::new(dmatrix![1.0, 0.0; 0.0, 1.0], dmatrix![1.0, -1.0; -1.0, 1.0])?
+///     .modes()?;
+/// assert_eq!(modes.rigid_body_modes(), 1);
+/// assert_eq!(modes.eigenvalues()[0], 0.0);
+/// assert!((modes.natural_frequencies()[1] - 2f64.sqrt()).abs() < 1e-15);
+/// let u = modes.mode_shapes(); // mass-normalized: [1, 1]/√2 and [1, −1]/√2
+/// assert!((u[(0, 1)] - 0.5f64.sqrt()).abs() < 1e-15 && (u[(1, 1)] + 0.5f64.sqrt()).abs() < 1e-15);
+/// println!("{modes}");
+/// # Ok::<(), eom_core::Error>(())
+/// ```
 ///
 /// Undamped modes: the generalized symmetric eigenproblem
 ///
@@ -58,10 +76,12 @@ pub struct Modes {
 
 impl LinearModel {
     /// The undamped modes: solves `K u = ω² M u` by Cholesky reduction (see [`Modes`]
-    /// for the order, sign and tolerance conventions).
+    /// for the order, sign and tolerance conventions, and an example).
     ///
-    /// Errors: [`Error::NotPositiveDefinite`] if the Cholesky factorization of M fails (a model
-    /// validated by the builder passes), [`Error::NoConvergence`] if the eigensolver fails.
+    /// # Errors
+    /// [`Error::NotPositiveDefinite`] if the Cholesky factorization of M fails (a model
+    /// validated by the builder passes), [`Error::NoConvergence`] if the eigensolver fails or
+    /// its result is not finite (an overflow in the scale of the input).
     pub fn modes(&self) -> Result<Modes, Error> {
         let n = self.dof();
         let factor = MassFactor::new(self)?;
@@ -102,6 +122,17 @@ impl LinearModel {
     }
 
     /// The lower Cholesky factor `L` of the mass matrix, `M = L Lᵀ`.
+    ///
+    /// ```
+    /// use eom_core::numeric::LinearModel;
+    /// use nalgebra::dmatrix;
+    /// let model = LinearModel::new(dmatrix![4.0, 2.0; 2.0, 5.0], dmatrix![1.0, 0.0; 0.0, 1.0])?;
+    /// assert_eq!(model.mass_cholesky_factor()?, dmatrix![2.0, 0.0; 1.0, 2.0]);
+    /// # Ok::<(), eom_core::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::NotPositiveDefinite`] if M cannot be factored (a validated model's can).
     pub fn mass_cholesky_factor(&self) -> Result<DMatrix<f64>, Error> {
         Ok(MassFactor::new(self)?.lower())
     }
@@ -109,6 +140,18 @@ impl LinearModel {
     /// The single symmetric matrix of the eigenproblem, `A = L⁻¹ K L⁻ᵀ` with `M = L Lᵀ`
     /// (Meirovitch §7.11): `A v = ω² v` has the eigenvalues of `K u = ω² M u`, with
     /// `u = L⁻ᵀ v`.
+    ///
+    /// ```
+    /// use eom_core::numeric::LinearModel;
+    /// use nalgebra::dmatrix;
+    /// // M = diag(1, 4): A = M^-1/2 K M^-1/2.
+    /// let model = LinearModel::new(dmatrix![1.0, 0.0; 0.0, 4.0], dmatrix![2.0, -2.0; -2.0, 8.0])?;
+    /// assert_eq!(model.mass_weighted_stiffness()?, dmatrix![2.0, -1.0; -1.0, 2.0]);
+    /// # Ok::<(), eom_core::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::NotPositiveDefinite`] if M cannot be factored (a validated model's can).
     pub fn mass_weighted_stiffness(&self) -> Result<DMatrix<f64>, Error> {
         Ok(MassFactor::new(self)?.weighted(self.stiffness()))
     }
@@ -116,7 +159,18 @@ impl LinearModel {
     /// The Rayleigh quotient `R(u) = uᵀ K u / uᵀ M u` of a trial vector; it lies between the
     /// smallest and the largest `ω²` and equals `ω²_r` when `u` is mode r.
     ///
-    /// Errors: wrong length, non-finite entries, or a zero vector.
+    /// ```
+    /// use eom_core::numeric::LinearModel;
+    /// use nalgebra::{dmatrix, dvector};
+    /// let model = LinearModel::new(dmatrix![1.0, 0.0; 0.0, 1.0], dmatrix![2.0, -1.0; -1.0, 2.0])?;
+    /// // The trial vector [1, 1] is the first mode: R = ω₁² = 1.
+    /// assert_eq!(model.rayleigh_quotient(&dvector![1.0, 1.0])?, 1.0);
+    /// # Ok::<(), eom_core::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] for a vector that is not of length n, [`Error::NonFinite`]
+    /// for a non-finite entry, [`Error::ZeroVector`] for a zero vector.
     pub fn rayleigh_quotient(&self, trial: &DVector<f64>) -> Result<f64, Error> {
         check_vector("trial vector", trial, self.dof())?;
         let mu = self.mass() * trial;
@@ -129,30 +183,59 @@ impl LinearModel {
         Ok(trial.dot(&(self.stiffness() * trial)) / denominator)
     }
 
-    /// The flexibility matrix `A = K⁻¹` (influence coefficients: `a_ij` is the displacement of
-    /// coordinate i under a unit force on coordinate j), symmetric by Maxwell's reciprocity.
+    /// The flexibility matrix `A = K⁻¹` of the model's stiffness: see [`flexibility`].
     ///
-    /// Errors: [`Error::SingularMatrix`] when K is singular, i.e. when the smallest pivot of its
-    /// partially pivoted LU factorization is at most [`RIGID_BODY_TOLERANCE`] times the largest
-    /// (a model with rigid-body modes has no flexibility matrix).
+    /// # Errors
+    /// Those of [`flexibility`].
     pub fn flexibility(&self) -> Result<DMatrix<f64>, Error> {
-        let k = self.stiffness();
-        let n = self.dof();
-        if n == 0 {
-            return Ok(DMatrix::zeros(0, 0));
-        }
-        let lu = Lu::factor(k);
-        let relative_pivot = lu.pivot_ratio();
-        if relative_pivot <= RIGID_BODY_TOLERANCE {
-            return Err(Error::SingularMatrix {
-                matrix: "stiffness",
-                relative_pivot,
-            });
-        }
-        let mut inverse = lu.inverse();
-        symmetrize(&mut inverse);
-        Ok(inverse)
+        flexibility(self.stiffness())
     }
+}
+
+/// The flexibility matrix `A = K⁻¹` of a stiffness matrix (influence coefficients: `a_ij` is the
+/// displacement of coordinate i under a unit force on coordinate j), symmetric by Maxwell's
+/// reciprocity. Needs only K: no mass matrix, no model.
+///
+/// ```
+/// use eom_core::numeric::flexibility;
+/// use nalgebra::dmatrix;
+/// // Two springs k₁ = 2, k₂ = 4 in series from the ground: a₁₁ = 1/k₁, a₂₂ = 1/k₁ + 1/k₂.
+/// let a = flexibility(&dmatrix![6.0, -4.0; -4.0, 4.0])?;
+/// assert!((a[(0, 0)] - 0.5).abs() < 1e-15 && (a[(1, 1)] - 0.75).abs() < 1e-15);
+/// # Ok::<(), eom_core::Error>(())
+/// ```
+///
+/// # Errors
+/// [`Error::NotSquare`], [`Error::NonFinite`] or [`Error::NotSymmetric`] for a K that is not a
+/// finite symmetric square matrix; [`Error::SingularMatrix`] when K is singular, i.e. when the
+/// smallest pivot of its partially pivoted LU factorization is at most [`RIGID_BODY_TOLERANCE`]
+/// times the largest (a model with rigid-body modes has no flexibility matrix).
+pub fn flexibility(stiffness: &DMatrix<f64>) -> Result<DMatrix<f64>, Error> {
+    let name = MatrixKind::Stiffness.name();
+    let n = stiffness.nrows();
+    if stiffness.ncols() != n {
+        return Err(Error::NotSquare {
+            matrix: name,
+            rows: n,
+            cols: stiffness.ncols(),
+        });
+    }
+    check_finite(name, stiffness)?;
+    check_symmetry(name, stiffness, 1.0)?;
+    if n == 0 {
+        return Ok(DMatrix::zeros(0, 0));
+    }
+    let lu = Lu::factor(stiffness);
+    let relative_pivot = lu.pivot_ratio();
+    if relative_pivot <= RIGID_BODY_TOLERANCE {
+        return Err(Error::SingularMatrix {
+            matrix: name,
+            relative_pivot,
+        });
+    }
+    let mut inverse = lu.inverse();
+    symmetrize(&mut inverse);
+    Ok(inverse)
 }
 
 impl Modes {
@@ -271,15 +354,73 @@ impl Modes {
     /// The modal participation factors for an influence vector `r` (the displacement of each
     /// coordinate under a unit ground or rigid motion): `Γ_r = u_rᵀ M r / u_rᵀ M u_r = u_rᵀ M r`
     /// (mass-normalized shapes).
+    ///
+    /// ```
+    /// use eom_core::numeric::LinearModel;
+    /// use nalgebra::{dmatrix, dvector};
+    /// // Two masses on a shear frame, ground motion along both: Σ m_eff = total mass.
+    /// let modes = LinearModel::new(dmatrix![2.0, 0.0; 0.0, 1.0], dmatrix![3.0, -1.0; -1.0, 1.0])?
+    ///     .modes()?;
+    /// let r = dvector![1.0, 1.0];
+    /// let gamma = modes.participation_factors(&r)?;
+    /// let meff = modes.effective_modal_masses(&r)?;
+    /// assert!((meff.sum() - 3.0).abs() < 1e-14);
+    /// assert!((meff[0] - gamma[0] * gamma[0]).abs() < 1e-15);
+    /// # Ok::<(), eom_core::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] or [`Error::NonFinite`] for an influence vector that is not
+    /// n finite numbers.
     pub fn participation_factors(&self, influence: &DVector<f64>) -> Result<DVector<f64>, Error> {
         check_vector("influence vector", influence, self.len())?;
         Ok(self.shapes.tr_mul(&(&self.mass * influence)))
     }
 
     /// The effective modal masses for an influence vector: `m_eff,r = (u_rᵀ M r)² / u_rᵀ M u_r
-    /// = Γ_r²`; they sum to the total mass `rᵀ M r` seen along `r`.
+    /// = Γ_r²`; they sum to the total mass `rᵀ M r` seen along `r` (example on
+    /// [`participation_factors`](Self::participation_factors)).
+    ///
+    /// # Errors
+    /// Those of [`participation_factors`](Self::participation_factors).
     pub fn effective_modal_masses(&self, influence: &DVector<f64>) -> Result<DVector<f64>, Error> {
         Ok(self.participation_factors(influence)?.map(|g| g * g))
+    }
+
+    /// The modal (principal) coordinates of a displacement or velocity vector, `η = Uᵀ M q`,
+    /// the inverse of `q = U η` (since `Uᵀ M U = I`).
+    ///
+    /// ```
+    /// use eom_core::numeric::LinearModel;
+    /// use nalgebra::{dmatrix, dvector};
+    /// let modes = LinearModel::new(dmatrix![1.0, 0.0; 0.0, 2.0], dmatrix![3.0, -1.0; -1.0, 1.0])?
+    ///     .modes()?;
+    /// let q = dvector![0.3, -1.2];
+    /// let eta = modes.modal_coordinates(&q)?;
+    /// assert!((modes.mode_shapes() * eta - q).amax() < 1e-15);
+    /// // Modal forces p = Uᵀ Q of a unit force on coordinate 1.
+    /// let p = modes.modal_forces(&dvector![1.0, 0.0])?;
+    /// assert_eq!(p[0], modes.mode_shapes()[(0, 0)]);
+    /// # Ok::<(), eom_core::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] or [`Error::NonFinite`] for a vector that is not n finite
+    /// numbers.
+    pub fn modal_coordinates(&self, q: &DVector<f64>) -> Result<DVector<f64>, Error> {
+        check_vector("coordinate vector", q, self.len())?;
+        Ok(self.shapes.tr_mul(&(&self.mass * q)))
+    }
+
+    /// The modal forces of a generalized force vector, `p = Uᵀ Q`: the right-hand sides of the
+    /// principal equations `η̈_r + ω_r² η_r = p_r`.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] or [`Error::NonFinite`] for a vector that is not n finite
+    /// numbers.
+    pub fn modal_forces(&self, force: &DVector<f64>) -> Result<DVector<f64>, Error> {
+        check_vector("force vector", force, self.len())?;
+        Ok(self.shapes.tr_mul(force))
     }
 
     /// Replaces the shapes of mode indices `range` by `shapes · q` for an orthogonal `q`
@@ -306,10 +447,74 @@ impl Modes {
     }
 }
 
+impl fmt::Display for Modes {
+    /// A table of the modes (ω², ω, f, and which are rigid-body or unstable) and the mode shapes
+    /// by coordinate, to the formatter's precision in significant digits (6 by default).
+    ///
+    /// ```
+    /// use eom_core::numeric::LinearModel;
+    /// use nalgebra::dmatrix;
+    /// let modes = LinearModel::new(dmatrix![1.0, 0.0; 0.0, 1.0], dmatrix![1.0, -1.0; -1.0, 1.0])?
+    ///     .modes()?;
+    /// let text = format!("{modes:.4}");
+    /// assert!(text.starts_with("Modes: 2 of 2 coordinates (q1, q2), 1 rigid-body"));
+    /// assert!(text.contains("rigid body") && text.contains("0.7071"));
+    /// # Ok::<(), eom_core::Error>(())
+    /// ```
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let digits = display::digits(f);
+        writeln!(
+            f,
+            "Modes: {} of {} ({}), {}, {}",
+            self.len(),
+            display::count(self.coordinates.len(), "coordinate", "coordinates"),
+            self.coordinates.join(", "),
+            display::count(self.rigid_body, "rigid-body", "rigid-body"),
+            display::count(self.unstable, "unstable", "unstable"),
+        )?;
+        let w = self.natural_frequencies();
+        let hz = self.natural_frequencies_hz();
+        let rigid = self.rigid_body_indices();
+        let rows: Vec<(String, Vec<String>)> = (0..self.len())
+            .map(|r| {
+                let kind = if rigid.contains(&r) {
+                    "rigid body"
+                } else if self.eigenvalues[r] < 0.0 {
+                    "unstable"
+                } else {
+                    ""
+                };
+                let cells = vec![
+                    display::number(self.eigenvalues[r], digits),
+                    display::number(w[r], digits),
+                    display::number(hz[r], digits),
+                    kind.to_string(),
+                ];
+                (format!("{}", r + 1), cells)
+            })
+            .collect();
+        let header = ["ω² (rad²/s²)", "ω (rad/s)", "f (Hz)", ""].map(String::from);
+        display::table(f, &header, &rows)?;
+        let columns: Vec<String> = (1..=self.len()).map(|r| format!("mode {r}")).collect();
+        display::matrix(
+            f,
+            "Mode shapes U (Uᵀ M U = I)",
+            &self.shapes,
+            &self.coordinates,
+            &columns,
+        )
+    }
+}
+
 /// The Cholesky factor of M, with a fast path for a diagonal M.
 pub(crate) enum MassFactor {
-    /// `M = diag(d)²`: the square roots of the diagonal.
-    Diagonal(DVector<f64>),
+    /// `M = diag(m) = diag(d)²`.
+    Diagonal {
+        /// The square roots `d` of the diagonal.
+        root: DVector<f64>,
+        /// The diagonal `m` itself (`M⁻¹ x` divides by it, one rounding instead of two).
+        diagonal: DVector<f64>,
+    },
     /// `M = L Lᵀ`.
     Dense(Cholesky),
 }
@@ -331,7 +536,10 @@ impl MassFactor {
             if let Some(i) = d.iter().position(|x| *x <= 0.0) {
                 return Err(not_pd(i, d[i]));
             }
-            return Ok(MassFactor::Diagonal(d.map(f64::sqrt)));
+            return Ok(MassFactor::Diagonal {
+                root: d.map(f64::sqrt),
+                diagonal: d,
+            });
         }
         Cholesky::factor(m)
             .map(MassFactor::Dense)
@@ -341,7 +549,7 @@ impl MassFactor {
     /// `L` as a matrix.
     pub(crate) fn lower(&self) -> DMatrix<f64> {
         match self {
-            MassFactor::Diagonal(d) => DMatrix::from_diagonal(d),
+            MassFactor::Diagonal { root, .. } => DMatrix::from_diagonal(root),
             MassFactor::Dense(l) => l.lower().clone(),
         }
     }
@@ -363,7 +571,7 @@ impl MassFactor {
     /// eigensolver reads no other): with a dense factor the upper triangle is left as X's.
     pub(crate) fn weighted_lower(&self, x: &DMatrix<f64>) -> DMatrix<f64> {
         let mut a = match self {
-            MassFactor::Diagonal(d) => {
+            MassFactor::Diagonal { root: d, .. } => {
                 DMatrix::from_fn(x.nrows(), x.ncols(), |i, j| x[(i, j)] / (d[i] * d[j]))
             }
             MassFactor::Dense(l) => {
@@ -380,7 +588,7 @@ impl MassFactor {
     /// matrix).
     pub(crate) fn back_transform(&self, mut v: DMatrix<f64>) -> DMatrix<f64> {
         match self {
-            MassFactor::Diagonal(d) => {
+            MassFactor::Diagonal { root: d, .. } => {
                 for j in 0..v.ncols() {
                     for i in 0..v.nrows() {
                         v[(i, j)] /= d[i];
@@ -395,8 +603,8 @@ impl MassFactor {
     /// `M⁻¹ X = L⁻ᵀ L⁻¹ X` for any X with n rows.
     pub(crate) fn solve(&self, x: &DMatrix<f64>) -> DMatrix<f64> {
         match self {
-            MassFactor::Diagonal(d) => {
-                DMatrix::from_fn(x.nrows(), x.ncols(), |i, j| x[(i, j)] / (d[i] * d[i]))
+            MassFactor::Diagonal { diagonal, .. } => {
+                DMatrix::from_fn(x.nrows(), x.ncols(), |i, j| x[(i, j)] / diagonal[i])
             }
             MassFactor::Dense(l) => {
                 let mut y = x.clone();

@@ -26,6 +26,25 @@ const PIVOT_TIE: f64 = 1e-8;
 /// are chosen by Gaussian elimination with complete pivoting on `R₀ᵀ M`: the largest entry
 /// (relative ties within 1e-8 go to the last coordinate), so for the three-disk torsional system
 /// the last disk is eliminated, `C = [[1, 0], [0, 1], [−I₁/I₃, −I₂/I₃]]`.
+///
+/// ```
+/// use eom_core::numeric::LinearModel;
+/// use nalgebra::{dmatrix, dvector};
+/// // Three unit disks on two unit shafts, free: ω² = 0, 1, 3.
+/// let model = LinearModel::new(
+///     dmatrix![1.0, 0.0, 0.0; 0.0, 1.0, 0.0; 0.0, 0.0, 1.0],
+///     dmatrix![1.0, -1.0, 0.0; -1.0, 2.0, -1.0; 0.0, -1.0, 1.0],
+/// )?;
+/// let reduction = model.rigid_body_reduction()?;
+/// assert_eq!(reduction.eliminated_coordinates(), [2]);
+/// let reduced = reduction.model().modes()?;
+/// assert_eq!(reduced.rigid_body_modes(), 0);
+/// assert!((reduced.eigenvalues()[0] - 1.0).abs() < 1e-12);
+/// // Back to the three disks: θ = C θ'.
+/// let theta = reduction.expand(&dvector![1.0, 0.0])?;
+/// assert!((theta - dvector![1.0, 0.0, -1.0]).amax() < 1e-15);
+/// # Ok::<(), eom_core::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct RigidBodyReduction {
     constraint: DMatrix<f64>,
@@ -38,7 +57,12 @@ impl LinearModel {
     /// Removes the rigid-body modes (found by [`LinearModel::modes`] with
     /// [`crate::numeric::modal::RIGID_BODY_TOLERANCE`]) by the zero-momentum constraint `R₀ᵀ M q = 0`,
     /// `q = C q'` (see [`RigidBodyReduction`]). A model without
-    /// rigid-body modes comes back unchanged with `C = I`.
+    /// rigid-body modes comes back unchanged with `C = I`. See [`RigidBodyReduction`] for an
+    /// example.
+    ///
+    /// # Errors
+    /// Those of [`LinearModel::modes`]; [`Error::SingularMatrix`] when the momenta of the
+    /// rigid-body modes are linearly dependent (not expected of mass-orthonormal shapes).
     pub fn rigid_body_reduction(&self) -> Result<RigidBodyReduction, Error> {
         let n = self.dof();
         let modes = self.modes()?;
@@ -154,6 +178,10 @@ impl RigidBodyReduction {
     }
 
     /// The full coordinates of a reduced state, `q = C q'`.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] or [`Error::NonFinite`] for a vector that is not one finite
+    /// number per retained coordinate.
     pub fn expand(&self, reduced: &DVector<f64>) -> Result<DVector<f64>, Error> {
         crate::numeric::modal::check_vector(
             "reduced coordinate vector",

@@ -5,7 +5,8 @@ use crate::numeric::LinearModel;
 use crate::numeric::modal::MassFactor;
 use nalgebra::DMatrix;
 
-/// One output of a state-space model: a displacement `q_i` or a velocity `q̇_i`.
+/// One output of a state-space model: a displacement `q_i` or a velocity `q̇_i` (see
+/// [`LinearModel::state_space_with_outputs`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Output {
     /// The displacement of coordinate i (state component i).
@@ -40,6 +41,22 @@ impl Output {
 ///
 /// and the outputs `y` are selected displacements and velocities (`D_s = 0`). `M⁻¹` is applied by
 /// Cholesky solves, never formed.
+///
+/// ```
+/// use eom_core::numeric::{LinearModel, Output};
+/// use nalgebra::dmatrix;
+/// // m = 2, c = 0.4, k = 8, a force input.
+/// let model = LinearModel::builder(dmatrix![2.0], dmatrix![8.0])
+///     .damping(dmatrix![0.4])
+///     .input_matrix(dmatrix![1.0])
+///     .build()?;
+/// let ss = model.state_space_with_outputs(&[Output::Velocity(0)])?;
+/// assert_eq!(ss.a(), &dmatrix![0.0, 1.0; -4.0, -0.2]);
+/// assert_eq!(ss.b(), &dmatrix![0.0; 0.5]);
+/// assert_eq!(ss.c(), &dmatrix![0.0, 1.0]);
+/// assert_eq!(ss.states(), ["q1", "dot(q1)"]);
+/// # Ok::<(), eom_core::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct StateSpace {
     a: DMatrix<f64>,
@@ -53,6 +70,9 @@ pub struct StateSpace {
 
 impl LinearModel {
     /// The state-space form with all displacements as outputs (`C = [I, 0]`, `D = 0`).
+    ///
+    /// # Errors
+    /// [`Error::NotPositiveDefinite`] if M cannot be factored (a validated model's can).
     pub fn state_space(&self) -> Result<StateSpace, Error> {
         self.state_space_with_outputs(&Output::displacements(self.dof()))
     }
@@ -60,7 +80,11 @@ impl LinearModel {
     /// The state-space form `ẋ = A x + B u` (see [`StateSpace`])
     /// with the given outputs: each row of `C` selects one displacement or velocity, `D = 0`.
     ///
-    /// Errors: an output index not below the number of degrees of freedom.
+    /// See [`StateSpace`] for an example.
+    ///
+    /// # Errors
+    /// [`Error::InvalidArgument`] for an output index not below the number of degrees of
+    /// freedom; [`Error::NotPositiveDefinite`] if M cannot be factored.
     pub fn state_space_with_outputs(&self, outputs: &[Output]) -> Result<StateSpace, Error> {
         let n = self.dof();
         let r = self.input_matrix().ncols();

@@ -116,7 +116,28 @@ pub enum Direction {
 /// A boxed event function `g(t, y)`.
 type EventFn<'a> = Box<dyn FnMut(f64, &[f64]) -> f64 + 'a>;
 
-/// A scalar function `g(t, y)` whose zero crossings are located during the integration.
+/// A scalar function `g(t, y)` whose zero crossings are located during the integration (see
+/// [`DormandPrince::solve_with_events`]).
+///
+/// ```
+/// use eom_core::numeric::{Direction, DormandPrince, Event};
+/// // A ball dropped from 1 m: y = [height, velocity]; stop when it reaches the ground.
+/// let mut ground = [Event::new(|_t, y| y[0]).direction(Direction::Falling).terminal(true)];
+/// let sol = DormandPrince::new().rtol(1e-10).atol(1e-12).solve_with_events(
+///     |_t, y, dy| {
+///         dy[0] = y[1];
+///         dy[1] = -9.81;
+///     },
+///     0.0,
+///     &[1.0, 0.0],
+///     10.0,
+///     &[],
+///     &mut ground,
+/// )?;
+/// assert_eq!(sol.terminated_by, Some(0));
+/// assert!((sol.final_time - (2.0f64 / 9.81).sqrt()).abs() < 1e-9);
+/// # Ok::<(), eom_core::Error>(())
+/// ```
 pub struct Event<'a> {
     function: EventFn<'a>,
     direction: Direction,
@@ -202,9 +223,9 @@ pub struct OdeSolution {
 /// let sol = DormandPrince::new()
 ///     .rtol(1e-10)
 ///     .atol(1e-12)
-///     .solve(|_t, y, dy| dy[0] = -y[0], 0.0, &[1.0], 1.0, &[1.0])
-///     .unwrap();
+///     .solve(|_t, y, dy| dy[0] = -y[0], 0.0, &[1.0], 1.0, &[1.0])?;
 /// assert!((sol.states[0][0] - (-1.0f64).exp()).abs() < 1e-10);
+/// # Ok::<(), eom_core::Error>(())
 /// ```
 ///
 /// Adaptive Dormand–Prince 5(4) integration of `ẏ = f(t, y)` with dense output and event

@@ -19,7 +19,8 @@ pub enum Hold {
     First,
 }
 
-/// The state matrices `(A, B)` of [`LinearModel::state_space`], x = [q; q̇].
+/// The state matrices `(A, B)` of [`LinearModel::state_space`], x = [q; q̇] (the two
+/// [`discretize`] takes).
 ///
 /// # Errors
 /// Those of [`LinearModel::state_space`].
@@ -28,7 +29,8 @@ pub fn state_space(model: &LinearModel) -> Result<(DMatrix<f64>, DMatrix<f64>), 
     Ok((ss.a().clone(), ss.b().clone()))
 }
 
-/// The exact one-step map `x_{k+1} = Φ x_k + Γ₀ u_k + Γ₁ u_{k+1}` for a step h.
+/// The exact one-step map `x_{k+1} = Φ x_k + Γ₀ u_k + Γ₁ u_{k+1}` for a step h, from
+/// [`discretize`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Discretization {
     /// The step h.
@@ -72,7 +74,21 @@ impl Discretization {
     }
 }
 
-/// Discretizes `ẋ = A x + B u` exactly for the step h by one augmented matrix exponential.
+/// Discretizes `ẋ = A x + B u` exactly for the step h by one augmented matrix exponential (see
+/// [`ModalStepper`] for the formulas).
+///
+/// ```
+/// use eom_core::numeric::{Hold, discretize};
+/// use nalgebra::{dmatrix, dvector};
+/// // ẍ + x = u as ẋ = A x + B u: Φ = e^{A h} is a rotation by h.
+/// let (a, b) = (dmatrix![0.0, 1.0; -1.0, 0.0], dmatrix![0.0; 1.0]);
+/// let d = discretize(&a, &b, 0.5, Hold::Zero)?;
+/// assert!((d.transition[(0, 0)] - 0.5f64.cos()).abs() < 1e-15);
+/// // One step from rest under u = 1: x = 1 − cos h.
+/// let x = d.step(&dvector![0.0, 0.0], &dvector![1.0], &dvector![1.0])?;
+/// assert!((x[0] - (1.0 - 0.5f64.cos())).abs() < 1e-15);
+/// # Ok::<(), eom_core::Error>(())
+/// ```
 ///
 /// # Errors
 /// [`Error::NotSquare`] / [`Error::DimensionMismatch`] for inconsistent A and B,
@@ -145,6 +161,18 @@ fn check_step(h: f64) -> Result<(), Error> {
 /// Simulates `M q̈ + (C + G) q̇ + (K + H) q = B u(t)` exactly on the grid `t_k = k h`,
 /// k = 0…steps, from `q(0) = q0`, `q̇(0) = dq0`, with `input(t, u)` sampled at the grid points
 /// and held as `hold` says in between. Returns the state at every grid point.
+///
+/// ```
+/// use eom_core::numeric::{Hold, LinearModel, simulate_exact};
+/// use nalgebra::dmatrix;
+/// // x'' + x = u with u = 1 from rest: x(t) = 1 − cos t, exactly at the grid points.
+/// let model = LinearModel::builder(dmatrix![1.0], dmatrix![1.0])
+///     .input_matrix(dmatrix![1.0])
+///     .build()?;
+/// let r = simulate_exact(&model, &[0.0], &[0.0], 0.1, 30, Hold::Zero, |_t, u| u[0] = 1.0)?;
+/// assert!((r.displacements[30][0] - (1.0 - 3.0f64.cos())).abs() < 1e-13);
+/// # Ok::<(), eom_core::Error>(())
+/// ```
 ///
 /// # Errors
 /// [`Error::DimensionMismatch`] for initial conditions of the wrong length, and the errors of
@@ -236,6 +264,27 @@ where
 ///
 /// [`ModalStepper`] does the same in modal coordinates (real modes for proportional damping,
 /// complex modes otherwise), where each step costs O(n) instead of O(n²).
+///
+/// ```
+/// use eom_core::numeric::{Hold, LinearModel, ModalStepper};
+/// use nalgebra::dmatrix;
+/// // x'' + 0.2 x' + x = u, u = 1, from rest; 100 steps of 0.1 s.
+/// let model = LinearModel::builder(dmatrix![1.0], dmatrix![1.0])
+///     .damping(dmatrix![0.2])
+///     .input_matrix(dmatrix![1.0])
+///     .build()?;
+/// let mut stepper = ModalStepper::new(&model, 0.1, Hold::First)?;
+/// assert!(stepper.uses_real_modes());
+/// stepper.set_state(&[0.0, 0.0])?;
+/// for _ in 0..100 {
+///     stepper.advance(&[1.0], &[1.0])?;
+/// }
+/// let (zeta, wd) = (0.1f64, (1.0f64 - 0.01).sqrt());
+/// let t = 10.0f64;
+/// let x = 1.0 - (-zeta * t).exp() * ((wd * t).cos() + zeta / wd * (wd * t).sin());
+/// assert!((stepper.state_component(0)? - x).abs() < 1e-12);
+/// # Ok::<(), eom_core::Error>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct ModalStepper {
     step: f64,
@@ -322,7 +371,8 @@ impl ModalStepper {
             ModalPath::Complex(p) => p.state.iter().flat_map(|z| [z.re, z.im]).collect(),
         }
     }
-    /// Sets the physical state `x = [q; q̇]` (`η = Uᵀ M q`, or `z = Yᵀ x`).
+    /// Sets the physical state `x = [q; q̇]` (`η = Uᵀ M q`, or `z = Yᵀ x`); the stepper starts
+    /// at rest.
     ///
     /// # Errors
     /// [`Error::DimensionMismatch`] for a state of the wrong length.

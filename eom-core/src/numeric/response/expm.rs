@@ -32,6 +32,15 @@ const THETA13: f64 = 5.371920351148152;
 
 /// `e^{A}` of a square matrix.
 ///
+/// ```
+/// use eom_core::numeric::expm;
+/// use nalgebra::dmatrix;
+/// // The generator of rotations: e^{A} = [[cos 1, sin 1], [−sin 1, cos 1]].
+/// let e = expm(&dmatrix![0.0, 1.0; -1.0, 0.0])?;
+/// assert!((e[(0, 1)] - 1f64.sin()).abs() < 1e-15);
+/// # Ok::<(), eom_core::Error>(())
+/// ```
+///
 /// # Errors
 /// [`Error::NotSquare`] for a non-square matrix, [`Error::NonFinite`] for a NaN or infinite entry.
 pub fn expm(a: &DMatrix<f64>) -> Result<DMatrix<f64>, Error> {

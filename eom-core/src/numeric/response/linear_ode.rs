@@ -80,6 +80,17 @@ pub(crate) fn check_len(name: &'static str, v: &[f64], n: usize) -> Result<(), E
 /// last of `times` (which must be ordered, starting at or after `t0`) and samples it there.
 /// `input(t, u)` writes the r inputs at time t.
 ///
+/// ```
+/// use eom_core::numeric::{DormandPrince, LinearModel, simulate_dormand_prince};
+/// use nalgebra::dmatrix;
+/// // x'' + x = 0 from x(0) = 1: x = cos t.
+/// let model = LinearModel::new(dmatrix![1.0], dmatrix![1.0])?;
+/// let solver = DormandPrince::new().rtol(1e-10).atol(1e-12);
+/// let r = simulate_dormand_prince(&model, &solver, &[1.0], &[0.0], |_, _| {}, 0.0, &[2.0])?;
+/// assert!((r.displacements[0][0] - 2f64.cos()).abs() < 1e-9);
+/// # Ok::<(), eom_core::Error>(())
+/// ```
+///
 /// # Errors
 /// [`Error::DimensionMismatch`] when `q0` or `dq0` is not of length n, and every error of
 /// [`DormandPrince::solve`].

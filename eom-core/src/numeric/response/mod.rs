@@ -22,6 +22,6 @@ pub use dopri::{Direction, DormandPrince, ErrorNorm, Event, EventHit, OdeSolutio
 pub use exact::{Discretization, Hold, ModalStepper, discretize, simulate_exact, state_space};
 pub use expm::expm;
 pub use linear_ode::simulate_dormand_prince;
-pub use modal::{Load, LoadShape, ModalSuperposition, PROPORTIONAL_TOLERANCE};
+pub use modal::{Load, LoadShape, LoadTarget, ModalSuperposition, PROPORTIONAL_TOLERANCE};
 pub use newmark::{Newmark, NewmarkScheme};
 pub use types::{ModalContributions, TimeResponse};

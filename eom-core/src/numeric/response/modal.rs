@@ -3,7 +3,7 @@
 use super::linear_ode::check_len;
 use super::types::{ModalContributions, TimeResponse};
 use crate::Error;
-use crate::numeric::LinearModel;
+use crate::numeric::{LinearModel, Modes};
 use nalgebra::{Complex, DMatrix, DVector};
 
 /// Relative tolerance of the proportional-damping test: off-diagonal entries of `Uᵀ C U` must
@@ -26,12 +26,40 @@ pub enum LoadShape {
     },
 }
 
-/// A generalized force `Q(t) = F f(t − t_s)` in physical coordinates, F of length n, switched on
-/// at `t_s` (0 unless set by [`starting_at`](Self::starting_at)).
+/// What a [`Load`]'s amplitudes are.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LoadTarget {
+    /// One amplitude per input (a column of B): the generalized force is `Q(t) = B u f(t − t_s)`.
+    /// The default, and the normal way to load a model.
+    #[default]
+    Inputs,
+    /// One amplitude per coordinate: the generalized force is `Q(t) = F f(t − t_s)` itself,
+    /// bypassing B — for a force that no input describes, such as a base excitation
+    /// `Q = −M r ü_g(t)`.
+    Coordinates,
+}
+
+/// A load `u(t) = a f(t − t_s)` on the model's inputs — the generalized force is `Q(t) = B u(t)`
+/// — with the time dependence `f` of [`LoadShape`], switched on at `t_s` (0 unless set by
+/// [`starting_at`](Self::starting_at)). [`on_coordinates`](Self::on_coordinates) makes the
+/// amplitudes a generalized force per coordinate instead, `Q(t) = F f(t − t_s)`.
+///
+/// ```
+/// use eom_core::numeric::{Load, LoadShape, LoadTarget};
+/// // A unit force step on the first of two inputs, from t = 0.5 s.
+/// let step = Load::step([1.0, 0.0]).starting_at(0.5);
+/// assert_eq!(step.target, LoadTarget::Inputs);
+/// // A harmonic ground acceleration 0.1 cos(3t) seen by two unit masses, Q = −M r ü_g.
+/// let base = Load::harmonic([-0.1, -0.1], 3.0, 0.0).on_coordinates();
+/// assert_eq!(base.shape, LoadShape::Harmonic { frequency: 3.0, phase: 0.0 });
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Load {
-    /// The force vector F (one entry per coordinate).
-    pub force: Vec<f64>,
+    /// The amplitudes a: one per input (r of them), or one per coordinate (n) for
+    /// [`LoadTarget::Coordinates`].
+    pub amplitudes: Vec<f64>,
+    /// What the amplitudes are.
+    pub target: LoadTarget,
     /// Its time dependence.
     pub shape: LoadShape,
     /// The time `t_s` at which it starts.
@@ -39,33 +67,36 @@ pub struct Load {
 }
 
 impl Load {
-    /// A step `F H(t)`.
-    pub fn step(force: impl Into<Vec<f64>>) -> Self {
+    fn new(amplitudes: Vec<f64>, shape: LoadShape) -> Self {
         Load {
-            force: force.into(),
-            shape: LoadShape::Step,
+            amplitudes,
+            target: LoadTarget::Inputs,
+            shape,
             start: 0.0,
         }
     }
-    /// A ramp `F t H(t)`.
-    pub fn ramp(slope: impl Into<Vec<f64>>) -> Self {
-        Load {
-            force: slope.into(),
-            shape: LoadShape::Ramp,
-            start: 0.0,
-        }
+    /// A step of the inputs, `u(t) = a H(t)` (one amplitude per input).
+    pub fn step(amplitudes: impl Into<Vec<f64>>) -> Self {
+        Self::new(amplitudes.into(), LoadShape::Step)
     }
-    /// A harmonic force `F cos(Ω t + φ) H(t)`.
-    pub fn harmonic(amplitude: impl Into<Vec<f64>>, frequency: f64, phase: f64) -> Self {
-        Load {
-            force: amplitude.into(),
-            shape: LoadShape::Harmonic { frequency, phase },
-            start: 0.0,
-        }
+    /// A ramp of the inputs, `u(t) = a t H(t)` (one slope per input).
+    pub fn ramp(slopes: impl Into<Vec<f64>>) -> Self {
+        Self::new(slopes.into(), LoadShape::Ramp)
+    }
+    /// A harmonic input `u(t) = a cos(Ω t + φ) H(t)` (one amplitude per input), Ω in rad/s and
+    /// φ in rad.
+    pub fn harmonic(amplitudes: impl Into<Vec<f64>>, frequency: f64, phase: f64) -> Self {
+        Self::new(amplitudes.into(), LoadShape::Harmonic { frequency, phase })
     }
     /// The same load switched on at `t_s` instead of 0 (its time argument becomes `t − t_s`).
     pub fn starting_at(mut self, start: f64) -> Self {
         self.start = start;
+        self
+    }
+    /// The same load with its amplitudes read as a generalized force per coordinate,
+    /// `Q(t) = F f(t − t_s)` with F of length n, instead of per input ([`LoadTarget`]).
+    pub fn on_coordinates(mut self) -> Self {
+        self.target = LoadTarget::Coordinates;
         self
     }
 }
@@ -73,17 +104,17 @@ impl Load {
 /// Undamped modes and modal damping of a proportionally damped model, ready for closed-form
 /// responses.
 ///
-/// Closed-form modal superposition for undamped and proportionally damped models.
-///
 /// With the mass-normalized undamped modes `K U = M U Ω²`, `Uᵀ M U = I`, and damping that the
-/// modes decouple (`Uᵀ C U = diag(c_r)`, G = H = 0), the principal coordinates `q = U η` obey
+/// modes decouple (`Uᵀ C U = diag(c_r)`, G = H = 0), the principal coordinates `q = U η` of
+/// `M q̈ + C q̇ + K q = Q(t)` obey
 ///
 /// ```text
 /// η̈_r + c_r η̇_r + ω_r² η_r = u_rᵀ Q(t),   η(0) = Uᵀ M q(0),  η̇(0) = Uᵀ M q̇(0)
 /// ```
 ///
-/// with `c_r = 2 ζ_r ω_r`. Each is solved in closed form — rigid-body (ω_r = 0: polynomial in t,
-/// or exponential if damped), under-, critically and over-damped modes alike, by
+/// with `c_r = 2 ζ_r ω_r` and `Q(t) = B u(t)` for loads on the inputs ([`Load`]). Each is solved
+/// in closed form — rigid-body (ω_r = 0: polynomial in t, or exponential if damped), under-,
+/// critically and over-damped modes alike, by
 ///
 /// ```text
 /// η_h(t) = e^{−σt} ( η₀ C(t) + (η̇₀ + σ η₀) S(t) ),   σ = c/2,  d = σ² − ω²,
@@ -92,12 +123,28 @@ impl Load {
 ///
 /// evaluated without cancellation near critical damping, plus a particular solution for each
 /// step, ramp or harmonic load (resonant undamped harmonic forcing gives the secular
-/// `t sin ωt` term).
+/// `t sin ωt` term). The modal loads `u_rᵀ B a` and initial conditions are available as
+/// [`modal_load`](Self::modal_load) and [`modal_initial_conditions`](Self::modal_initial_conditions).
+///
+/// ```
+/// use eom_core::numeric::{LinearModel, Load, ModalSuperposition};
+/// use nalgebra::dmatrix;
+/// // m = k = 1, a force input: x'' + x = u, u a unit step; x(t) = 1 − cos t.
+/// let model = LinearModel::builder(dmatrix![1.0], dmatrix![1.0])
+///     .input_matrix(dmatrix![1.0])
+///     .build()?;
+/// let modal = ModalSuperposition::new(&model)?;
+/// let response = modal.response(&[0.0], &[0.0], &[Load::step([1.0])], &[1.0])?;
+/// assert!((response.displacements[0][0] - (1.0 - 1.0f64.cos())).abs() < 1e-14);
+/// # Ok::<(), eom_core::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModalSuperposition {
-    coordinates: Vec<String>,
-    mass: DMatrix<f64>,
-    shapes: DMatrix<f64>,
+    modes: Modes,
+    input_matrix: DMatrix<f64>,
+    inputs: Vec<String>,
+    /// `Uᵀ B` (modes × r).
+    modal_input: DMatrix<f64>,
     natural_frequencies: Vec<f64>,
     modal_stiffness: Vec<f64>,
     modal_damping: Vec<f64>,
@@ -109,13 +156,15 @@ impl ModalSuperposition {
     /// that its damping is proportional.
     ///
     /// # Errors
-    /// [`Error::NotProportionallyDamped`] when `Uᵀ C U` is not diagonal or G, H are nonzero;
-    /// [`Error::NotPositiveDefinite`] when M cannot be factored.
+    /// [`Error::NotProportionallyDamped`] when `Uᵀ C U` is not diagonal or G, H are nonzero (use
+    /// [`simulate_exact`](crate::numeric::simulate_exact) or
+    /// [`ModalStepper`](crate::numeric::ModalStepper) then), and the errors of
+    /// [`LinearModel::modes`].
     pub fn new(model: &LinearModel) -> Result<Self, Error> {
         let n = model.dof();
         let modes = model.modes()?;
         let omega2: Vec<f64> = modes.eigenvalues().iter().copied().collect();
-        let shapes = modes.mode_shapes().clone();
+        let shapes = modes.mode_shapes();
         let skew = model
             .gyroscopic()
             .iter()
@@ -131,7 +180,7 @@ impl ModalSuperposition {
                 coupling: skew / scale,
             });
         }
-        let modal_c = shapes.transpose() * model.damping() * &shapes;
+        let modal_c = shapes.transpose() * model.damping() * shapes;
         let cmax = modal_c.amax();
         let mut coupling = 0.0f64;
         for i in 0..n {
@@ -146,9 +195,11 @@ impl ModalSuperposition {
                 coupling: coupling / cmax,
             });
         }
+        let modal_input = shapes.transpose() * model.input_matrix();
         Ok(ModalSuperposition {
-            coordinates: model.coordinates().to_vec(),
-            mass: model.mass().clone(),
+            input_matrix: model.input_matrix().clone(),
+            inputs: model.inputs().to_vec(),
+            modal_input,
             modal_stiffness: omega2.clone(),
             natural_frequencies: omega2.iter().map(|w2| w2.sqrt()).collect(),
             // Entries below the coupling tolerance are rounding (a rigid-body mode that no
@@ -164,13 +215,29 @@ impl ModalSuperposition {
                     }
                 })
                 .collect(),
-            shapes,
+            modes,
         })
     }
 
+    /// The undamped modes the superposition uses.
+    pub fn modes(&self) -> &Modes {
+        &self.modes
+    }
     /// Coordinate names.
     pub fn coordinates(&self) -> &[String] {
-        &self.coordinates
+        self.modes.coordinates()
+    }
+    /// Input names, one per column of B.
+    pub fn inputs(&self) -> &[String] {
+        &self.inputs
+    }
+    /// The model's input matrix B (n × r).
+    pub fn input_matrix(&self) -> &DMatrix<f64> {
+        &self.input_matrix
+    }
+    /// The modal input matrix `Uᵀ B` (modes × r): row r is how much each input drives mode r.
+    pub fn modal_input_matrix(&self) -> &DMatrix<f64> {
+        &self.modal_input
     }
     /// Natural frequencies ω_r, rad/s, ascending (0 for rigid-body modes, NaN for unstable ones).
     pub fn natural_frequencies(&self) -> &[f64] {
@@ -182,7 +249,7 @@ impl ModalSuperposition {
     }
     /// Mass-normalized mode shapes, one per column (`Uᵀ M U = I`).
     pub fn mode_shapes(&self) -> &DMatrix<f64> {
-        &self.shapes
+        self.modes.mode_shapes()
     }
     /// Modal damping coefficients `c_r = u_rᵀ C u_r = 2 ζ_r ω_r`.
     pub fn modal_damping(&self) -> &[f64] {
@@ -206,13 +273,67 @@ impl ModalSuperposition {
             .collect()
     }
 
+    /// The principal initial conditions `η(0) = Uᵀ M q(0)` and `η̇(0) = Uᵀ M q̇(0)`.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] for vectors that are not of length n.
+    pub fn modal_initial_conditions(
+        &self,
+        q0: &[f64],
+        dq0: &[f64],
+    ) -> Result<(DVector<f64>, DVector<f64>), Error> {
+        let n = self.modes.len();
+        check_len("initial displacement", q0, n)?;
+        check_len("initial velocity", dq0, n)?;
+        let ut_m = self.mode_shapes().transpose() * self.modes.mass();
+        Ok((
+            &ut_m * DVector::from_column_slice(q0),
+            &ut_m * DVector::from_column_slice(dq0),
+        ))
+    }
+
+    /// The modal amplitudes of a load, the right-hand sides `u_rᵀ Q` of the principal equations
+    /// per unit of its time function: `Uᵀ B a` for a load on the inputs, `Uᵀ F` for one on the
+    /// coordinates.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] when the amplitudes do not have one entry per input (per
+    /// coordinate for [`LoadTarget::Coordinates`]), [`Error::NonFiniteValue`] for a non-finite
+    /// start time, frequency or phase.
+    pub fn modal_load(&self, load: &Load) -> Result<DVector<f64>, Error> {
+        let amplitudes = DVector::from_column_slice(&load.amplitudes);
+        let (expected, name) = match load.target {
+            LoadTarget::Inputs => (self.inputs.len(), "load vector"),
+            LoadTarget::Coordinates => (self.modes.len(), "load vector (per coordinate)"),
+        };
+        check_len(name, &load.amplitudes, expected)?;
+        let mut params = vec![("load start time", load.start)];
+        if let LoadShape::Harmonic { frequency, phase } = load.shape {
+            params.push(("load frequency", frequency));
+            params.push(("load phase", phase));
+        }
+        for (name, v) in params {
+            if !v.is_finite() {
+                return Err(Error::NonFiniteValue {
+                    name: name.into(),
+                    value: v,
+                });
+            }
+        }
+        Ok(match load.target {
+            LoadTarget::Inputs => &self.modal_input * amplitudes,
+            LoadTarget::Coordinates => self.mode_shapes().tr_mul(&amplitudes),
+        })
+    }
+
     /// The response to `q(0) = q0`, `q̇(0) = dq0` and the sum of `loads`, at `times` (each ≥ 0),
     /// in physical and principal coordinates, with each mode's contribution `u_r η_r(t)`.
     ///
     /// # Errors
     /// [`Error::DimensionMismatch`] for vectors of the wrong length,
-    /// [`Error::InvalidTimeGrid`] for negative or non-finite times,
-    /// [`Error::NonFiniteValue`] for a non-finite load parameter.
+    /// [`Error::InvalidTimeGrid`] for negative or non-finite times, and the errors of
+    /// [`modal_initial_conditions`](Self::modal_initial_conditions) and
+    /// [`modal_load`](Self::modal_load).
     pub fn response(
         &self,
         q0: &[f64],
@@ -220,25 +341,12 @@ impl ModalSuperposition {
         loads: &[Load],
         times: &[f64],
     ) -> Result<TimeResponse, Error> {
-        let n = self.shapes.nrows();
-        check_len("initial displacement", q0, n)?;
-        check_len("initial velocity", dq0, n)?;
-        for load in loads {
-            check_len("load vector", &load.force, n)?;
-            let mut params = vec![("load start time", load.start)];
-            if let LoadShape::Harmonic { frequency, phase } = load.shape {
-                params.push(("load frequency", frequency));
-                params.push(("load phase", phase));
-            }
-            for (name, v) in params {
-                if !v.is_finite() {
-                    return Err(Error::NonFiniteValue {
-                        name: name.into(),
-                        value: v,
-                    });
-                }
-            }
-        }
+        let n = self.modes.len();
+        let (eta0, deta0) = self.modal_initial_conditions(q0, dq0)?;
+        let modal_loads = loads
+            .iter()
+            .map(|l| self.modal_load(l))
+            .collect::<Result<Vec<_>, _>>()?;
         for (i, t) in times.iter().enumerate() {
             if !t.is_finite() || *t < 0.0 {
                 return Err(Error::InvalidTimeGrid {
@@ -248,14 +356,8 @@ impl ModalSuperposition {
                 });
             }
         }
-        let ut_m = self.shapes.transpose() * &self.mass;
-        let eta0 = &ut_m * DVector::from_column_slice(q0);
-        let deta0 = &ut_m * DVector::from_column_slice(dq0);
-        let modal_loads: Vec<DVector<f64>> = loads
-            .iter()
-            .map(|l| self.shapes.transpose() * DVector::from_column_slice(&l.force))
-            .collect();
 
+        let shapes = self.mode_shapes();
         let modes = n;
         let mut principal = vec![vec![0.0; modes]; times.len()];
         let mut principal_velocities = vec![vec![0.0; modes]; times.len()];
@@ -283,7 +385,7 @@ impl ModalSuperposition {
         for ti in 0..times.len() {
             for r in 0..modes {
                 for i in 0..n {
-                    let u = self.shapes[(i, r)];
+                    let u = shapes[(i, r)];
                     let contribution = u * principal[ti][r];
                     per_mode[r][ti][i] = contribution;
                     displacements[ti][i] += contribution;
@@ -292,7 +394,7 @@ impl ModalSuperposition {
             }
         }
         Ok(TimeResponse {
-            coordinates: self.coordinates.clone(),
+            coordinates: self.coordinates().to_vec(),
             times: times.to_vec(),
             displacements,
             velocities,

@@ -69,6 +69,17 @@ impl Default for NewmarkScheme {
 /// γ = 1/2, β = 1/4 is the average-acceleration (trapezoidal) rule: unconditionally stable,
 /// second-order, no numerical damping. HHT-α with α ∈ [−1/3, 0] and `γ = (1 − 2α)/2`,
 /// `β = (1 − α)²/4` damps the high frequencies while staying second-order.
+///
+/// ```
+/// use eom_core::numeric::{LinearModel, Newmark, NewmarkScheme};
+/// use nalgebra::dmatrix;
+/// // x'' + x = 0 from x(0) = 1, 1000 steps of 0.01 s: x(10) ≈ cos 10.
+/// let model = LinearModel::new(dmatrix![1.0], dmatrix![1.0])?;
+/// let r = Newmark::new(NewmarkScheme::hht(-0.05)?)
+///     .simulate(&model, &[1.0], &[0.0], 0.01, 1000, |_, _| {})?;
+/// assert!((r.displacements[1000][0] - 10f64.cos()).abs() < 1e-3);
+/// # Ok::<(), eom_core::Error>(())
+/// ```
 #[derive(Debug, Clone, Default)]
 pub struct Newmark {
     scheme: NewmarkScheme,

@@ -18,7 +18,19 @@ pub struct ModalContributions {
     pub per_mode: Vec<Vec<Vec<f64>>>,
 }
 
-/// A time response sampled at given times.
+/// A time response sampled at given times, from every time integrator of the numeric part.
+///
+/// ```
+/// use eom_core::numeric::{Hold, LinearModel, simulate_exact};
+/// use nalgebra::dmatrix;
+/// let model = LinearModel::new(dmatrix![1.0], dmatrix![4.0])?;
+/// let r = simulate_exact(&model, &[1.0], &[0.0], 0.25, 4, Hold::Zero, |_, _| {})?;
+/// assert_eq!(r.len(), 5);
+/// assert_eq!(r.state(0), [1.0, 0.0]);
+/// let csv = r.to_csv_string();
+/// assert!(csv.starts_with("t,q1,dq1\n0,1,0\n"));
+/// # Ok::<(), eom_core::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TimeResponse {
     /// Coordinate names, in model order.
