@@ -2,10 +2,12 @@
 //! gyroscopic, circulatory). The conventions are documented on [`ComplexModes`].
 use crate::Error;
 use crate::numeric::LinearModel;
-use crate::numeric::linalg::backend;
+use crate::numeric::display;
+use crate::numeric::linalg::{self, Lu};
 use crate::numeric::modal::RIGID_BODY_TOLERANCE;
 use crate::numeric::state_space::StateSpace;
 use nalgebra::{Complex, DMatrix, DVector};
+use std::fmt;
 
 /// Relative distance under which eigenvalues are treated as one cluster when the left vectors
 /// are biorthonormalized: `|λ_i − λ_j| ≤ CLUSTER_TOLERANCE · max_k |λ_k|`.
@@ -55,6 +57,23 @@ pub struct ComplexModes {
 
 impl LinearModel {
     /// The complex modes of the state-space form (see [`ComplexModes`]).
+    ///
+    /// ```
+    /// use eom_core::numeric::LinearModel;
+    /// use nalgebra::dmatrix;
+    /// // m = 1, c = 0.2, k = 4: λ = −ζω ± iω√(1 − ζ²) with ω = 2, ζ = 0.05.
+    /// let modes = LinearModel::builder(dmatrix![1.0], dmatrix![4.0])
+    ///     .damping(dmatrix![0.2])
+    ///     .build()?
+    ///     .complex_modes()?;
+    /// assert!((modes.natural_frequencies()[0] - 2.0).abs() < 1e-14);
+    /// assert!((modes.damping_ratios()[0] - 0.05).abs() < 1e-14);
+    /// assert!(modes.damped_frequencies()[0] > 0.0); // the positive member of the pair first
+    /// # Ok::<(), eom_core::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// Those of [`LinearModel::state_space`] and [`StateSpace::complex_modes`].
     pub fn complex_modes(&self) -> Result<ComplexModes, Error> {
         self.state_space()?.complex_modes()
     }
@@ -63,8 +82,9 @@ impl LinearModel {
 impl StateSpace {
     /// Solves `A x = λ x`, `yᵀ A = λ yᵀ` with `Yᵀ X = I` (see [`ComplexModes`]).
     ///
-    /// Errors: [`Error::DefectiveStateMatrix`] for a defective A, [`Error::NoConvergence`] if
-    /// the eigensolver fails.
+    /// # Errors
+    /// [`Error::DefectiveStateMatrix`] for a defective A (an undamped rigid-body mode, a
+    /// critically damped mode), [`Error::NoConvergence`] if the eigensolver fails.
     pub fn complex_modes(&self) -> Result<ComplexModes, Error> {
         decompose(self.a())
     }
@@ -72,7 +92,7 @@ impl StateSpace {
 
 fn decompose(a: &DMatrix<f64>) -> Result<ComplexModes, Error> {
     let size = a.nrows();
-    let eig = backend::general_eigen(a)?;
+    let eig = linalg::general_eigen(a)?;
     if let Some(bad) = eig
         .re
         .iter()
@@ -115,11 +135,16 @@ fn decompose(a: &DMatrix<f64>) -> Result<ComplexModes, Error> {
         let norm = x.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
         if norm > 0.0 {
             let largest = x.iter().fold(0.0_f64, |m, z| m.max(z.norm()));
-            let pivot = x
-                .iter()
-                .copied()
-                .find(|z| z.norm() >= (1.0 - 1e-8) * largest)
-                .unwrap_or(C64::new(1.0, 0.0));
+            // The first component within 1e-8 of the largest; the largest itself qualifies, so
+            // the pivot is nonzero (norm > 0).
+            let threshold = (1.0 - 1e-8) * largest;
+            let mut pivot = C64::new(0.0, 0.0);
+            for z in x.iter().rev() {
+                if z.norm() >= threshold {
+                    pivot = *z;
+                }
+            }
+            debug_assert!(pivot.norm() > 0.0);
             let phase = pivot.conj() / pivot.norm() / C64::new(norm, 0.0);
             for z in x.iter_mut() {
                 *z *= phase;
@@ -195,9 +220,11 @@ fn decompose(a: &DMatrix<f64>) -> Result<ComplexModes, Error> {
         let yg = DMatrix::from_fn(size, p, |i, k| left[(i, group[k])]);
         let s = yg.transpose() * &xg; // p × p
         // Y_g ← Y_g S⁻ᵀ, i.e. Y_gᵀ ← S⁻¹ Y_gᵀ.
-        let Some(solved) = s.lu().solve(&yg.transpose()) else {
+        let lu = Lu::factor(&s);
+        if lu.pivot_ratio() <= 0.0 {
             return Err(defective(group[0], f64::INFINITY));
-        };
+        }
+        let solved = lu.solve(&yg.transpose());
         for (k, &col) in group.iter().enumerate() {
             for i in 0..size {
                 left[(i, col)] = solved[(k, i)];
@@ -225,12 +252,57 @@ fn decompose(a: &DMatrix<f64>) -> Result<ComplexModes, Error> {
 fn rigid_body_count(a: &DMatrix<f64>) -> usize {
     let n = a.nrows() / 2;
     let block = a.view((n, 0), (n, n)).into_owned();
-    let sigma = block.singular_values();
+    // Only the error message uses the count: a failed decomposition counts nothing.
+    let Ok(sigma) = linalg::singular_values(&block) else {
+        return 0;
+    };
     let largest = sigma.max();
     sigma
         .iter()
         .filter(|s| **s <= RIGID_BODY_TOLERANCE * largest)
         .count()
+}
+
+impl fmt::Display for ComplexModes {
+    /// A table of the eigenvalues λ with |λ|, the damping ratio ζ and the condition number κ,
+    /// to the formatter's precision in significant digits (6 by default).
+    ///
+    /// ```
+    /// use eom_core::numeric::LinearModel;
+    /// use nalgebra::dmatrix;
+    /// // m = 1, c = 0.2, k = 1: λ = −0.1 ± 0.994987i.
+    /// let modes = LinearModel::builder(dmatrix![1.0], dmatrix![1.0])
+    ///     .damping(dmatrix![0.2])
+    ///     .build()?
+    ///     .complex_modes()?;
+    /// let text = modes.to_string();
+    /// assert!(text.starts_with("Complex modes: 2 eigenvalues"));
+    /// assert!(text.contains("-0.1 + 0.994987i") && text.contains("-0.1 - 0.994987i"));
+    /// # Ok::<(), eom_core::Error>(())
+    /// ```
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let digits = display::digits(f);
+        writeln!(
+            f,
+            "Complex modes: {} of the state matrix (A x = λ x, Yᵀ X = I)",
+            display::count(self.len(), "eigenvalue", "eigenvalues")
+        )?;
+        let w = self.natural_frequencies();
+        let zeta = self.damping_ratios();
+        let rows: Vec<(String, Vec<String>)> = (0..self.len())
+            .map(|r| {
+                let cells = vec![
+                    display::complex(self.eigenvalues[r], digits),
+                    display::number(w[r], digits),
+                    display::number(zeta[r], digits),
+                    display::number(self.conditions[r], digits.min(3)),
+                ];
+                (format!("{}", r + 1), cells)
+            })
+            .collect();
+        let header = ["λ (1/s)", "|λ| (rad/s)", "ζ", "κ"].map(String::from);
+        display::table(f, &header, &rows)
+    }
 }
 
 impl ComplexModes {

@@ -1,7 +1,10 @@
 //! The linear model every solver works on, `M δq̈ + (C + G) δq̇ + (K + H) δq = B δu`. The
 //! conventions are documented on [`LinearModel`].
+use crate::numeric::display;
+use crate::numeric::linalg::Cholesky;
 use crate::{Error, Matrices, MatrixKind};
 use nalgebra::DMatrix;
+use std::fmt;
 
 /// Relative tolerance of the symmetry checks: `|A_ij − A_ji| ≤ SYMMETRY_TOLERANCE · max|A|`.
 pub const SYMMETRY_TOLERANCE: f64 = 1e-10;
@@ -15,7 +18,25 @@ pub const SYMMETRY_TOLERANCE: f64 = 1e-10;
 /// ```
 ///
 /// with M symmetric positive definite (mass), C symmetric (damping), G skew (gyroscopic),
-/// K symmetric (stiffness), H skew (circulatory) and B the input matrix (n × r).
+/// K symmetric (stiffness), H skew (circulatory) and B the input matrix (n × r): the generalized
+/// force of the inputs u is `Q = B u`. `#[lagrangian]` builds one by linearizing a model; by hand,
+/// [`LinearModel::builder`] takes the matrices and names and validates them.
+///
+/// ```
+/// use eom_core::numeric::LinearModel;
+/// use nalgebra::dmatrix;
+/// // Two masses on springs, k₁ = 2 to the ground and k₂ = 1 between them, a force on mass 2.
+/// let model = LinearModel::builder(dmatrix![1.0, 0.0; 0.0, 1.0], dmatrix![3.0, -1.0; -1.0, 1.0])
+///     .damping(dmatrix![0.1, 0.0; 0.0, 0.1])
+///     .input_matrix(dmatrix![0.0; 1.0])
+///     .coordinates(["x1", "x2"])
+///     .inputs(["F"])
+///     .build()?;
+/// assert_eq!(model.dof(), 2);
+/// assert_eq!(model.inputs(), ["F"]);
+/// assert!(!model.is_undamped());
+/// # Ok::<(), eom_core::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinearModel {
     matrices: Matrices<DMatrix<f64>>,
@@ -29,16 +50,28 @@ impl LinearModel {
     /// [`LinearModelBuilder::build`].
     pub fn builder(mass: DMatrix<f64>, stiffness: DMatrix<f64>) -> LinearModelBuilder {
         LinearModelBuilder {
-            matrices: Matrices::default(),
+            mass,
+            stiffness,
+            others: Matrices::default(),
             coordinates: None,
             inputs: None,
         }
-        .matrix(MatrixKind::Mass, mass)
-        .matrix(MatrixKind::Stiffness, stiffness)
     }
 
     /// An undamped model `M q̈ + K q = 0` from plain matrices (validated as in
-    /// [`LinearModelBuilder::build`]).
+    /// [`LinearModelBuilder::build`]), without inputs.
+    ///
+    /// ```
+    /// use eom_core::numeric::LinearModel;
+    /// use nalgebra::dmatrix;
+    /// let model = LinearModel::new(dmatrix![2.0], dmatrix![8.0])?;
+    /// assert_eq!(model.coordinates(), ["q1"]);
+    /// assert!((model.modes()?.natural_frequencies()[0] - 2.0).abs() < 1e-15);
+    /// # Ok::<(), eom_core::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// Those of [`LinearModelBuilder::build`].
     pub fn new(mass: DMatrix<f64>, stiffness: DMatrix<f64>) -> Result<Self, Error> {
         Self::builder(mass, stiffness).build()
     }
@@ -95,6 +128,26 @@ impl LinearModel {
     pub fn displacement_matrix(&self) -> DMatrix<f64> {
         self.stiffness() + self.circulatory()
     }
+    /// The same model with the matrix of `kind` replaced (validated as by the builder).
+    pub(crate) fn with_matrix(
+        &self,
+        kind: MatrixKind,
+        matrix: DMatrix<f64>,
+    ) -> Result<Self, Error> {
+        let mut builder = LinearModel::builder(self.mass().clone(), self.stiffness().clone())
+            .coordinates(self.coordinates.iter().cloned())
+            .inputs(self.inputs.iter().cloned());
+        for other in [
+            MatrixKind::Damping,
+            MatrixKind::Gyroscopic,
+            MatrixKind::Circulatory,
+            MatrixKind::Input,
+        ] {
+            builder = builder.matrix(other, self.matrix(other).clone());
+        }
+        builder.matrix(kind, matrix).build()
+    }
+
     /// True when C, G and H are all zero (an undamped conservative model).
     pub fn is_undamped(&self) -> bool {
         let zero = |m: &DMatrix<f64>| m.iter().all(|v| *v == 0.0);
@@ -102,11 +155,64 @@ impl LinearModel {
     }
 }
 
-/// Builds a [`LinearModel`] from plain matrices, validating them.
+impl fmt::Display for LinearModel {
+    /// The model as its names and matrices, zero matrices on one line (`C = 0`); entries to the
+    /// formatter's precision in significant digits (`{:.3}`), 6 by default.
+    ///
+    /// ```
+    /// use eom_core::numeric::LinearModel;
+    /// use nalgebra::dmatrix;
+    /// let model = LinearModel::builder(dmatrix![2.0, 0.0; 0.0, 1.0], dmatrix![3.0, -1.0; -1.0, 1.0])
+    ///     .coordinates(["x", "theta"])
+    ///     .input_matrix(dmatrix![1.0; 0.0])
+    ///     .inputs(["F"])
+    ///     .build()?;
+    /// let text = model.to_string();
+    /// assert!(text.starts_with("LinearModel: 2 coordinates (x, theta), 1 input (F)"));
+    /// assert!(text.contains("C = 0"));
+    /// # Ok::<(), eom_core::Error>(())
+    /// ```
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let (coordinates, inputs) = (&self.coordinates, &self.inputs);
+        writeln!(
+            f,
+            "LinearModel: {} ({}), {}{}",
+            display::count(coordinates.len(), "coordinate", "coordinates"),
+            coordinates.join(", "),
+            display::count(inputs.len(), "input", "inputs"),
+            if inputs.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", inputs.join(", "))
+            }
+        )?;
+        for kind in MatrixKind::ALL {
+            let m = self.matrix(kind);
+            if kind == MatrixKind::Input && m.ncols() == 0 {
+                continue;
+            }
+            let columns = if kind == MatrixKind::Input {
+                inputs
+            } else {
+                coordinates
+            };
+            display::matrix(f, kind.symbol(), m, coordinates, columns)?;
+        }
+        Ok(())
+    }
+}
+
+/// Builds a [`LinearModel`] from plain matrices, validating them: start with
+/// [`LinearModel::builder`]`(M, K)`, add C, G, H, B and names, finish with
+/// [`build`](Self::build). The example on [`LinearModel`] shows it.
 #[derive(Debug, Clone)]
 pub struct LinearModelBuilder {
-    /// The matrices given so far; `None` defaults to zero (B: n × 0).
-    matrices: Matrices<Option<DMatrix<f64>>>,
+    /// M and K, always given.
+    mass: DMatrix<f64>,
+    stiffness: DMatrix<f64>,
+    /// C, G, H and B as given so far (the M and K slots are unused); `None` defaults to zero
+    /// (B: n × 0).
+    others: Matrices<Option<DMatrix<f64>>>,
     coordinates: Option<Vec<String>>,
     inputs: Option<Vec<String>>,
 }
@@ -114,7 +220,11 @@ pub struct LinearModelBuilder {
 impl LinearModelBuilder {
     /// Sets the matrix of the given kind (replacing an earlier one).
     pub fn matrix(mut self, kind: MatrixKind, matrix: DMatrix<f64>) -> Self {
-        self.matrices[kind] = Some(matrix);
+        match kind {
+            MatrixKind::Mass => self.mass = matrix,
+            MatrixKind::Stiffness => self.stiffness = matrix,
+            _ => self.others[kind] = Some(matrix),
+        }
         self
     }
     /// Sets the (symmetric) damping matrix C.
@@ -148,12 +258,16 @@ impl LinearModelBuilder {
     /// square (B: n rows) and of the mass matrix's size; every entry finite; M, C, K symmetric and
     /// G, H skew-symmetric (relative tolerance [`SYMMETRY_TOLERANCE`]); M positive definite
     /// (the error names the coordinate whose Cholesky pivot fails); names of the right count.
+    ///
+    /// # Errors
+    /// [`Error::NotSquare`] or [`Error::DimensionMismatch`] for a matrix or a name list of the
+    /// wrong size, [`Error::NonFinite`] for a NaN or infinite entry, [`Error::NotSymmetric`]
+    /// for a matrix that is not (skew-)symmetric, [`Error::NotPositiveDefinite`] for a mass
+    /// matrix that is not positive definite.
     pub fn build(self) -> Result<LinearModel, Error> {
-        let mut given = self.matrices;
-        // `LinearModel::builder` always sets M and K.
-        let mass = given[MatrixKind::Mass]
-            .take()
-            .unwrap_or_else(|| DMatrix::zeros(0, 0));
+        let mut given = self.others;
+        given[MatrixKind::Stiffness] = Some(self.stiffness);
+        let mass = self.mass;
         let n = mass.nrows();
         if mass.ncols() != n {
             return Err(Error::NotSquare {
@@ -293,42 +407,21 @@ pub(crate) fn check_symmetry(
     Ok(())
 }
 
-/// Cholesky `A = L Lᵀ` pivot by pivot; the first pivot `≤ ε·max|A_ii|` names its coordinate.
+/// `A = L Lᵀ` (the linear-algebra layer's Cholesky); the first pivot `≤ n ε max|A_ii|` names its
+/// coordinate (`coordinates` holds one name per row of A).
 pub(crate) fn check_positive_definite(
     matrix: &'static str,
     a: &DMatrix<f64>,
     coordinates: &[String],
 ) -> Result<(), Error> {
-    let n = a.nrows();
-    let scale = (0..n).map(|i| a[(i, i)].abs()).fold(0.0, f64::max);
-    let threshold = f64::EPSILON * n as f64 * scale;
-    let mut l = DMatrix::<f64>::zeros(n, n);
-    for j in 0..n {
-        let mut pivot = a[(j, j)];
-        for k in 0..j {
-            pivot -= l[(j, k)] * l[(j, k)];
-        }
-        if pivot <= threshold || n == 0 {
-            return Err(Error::NotPositiveDefinite {
-                matrix,
-                coordinate: coordinates
-                    .get(j)
-                    .cloned()
-                    .unwrap_or_else(|| format!("q{}", j + 1)),
-                pivot,
-            });
-        }
-        let d = pivot.sqrt();
-        l[(j, j)] = d;
-        for i in (j + 1)..n {
-            let mut s = a[(i, j)];
-            for k in 0..j {
-                s -= l[(i, k)] * l[(j, k)];
-            }
-            l[(i, j)] = s / d;
-        }
+    match Cholesky::factor(a) {
+        Ok(_) => Ok(()),
+        Err(failure) => Err(Error::NotPositiveDefinite {
+            matrix,
+            coordinate: coordinates[failure.index].clone(),
+            pivot: failure.pivot,
+        }),
     }
-    Ok(())
 }
 
 #[cfg(test)]

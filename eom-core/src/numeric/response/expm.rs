@@ -7,6 +7,7 @@
 //! ```
 
 use crate::Error;
+use crate::numeric::linalg::Lu;
 use nalgebra::DMatrix;
 
 /// Padé [13/13] coefficients b₀…b₁₃.
@@ -30,6 +31,15 @@ const PADE13: [f64; 14] = [
 const THETA13: f64 = 5.371920351148152;
 
 /// `e^{A}` of a square matrix.
+///
+/// ```
+/// use eom_core::numeric::expm;
+/// use nalgebra::dmatrix;
+/// // The generator of rotations: e^{A} = [[cos 1, sin 1], [−sin 1, cos 1]].
+/// let e = expm(&dmatrix![0.0, 1.0; -1.0, 0.0])?;
+/// assert!((e[(0, 1)] - 1f64.sin()).abs() < 1e-15);
+/// # Ok::<(), eom_core::Error>(())
+/// ```
 ///
 /// # Errors
 /// [`Error::NotSquare`] for a non-square matrix, [`Error::NonFinite`] for a NaN or infinite entry.
@@ -84,12 +94,15 @@ pub fn expm(a: &DMatrix<f64>) -> Result<DMatrix<f64>, Error> {
         + &x4 * b[4]
         + &x2 * b[2]
         + &id * b[0];
-    let lu = (&v - &u).lu();
-    let mut r = lu.solve(&(&v + &u)).ok_or(Error::NoConvergence {
-        method: "Padé approximant of the matrix exponential (singular denominator)",
-        iterations: 0,
-        residual: f64::NAN,
-    })?;
+    let lu = Lu::factor(&(&v - &u));
+    if lu.pivot_ratio() <= 0.0 {
+        return Err(Error::NoConvergence {
+            method: "Padé approximant of the matrix exponential (singular denominator)",
+            iterations: 0,
+            residual: f64::NAN,
+        });
+    }
+    let mut r = lu.solve(&(&v + &u));
     for _ in 0..s {
         r = &r * &r;
     }

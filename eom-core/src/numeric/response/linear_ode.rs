@@ -10,6 +10,7 @@ use super::dopri::DormandPrince;
 use super::types::TimeResponse;
 use crate::Error;
 use crate::numeric::LinearModel;
+use crate::numeric::modal::MassFactor;
 use nalgebra::DMatrix;
 
 /// Row-major copies of `M⁻¹(K + H)`, `M⁻¹(C + G)` and `M⁻¹B`, for a tight right-hand side.
@@ -24,15 +25,7 @@ pub(crate) struct FirstOrderForm {
 impl FirstOrderForm {
     pub(crate) fn new(model: &LinearModel) -> Result<Self, Error> {
         let n = model.dof();
-        let chol = model
-            .mass()
-            .clone()
-            .cholesky()
-            .ok_or_else(|| Error::NotPositiveDefinite {
-                matrix: "mass",
-                coordinate: model.coordinates().first().cloned().unwrap_or_default(),
-                pivot: 0.0,
-            })?;
+        let chol = MassFactor::new(model)?;
         let row_major = |m: &DMatrix<f64>| -> Vec<f64> { m.transpose().as_slice().to_vec() };
         let stiffness = chol.solve(&model.displacement_matrix());
         let damping = chol.solve(&model.velocity_matrix());
@@ -86,6 +79,17 @@ pub(crate) fn check_len(name: &'static str, v: &[f64], n: usize) -> Result<(), E
 /// Integrates `M q̈ + (C + G) q̇ + (K + H) q = B u(t)` from `q(t0) = q0`, `q̇(t0) = dq0` to the
 /// last of `times` (which must be ordered, starting at or after `t0`) and samples it there.
 /// `input(t, u)` writes the r inputs at time t.
+///
+/// ```
+/// use eom_core::numeric::{DormandPrince, LinearModel, simulate_dormand_prince};
+/// use nalgebra::dmatrix;
+/// // x'' + x = 0 from x(0) = 1: x = cos t.
+/// let model = LinearModel::new(dmatrix![1.0], dmatrix![1.0])?;
+/// let solver = DormandPrince::new().rtol(1e-10).atol(1e-12);
+/// let r = simulate_dormand_prince(&model, &solver, &[1.0], &[0.0], |_, _| {}, 0.0, &[2.0])?;
+/// assert!((r.displacements[0][0] - 2f64.cos()).abs() < 1e-9);
+/// # Ok::<(), eom_core::Error>(())
+/// ```
 ///
 /// # Errors
 /// [`Error::DimensionMismatch`] when `q0` or `dq0` is not of length n, and every error of

@@ -4,6 +4,8 @@ use super::linear_ode::check_len;
 use super::types::TimeResponse;
 use crate::Error;
 use crate::numeric::LinearModel;
+use crate::numeric::linalg::Lu;
+use crate::numeric::modal::MassFactor;
 use nalgebra::{DMatrix, DVector};
 
 /// The parameters (α, γ, β) of a Newmark-family scheme.
@@ -67,6 +69,17 @@ impl Default for NewmarkScheme {
 /// γ = 1/2, β = 1/4 is the average-acceleration (trapezoidal) rule: unconditionally stable,
 /// second-order, no numerical damping. HHT-α with α ∈ [−1/3, 0] and `γ = (1 − 2α)/2`,
 /// `β = (1 − α)²/4` damps the high frequencies while staying second-order.
+///
+/// ```
+/// use eom_core::numeric::{LinearModel, Newmark, NewmarkScheme};
+/// use nalgebra::dmatrix;
+/// // x'' + x = 0 from x(0) = 1, 1000 steps of 0.01 s: x(10) ≈ cos 10.
+/// let model = LinearModel::new(dmatrix![1.0], dmatrix![1.0])?;
+/// let r = Newmark::new(NewmarkScheme::hht(-0.05)?)
+///     .simulate(&model, &[1.0], &[0.0], 0.01, 1000, |_, _| {})?;
+/// assert!((r.displacements[1000][0] - 10f64.cos()).abs() < 1e-3);
+/// # Ok::<(), eom_core::Error>(())
+/// ```
 #[derive(Debug, Clone, Default)]
 pub struct Newmark {
     scheme: NewmarkScheme,
@@ -113,22 +126,25 @@ impl Newmark {
         let r = b.ncols();
         let effective: DMatrix<f64> =
             m + (&dmat * (gamma * h) + &smat * (beta * h * h)) * (1.0 + alpha);
-        let lu = effective.lu();
-        let singular = || Error::NotPositiveDefinite {
-            matrix: "Newmark effective",
-            coordinate: model.coordinates().first().cloned().unwrap_or_default(),
-            pivot: 0.0,
-        };
+        let lu = Lu::factor(&effective);
+        let relative_pivot = lu.pivot_ratio();
+        if relative_pivot <= 0.0 {
+            return Err(Error::SingularMatrix {
+                matrix: "Newmark effective M + (1 + α)(γh(C + G) + βh²(K + H))",
+                relative_pivot,
+            });
+        }
         let mut u = vec![0.0; r];
         input(0.0, &mut u);
         let mut force = b * DVector::from_column_slice(&u);
         let mut d = DVector::from_column_slice(q0);
         let mut v = DVector::from_column_slice(dq0);
-        let mut a = m
-            .clone()
-            .cholesky()
-            .ok_or_else(singular)?
-            .solve(&(&force - &dmat * &v - &smat * &d));
+        let initial_force = &force - &dmat * &v - &smat * &d;
+        let mut a = DVector::from_column_slice(
+            MassFactor::new(model)?
+                .solve(&DMatrix::from_column_slice(n, 1, initial_force.as_slice()))
+                .as_slice(),
+        );
         let mut out = TimeResponse {
             coordinates: model.coordinates().to_vec(),
             times: Vec::with_capacity(steps + 1),
@@ -149,7 +165,7 @@ impl Newmark {
                 - &force * alpha
                 - (&dmat * &v_pred + &smat * &d_pred) * (1.0 + alpha)
                 + (&dmat * &v + &smat * &d) * alpha;
-            let a_next = lu.solve(&rhs).ok_or_else(singular)?;
+            let a_next = lu.solve_vector(&rhs);
             d = d_pred + &a_next * (beta * h * h);
             v = v_pred + &a_next * (gamma * h);
             a = a_next;
