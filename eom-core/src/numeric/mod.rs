@@ -13,6 +13,7 @@ mod frf;
 mod linalg;
 mod linear;
 mod modal;
+mod nearest_modes;
 mod response;
 mod rigid_body;
 mod state_space;
@@ -25,6 +26,7 @@ pub use frf::{
 };
 pub use linear::{LinearModel, LinearModelBuilder, SYMMETRY_TOLERANCE};
 pub use modal::{Modes, REPEATED_FREQUENCY_TOLERANCE, RIGID_BODY_TOLERANCE, SIGN_TOLERANCE};
+pub use nearest_modes::{NearestModes, PARTIAL_TOLERANCE};
 pub use response::{
     Direction, Discretization, DormandPrince, ErrorNorm, Event, EventHit, Hold, Load, LoadShape,
     ModalContributions, ModalStepper, ModalSuperposition, Newmark, NewmarkScheme, OdeSolution,

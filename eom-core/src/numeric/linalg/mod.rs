@@ -2,4 +2,7 @@
 //! ([`backend`]), and eom's own symmetric tridiagonal eigensolver ([`tridiagonal_eigen`]).
 
 pub(crate) mod backend;
+pub(crate) mod banded_lu;
+pub(crate) mod scalar;
+pub(crate) mod shift_invert;
 mod tridiagonal_eigen;
