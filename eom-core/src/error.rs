@@ -166,6 +166,44 @@ pub enum Error {
         /// The configuration q where it happened.
         configuration: Vec<f64>,
     },
+    /// A sweep or a Campbell diagram was given no parameter values.
+    EmptyParameterList,
+    /// The speeds of a Campbell diagram are not strictly increasing (critical speeds and the
+    /// stability threshold are bracketed between neighbours).
+    ParameterListNotIncreasing {
+        /// Index of the first value that is not above its predecessor.
+        index: usize,
+        /// The value before it.
+        previous: f64,
+        /// The value itself.
+        value: f64,
+    },
+    /// A declared whirl pair is not a pair of two different coordinates of the model.
+    InvalidCoordinatePair {
+        /// The pair's first name.
+        first: String,
+        /// The pair's second name.
+        second: String,
+        /// What is wrong with it, as a phrase.
+        reason: String,
+    },
+    /// The model built for one parameter value of a sweep has another number of coordinates
+    /// than the model of the first value (modes can only be tracked within one model).
+    ModelSizeChanged {
+        /// The parameter value at which the size changed.
+        value: f64,
+        /// The number of coordinates at the first value.
+        expected: usize,
+        /// The number at this value.
+        found: usize,
+    },
+    /// The model built for a parameter value of a sweep failed.
+    AtParameterValue {
+        /// The parameter value.
+        value: f64,
+        /// The error there.
+        source: Box<Error>,
+    },
 }
 
 impl fmt::Display for Error {
@@ -296,6 +334,37 @@ impl fmt::Display for Error {
                 f,
                 "the mass matrix is singular at q = {configuration:?}: no acceleration can be found for `{coordinate}` (does the kinetic energy lose that velocity there?)"
             ),
+            Error::EmptyParameterList => write!(
+                f,
+                "the sweep has no parameter values; give at least one (a Campbell diagram needs two to bracket a critical speed)"
+            ),
+            Error::ParameterListNotIncreasing {
+                index,
+                previous,
+                value,
+            } => write!(
+                f,
+                "the speeds must increase strictly, but value {index} is {value} after {previous}"
+            ),
+            Error::InvalidCoordinatePair {
+                first,
+                second,
+                reason,
+            } => write!(
+                f,
+                "the whirl pair (`{first}`, `{second}`) is not a pair of coordinates: {reason}"
+            ),
+            Error::ModelSizeChanged {
+                value,
+                expected,
+                found,
+            } => write!(
+                f,
+                "the model at parameter value {value} has {found} coordinates, but the model at the first value has {expected}; a sweep tracks modes within one model"
+            ),
+            Error::AtParameterValue { value, source } => {
+                write!(f, "at parameter value {value}: {source}")
+            }
         }
     }
 }

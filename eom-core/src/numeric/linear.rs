@@ -18,7 +18,7 @@ pub const SYMMETRY_TOLERANCE: f64 = 1e-10;
 /// K symmetric (stiffness), H skew (circulatory) and B the input matrix (n × r).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinearModel {
-    matrices: Matrices<DMatrix<f64>>,
+    pub(crate) matrices: Matrices<DMatrix<f64>>,
     coordinates: Vec<String>,
     inputs: Vec<String>,
 }

@@ -17,6 +17,9 @@ mod nearest_modes;
 mod response;
 mod rigid_body;
 mod state_space;
+mod sweep;
+mod tracking;
+mod with_matrix;
 
 pub use complex_modes::{CLUSTER_TOLERANCE, CONDITION_LIMIT, ComplexModes};
 pub use damping::{ModalDamping, PROPORTIONAL_DAMPING_TOLERANCE, RayleighDamping};
@@ -35,3 +38,8 @@ pub use response::{
 };
 pub use rigid_body::RigidBodyReduction;
 pub use state_space::{Output, StateSpace};
+pub use sweep::{
+    ComplexModeSweep, Eigensolver, MAX_WARM_START_RUN, ModeSet, ModeSweep,
+    REAL_EIGENVALUE_TOLERANCE, Sweep, sweep_complex_modes, sweep_modes,
+};
+pub use tracking::{REPEATED_EIGENVALUE_TOLERANCE, Tracking, mac, mac_matrix};

@@ -1,0 +1,69 @@
+//! One matrix of a validated model replaced: what a sweep over matrices needs at each value
+//! (a gyroscopic matrix scaled by the spin speed, speed-dependent bearing coefficients)
+//! without validating the unchanged matrices again.
+use crate::numeric::LinearModel;
+use crate::numeric::linear::{check_finite, check_positive_definite, check_symmetry};
+use crate::{Error, MatrixKind};
+use nalgebra::DMatrix;
+
+impl LinearModel {
+    /// The same model with the matrix of `kind` replaced by `matrix`, which is validated as
+    /// [`LinearModelBuilder::build`](crate::numeric::LinearModelBuilder::build) validates it: its
+    /// shape (n × n, B n × r with r input names), finite entries, symmetry (M, C, K) or skew
+    /// symmetry (G, H), and for M positive definiteness. The other matrices are not checked
+    /// again.
+    ///
+    /// Errors: [`Error::DimensionMismatch`], [`Error::NonFinite`], [`Error::NotSymmetric`],
+    /// [`Error::NotPositiveDefinite`], naming the matrix.
+    pub fn with_matrix(&self, kind: MatrixKind, matrix: DMatrix<f64>) -> Result<Self, Error> {
+        let n = self.dof();
+        let expected = kind.shape(n, self.inputs().len());
+        if matrix.shape() != expected {
+            return Err(Error::DimensionMismatch {
+                matrix: kind.name(),
+                expected,
+                found: matrix.shape(),
+            });
+        }
+        check_finite(kind.name(), &matrix)?;
+        if kind != MatrixKind::Input {
+            check_symmetry(kind.name(), &matrix, f64::from(kind.symmetry()))?;
+        }
+        if kind == MatrixKind::Mass {
+            check_positive_definite(kind.name(), &matrix, self.coordinates())?;
+        }
+        let mut model = self.clone();
+        model.matrices[kind] = matrix;
+        Ok(model)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::dmatrix;
+
+    #[test]
+    fn replaces_one_matrix_and_validates_it() {
+        let model = LinearModel::new(DMatrix::identity(2, 2), DMatrix::identity(2, 2))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let g = dmatrix![0.0, 3.0; -3.0, 0.0];
+        let spun = model
+            .with_matrix(MatrixKind::Gyroscopic, g.clone())
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(spun.gyroscopic(), &g);
+        assert_eq!(spun.stiffness(), model.stiffness());
+        let err = model.with_matrix(MatrixKind::Gyroscopic, DMatrix::identity(2, 2));
+        assert!(matches!(
+            err,
+            Err(Error::NotSymmetric {
+                matrix: "gyroscopic",
+                ..
+            })
+        ));
+        let err = model.with_matrix(MatrixKind::Damping, DMatrix::identity(3, 3));
+        assert!(matches!(err, Err(Error::DimensionMismatch { .. })));
+        let err = model.with_matrix(MatrixKind::Mass, dmatrix![1.0, 0.0; 0.0, -1.0]);
+        assert!(matches!(err, Err(Error::NotPositiveDefinite { .. })));
+    }
+}
