@@ -28,6 +28,15 @@ pub use eom_core::numeric::{
     simulate_exact, state_space,
 };
 
+// ── Sweeps and rotors ───────────────────────────────────────────────────────────────────────
+pub use eom_core::numeric::{
+    Campbell, CampbellBranch, CampbellBuilder, ComplexModeSweep, CriticalSpeed, Eigensolver,
+    MAX_WARM_START_RUN, ModeSet, ModeSweep, NearestModes, PARTIAL_TOLERANCE,
+    REAL_EIGENVALUE_TOLERANCE, REPEATED_EIGENVALUE_TOLERANCE, STABILITY_TOLERANCE,
+    StabilityThreshold, Sweep, Tracking, WHIRL_TOLERANCE, Whirl, campbell, mac, mac_matrix,
+    sweep_complex_modes, sweep_modes,
+};
+
 // ── Frequency response ──────────────────────────────────────────────────────────────────────
 pub use eom_core::numeric::{
     Extremum, FrequencyResponse, FrfKind, dynamic_stiffness, frf_complex_modes, frf_direct,

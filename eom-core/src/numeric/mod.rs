@@ -7,6 +7,8 @@
 //!
 //! Each concept is one private file; its items are re-exported here, so each has one path.
 
+mod brent;
+mod campbell;
 mod complex_modes;
 mod damping;
 mod frf;
@@ -21,6 +23,10 @@ mod sweep;
 mod tracking;
 mod with_matrix;
 
+pub use campbell::{
+    Campbell, CampbellBranch, CampbellBuilder, CriticalSpeed, STABILITY_TOLERANCE,
+    StabilityThreshold, WHIRL_TOLERANCE, Whirl, campbell,
+};
 pub use complex_modes::{CLUSTER_TOLERANCE, CONDITION_LIMIT, ComplexModes};
 pub use damping::{ModalDamping, PROPORTIONAL_DAMPING_TOLERANCE, RayleighDamping};
 pub use frf::{

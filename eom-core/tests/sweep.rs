@@ -1,0 +1,311 @@
+//! Sweeps: mode tracking by MAC through crossings and veerings (checked against closed forms,
+//! and shown to fail when branches are sorted by frequency instead), the named errors, and
+//! results that do not depend on the number of threads or on the solver.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
+
+use common::{Rng, chain_rotor};
+use eom_core::Error;
+use eom_core::numeric::{Eigensolver, LinearModel, campbell, sweep_complex_modes, sweep_modes};
+use nalgebra::{Complex, DMatrix};
+
+fn diag(values: &[f64]) -> DMatrix<f64> {
+    DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(values))
+}
+
+/// Frequencies of each branch, and the same "branches" made by sorting by frequency.
+fn tracked_and_sorted(sweep: &eom_core::numeric::ModeSweep) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
+    let tracked = (0..sweep.tracking().branch_count())
+        .map(|b| sweep.branch_frequencies(b))
+        .collect();
+    let n = sweep.points()[0].len();
+    let sorted = (0..n)
+        .map(|r| {
+            sweep
+                .points()
+                .iter()
+                .map(|modes| modes.natural_frequencies()[r])
+                .collect()
+        })
+        .collect();
+    (tracked, sorted)
+}
+
+/// Whether `branches[b]` follows `expected[b](p)` at every value, to 1e-12 relative.
+fn follows(branches: &[Vec<f64>], expected: &[&dyn Fn(f64) -> f64], values: &[f64]) -> bool {
+    branches.iter().zip(expected).all(|(branch, f)| {
+        branch
+            .iter()
+            .zip(values)
+            .all(|(w, &p)| (w - f(p)).abs() <= 1e-12 * f(p))
+    })
+}
+
+#[test]
+fn branches_keep_their_identity_through_a_crossing() {
+    // Two uncoupled oscillators, ω₁² = 1 + p rising and ω₂² = 3 − p falling: they cross at
+    // p = 1 (between grid points).
+    let values: Vec<f64> = (0..20).map(|i| 0.05 + 0.1 * f64::from(i)).collect();
+    let sweep = sweep_modes(&values, |p| {
+        LinearModel::new(DMatrix::identity(2, 2), diag(&[1.0 + p, 3.0 - p]))
+    })
+    .unwrap();
+    let (tracked, sorted) = tracked_and_sorted(&sweep);
+    let rising = |p: f64| (1.0 + p).sqrt();
+    let falling = |p: f64| (3.0 - p).sqrt();
+    let expected: [&dyn Fn(f64) -> f64; 2] = [&rising, &falling];
+    assert_eq!(sweep.tracking().branch_count(), 2);
+    assert!(follows(&tracked, &expected, &values), "{tracked:?}");
+    // Sorting by frequency swaps them at the crossing.
+    assert!(!follows(&sorted, &expected, &values));
+    // The MAC values along the branches are available (and 1: the shapes do not change).
+    for b in 0..2 {
+        for i in 0..values.len() - 1 {
+            assert!(sweep.tracking().branch_mac(b, i).unwrap() > 1.0 - 1e-12);
+        }
+    }
+    assert_eq!(sweep.tracking().mac_matrix(0).shape(), (2, 2));
+}
+
+#[test]
+fn branches_follow_a_veering_and_cross_a_third_mode() {
+    // Modes 1 and 2 are coupled by ε and veer at p = 1 (ω² = 2 ∓ √((p − 1)² + ε²)); mode 3,
+    // uncoupled, rises through both. A grid of 0.01 resolves the veering (width ~ ε = 0.05).
+    let eps = 0.05;
+    let values: Vec<f64> = (0..200).map(|i| 0.005 + 0.01 * f64::from(i)).collect();
+    let sweep = sweep_modes(&values, |p| {
+        let k = DMatrix::from_row_slice(
+            3,
+            3,
+            &[
+                1.0 + p,
+                eps,
+                0.0,
+                eps,
+                3.0 - p,
+                0.0,
+                0.0,
+                0.0,
+                0.5 + 2.0 * p,
+            ],
+        );
+        LinearModel::new(DMatrix::identity(3, 3), k)
+    })
+    .unwrap();
+    let (tracked, sorted) = tracked_and_sorted(&sweep);
+    let lower = |p: f64| (2.0 - ((p - 1.0).powi(2) + eps * eps).sqrt()).sqrt();
+    let upper = |p: f64| (2.0 + ((p - 1.0).powi(2) + eps * eps).sqrt()).sqrt();
+    let third = |p: f64| (0.5 + 2.0 * p).sqrt();
+    // At p = 0.005 the order is third (0.71) < lower (1.0) < upper (1.7).
+    let expected: [&dyn Fn(f64) -> f64; 3] = [&third, &lower, &upper];
+    assert_eq!(sweep.tracking().branch_count(), 3);
+    assert!(follows(&tracked, &expected, &values), "{tracked:?}");
+    assert!(!follows(&sorted, &expected, &values));
+    // Through the veering the shapes rotate, but neighbouring MACs stay high.
+    let worst = (0..values.len() - 1)
+        .filter_map(|i| sweep.tracking().branch_mac(1, i))
+        .fold(1.0_f64, f64::min);
+    assert!(worst > 0.9, "{worst}");
+}
+
+/// Two uncoupled gyroscopic disks (tilt coordinates): disk A's forward whirl rises through
+/// disk B's backward whirl. Closed form per disk: ω = (±I_p Ω + √(I_p²Ω² + 4 I_d k)) / (2 I_d).
+fn two_disks(omega: f64) -> Result<LinearModel, Error> {
+    let (ida, ipa, ka) = (1.0, 1.5, 1.0);
+    let (idb, ipb, kb) = (1.0, 1.5, 4.0);
+    let m = diag(&[ida, ida, idb, idb]);
+    let k = diag(&[ka, ka, kb, kb]);
+    let mut g = DMatrix::zeros(4, 4);
+    g[(0, 1)] = ipa * omega;
+    g[(1, 0)] = -ipa * omega;
+    g[(2, 3)] = ipb * omega;
+    g[(3, 2)] = -ipb * omega;
+    LinearModel::builder(m, k)
+        .gyroscopic(g)
+        .coordinates(["ax", "ay", "bx", "by"])
+        .build()
+}
+
+fn whirl_frequency(id: f64, ip: f64, k: f64, omega: f64, forward: bool) -> f64 {
+    let s = if forward { 1.0 } else { -1.0 };
+    (s * ip * omega + (ip * ip * omega * omega + 4.0 * id * k).sqrt()) / (2.0 * id)
+}
+
+#[test]
+fn complex_branches_keep_their_identity_through_a_whirl_crossing() {
+    // A forward (ω = 1 at rest, rising) meets B backward (ω = 2 at rest, falling) near
+    // Ω ≈ 0.94; the grid starts at rest, where every frequency is double.
+    let speeds: Vec<f64> = (0..40).map(|i| 0.05 * f64::from(i)).collect();
+    let c = campbell(&speeds, two_disks)
+        .whirl_pair("ax", "ay")
+        .whirl_pair("bx", "by")
+        .run()
+        .unwrap();
+    let a_forward = |o: f64| whirl_frequency(1.0, 1.5, 1.0, o, true);
+    let b_backward = |o: f64| whirl_frequency(1.0, 1.5, 4.0, o, false);
+    let follows_curve = |f: &[f64], curve: &dyn Fn(f64) -> f64| {
+        f.iter()
+            .zip(&speeds)
+            .all(|(w, &o)| (w - curve(o)).abs() <= 1e-12 * curve(o))
+    };
+    let branch = |curve: &dyn Fn(f64) -> f64| {
+        c.branches()
+            .iter()
+            .position(|b| follows_curve(&b.frequencies(), curve))
+    };
+    let fa = branch(&a_forward).expect("A's forward whirl is one branch");
+    let bb = branch(&b_backward).expect("B's backward whirl is one branch");
+    assert_ne!(fa, bb);
+    assert!(
+        c.branches()[fa].whirls()[1..]
+            .iter()
+            .all(|w| *w == Some(eom_core::numeric::Whirl::Forward))
+    );
+    assert!(
+        c.branches()[bb].whirls()[1..]
+            .iter()
+            .all(|w| *w == Some(eom_core::numeric::Whirl::Backward))
+    );
+    // Sorted by frequency, the second-lowest "branch" would jump from one curve to the other.
+    let sorted: Vec<f64> = c
+        .sweep()
+        .points()
+        .iter()
+        .map(|set| {
+            let mut f: Vec<f64> = set.eigenvalues().iter().map(|l| l.im).collect();
+            f.sort_by(f64::total_cmp);
+            f[2]
+        })
+        .collect();
+    assert!(!follows_curve(&sorted, &a_forward) && !follows_curve(&sorted, &b_backward));
+}
+
+#[test]
+fn named_errors() {
+    let model = |p: f64| LinearModel::new(DMatrix::identity(1, 1), diag(&[1.0 + p]));
+    assert_eq!(
+        sweep_modes(&[], model).err(),
+        Some(Error::EmptyParameterList)
+    );
+    assert_eq!(
+        campbell(&[], two_disks).run().err(),
+        Some(Error::EmptyParameterList)
+    );
+    // A model whose size changes between values, named at the value where it changes.
+    let growing = |p: f64| {
+        let n = if p < 2.5 { 2 } else { 3 };
+        LinearModel::new(DMatrix::identity(n, n), DMatrix::identity(n, n) * (1.0 + p))
+    };
+    let err = sweep_modes(&[1.0, 2.0, 3.0, 4.0], growing).err();
+    assert_eq!(
+        err,
+        Some(Error::ModelSizeChanged {
+            value: 3.0,
+            expected: 2,
+            found: 3
+        })
+    );
+    let text = err.map(|e| e.to_string()).unwrap_or_default();
+    assert!(
+        text.contains("3 coordinates") && text.contains("has 2"),
+        "{text}"
+    );
+    let err = sweep_complex_modes(&[1.0, 2.0, 3.0], growing, Eigensolver::Dense).err();
+    assert!(
+        matches!(err, Some(Error::ModelSizeChanged { value: 3.0, .. })),
+        "{err:?}"
+    );
+    // Whirl pairs that are not pairs of coordinates.
+    let err = campbell(&[0.0, 1.0], two_disks)
+        .whirl_pair("ax", "z")
+        .run()
+        .err();
+    let text = err.as_ref().map(|e| e.to_string()).unwrap_or_default();
+    assert!(
+        matches!(err, Some(Error::InvalidCoordinatePair { .. }))
+            && text.contains("`z` is not a coordinate"),
+        "{text}"
+    );
+    let err = campbell(&[0.0, 1.0], two_disks)
+        .whirl_pair("ax", "ax")
+        .run()
+        .err();
+    assert!(matches!(err, Some(Error::InvalidCoordinatePair { .. })));
+    // Speeds that do not increase.
+    let err = campbell(&[0.0, 2.0, 1.0], two_disks).run().err();
+    assert!(matches!(
+        err,
+        Some(Error::ParameterListNotIncreasing { index: 2, .. })
+    ));
+    // A failing model is reported with its value.
+    let failing = |p: f64| {
+        if p > 1.5 {
+            LinearModel::new(DMatrix::zeros(1, 1), DMatrix::identity(1, 1))
+        } else {
+            model(p)
+        }
+    };
+    let err = sweep_modes(&[1.0, 2.0], failing).err();
+    assert!(
+        matches!(&err, Some(Error::AtParameterValue { value, source }) if (*value - 2.0).abs() < 1e-300
+            && matches!(**source, Error::NotPositiveDefinite { .. })),
+        "{err:?}"
+    );
+}
+
+fn rotor(spin: f64) -> Result<LinearModel, Error> {
+    Ok(chain_rotor(12, spin, &mut Rng(3)))
+}
+
+#[test]
+fn shift_invert_sweep_equals_the_dense_one() {
+    let speeds: Vec<f64> = (0..30).map(|i| 4.0 * f64::from(i)).collect();
+    let dense = sweep_complex_modes(&speeds, rotor, Eigensolver::Dense).unwrap();
+    let partial = sweep_complex_modes(
+        &speeds,
+        rotor,
+        Eigensolver::ShiftInvert {
+            shift: Complex::new(0.0, 0.0),
+            count: 16,
+        },
+    )
+    .unwrap();
+    for (d, p) in dense.points().iter().zip(partial.points()) {
+        assert!(p.len() >= 8);
+        for l in p.eigenvalues().iter() {
+            let nearest = d
+                .eigenvalues()
+                .iter()
+                .map(|r| (r - l).norm() / r.norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(nearest <= 1e-10, "{l}: {nearest:e}");
+        }
+    }
+}
+
+#[cfg(feature = "parallel")]
+#[test]
+fn results_do_not_depend_on_the_number_of_threads() {
+    let speeds: Vec<f64> = (0..50).map(|i| 2.0 * f64::from(i)).collect();
+    let solver = Eigensolver::ShiftInvert {
+        shift: Complex::new(0.0, 0.0),
+        count: 12,
+    };
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            campbell(&speeds, rotor)
+                .whirl_pair("q1", "q2")
+                .solver(solver)
+                .run()
+                .unwrap()
+        })
+    };
+    let one = run(1);
+    let two = run(2);
+    assert_eq!(one, two);
+}
