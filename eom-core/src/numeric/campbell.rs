@@ -287,7 +287,8 @@ where
 ///   planar otherwise.
 ///
 /// **Critical speeds**: for each harmonic k, where a branch's frequency meets the line kΩ,
-/// `Im λ(Ω) − kΩ = 0`. A sign change between neighbouring grid speeds brackets one; Brent's
+/// `Im λ(Ω) − kΩ = 0`. A sign change between neighbouring grid speeds at which the branch is
+/// oscillatory (`Im λ > REAL_EIGENVALUE_TOLERANCE |λ|`) brackets one; Brent's
 /// method refines it, solving the eigenproblem at each trial speed and taking the mode whose
 /// shape has the largest MAC with the branch's shape at the nearer grid speed. They are sorted
 /// by speed, then harmonic, then branch.
@@ -575,11 +576,16 @@ where
         let mut exact = Vec::new();
         for &k in harmonics {
             for (b, branch) in branches.iter().enumerate() {
+                // Only oscillatory modes meet an excitation line: a real eigenvalue (an
+                // overdamped mode) has no frequency.
                 let f: Vec<Option<f64>> = branch
                     .eigenvalues
                     .iter()
                     .zip(speeds)
-                    .map(|(l, s)| l.map(|l| l.im - k * s))
+                    .map(|(l, s)| {
+                        l.filter(|l| l.im > REAL_EIGENVALUE_TOLERANCE * l.norm())
+                            .map(|l| l.im - k * s)
+                    })
                     .collect();
                 for i in 0..speeds.len() {
                     if f[i] == Some(0.0) {
