@@ -39,7 +39,7 @@ pub const SYMMETRY_TOLERANCE: f64 = 1e-10;
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinearModel {
-    matrices: Matrices<DMatrix<f64>>,
+    pub(crate) matrices: Matrices<DMatrix<f64>>,
     coordinates: Vec<String>,
     inputs: Vec<String>,
 }
@@ -128,26 +128,6 @@ impl LinearModel {
     pub fn displacement_matrix(&self) -> DMatrix<f64> {
         self.stiffness() + self.circulatory()
     }
-    /// The same model with the matrix of `kind` replaced (validated as by the builder).
-    pub(crate) fn with_matrix(
-        &self,
-        kind: MatrixKind,
-        matrix: DMatrix<f64>,
-    ) -> Result<Self, Error> {
-        let mut builder = LinearModel::builder(self.mass().clone(), self.stiffness().clone())
-            .coordinates(self.coordinates.iter().cloned())
-            .inputs(self.inputs.iter().cloned());
-        for other in [
-            MatrixKind::Damping,
-            MatrixKind::Gyroscopic,
-            MatrixKind::Circulatory,
-            MatrixKind::Input,
-        ] {
-            builder = builder.matrix(other, self.matrix(other).clone());
-        }
-        builder.matrix(kind, matrix).build()
-    }
-
     /// True when C, G and H are all zero (an undamped conservative model).
     pub fn is_undamped(&self) -> bool {
         let zero = |m: &DMatrix<f64>| m.iter().all(|v| *v == 0.0);

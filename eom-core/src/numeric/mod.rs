@@ -26,6 +26,8 @@
 //!
 //! Each concept is one private file; its items are re-exported here, so each has one path.
 
+mod brent;
+mod campbell;
 mod complex_modes;
 mod damping;
 mod display;
@@ -33,10 +35,18 @@ mod frf;
 mod linalg;
 mod linear;
 mod modal;
+mod nearest_modes;
 mod response;
 mod rigid_body;
 mod state_space;
+mod sweep;
+mod tracking;
+mod with_matrix;
 
+pub use campbell::{
+    Campbell, CampbellBranch, CampbellBuilder, CriticalSpeed, STABILITY_TOLERANCE,
+    StabilityThreshold, WHIRL_TOLERANCE, Whirl, campbell,
+};
 pub use complex_modes::{CLUSTER_TOLERANCE, CONDITION_LIMIT, ComplexModes};
 pub use damping::{ModalDamping, PROPORTIONAL_DAMPING_TOLERANCE, RayleighDamping};
 pub use frf::{
@@ -47,6 +57,7 @@ pub use linear::{LinearModel, LinearModelBuilder, SYMMETRY_TOLERANCE};
 pub use modal::{
     Modes, REPEATED_FREQUENCY_TOLERANCE, RIGID_BODY_TOLERANCE, SIGN_TOLERANCE, flexibility,
 };
+pub use nearest_modes::{NearestModes, PARTIAL_TOLERANCE};
 pub use response::{
     Direction, Discretization, DormandPrince, ErrorNorm, Event, EventHit, Hold, Load, LoadShape,
     LoadTarget, ModalContributions, ModalStepper, ModalSuperposition, Newmark, NewmarkScheme,
@@ -55,3 +66,8 @@ pub use response::{
 };
 pub use rigid_body::RigidBodyReduction;
 pub use state_space::{Output, StateSpace};
+pub use sweep::{
+    ComplexModeSweep, Eigensolver, MAX_WARM_START_RUN, ModeSet, ModeSweep,
+    REAL_EIGENVALUE_TOLERANCE, Sweep, sweep_complex_modes, sweep_modes,
+};
+pub use tracking::{REPEATED_EIGENVALUE_TOLERANCE, Tracking, mac, mac_matrix};

@@ -15,9 +15,12 @@
 //! divide and conquer ([`tridiagonal_eigen`]). Everything runs single-threaded.
 
 pub(crate) mod backend;
+pub(crate) mod banded_lu;
 mod cholesky;
 mod general_eigen;
 mod lu;
+pub(crate) mod scalar;
+pub(crate) mod shift_invert;
 mod singular_values;
 mod symmetric_eigen;
 mod tridiagonal_eigen;
