@@ -223,8 +223,8 @@ fn exercise(text: &str, params: &[f64], state: &[f64]) {
     let _ = model.linearize(&p);
     let _ = model.linearize(params);
     if let Ok(nonlinear) = model.nonlinear(&p) {
-        let n = model.derivation().coordinates.len();
-        let r = model.derivation().inputs.len();
+        let n = model.coordinates().len();
+        let r = model.inputs().len();
         let pick = |k: usize| state.get(k).copied().unwrap_or(0.3);
         let q: Vec<f64> = (0..n).map(pick).collect();
         let dq: Vec<f64> = (0..n).map(|i| pick(i + n)).collect();

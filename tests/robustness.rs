@@ -28,7 +28,7 @@ fn expressions_nested_ten_thousand_deep() {
         "coordinates(x), kinetic = m / 2.0 * dot(x).powi(2), potential = {nested}"
     ))
     .unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(model.symbolic().stiffness, [["10000*k"]]);
+    assert_eq!(model.symbolic().stiffness(), &[["10000*k"]]);
     let sin_nest = format!("{}x{}", "sin(".repeat(n), ")".repeat(n));
     let model = derive(&format!(
         "coordinates(x), kinetic = m / 2.0 * dot(x).powi(2), generalized_force(x = k * {sin_nest})"
@@ -70,7 +70,7 @@ fn a_sum_of_a_hundred_thousand_terms() {
         }
     ))
     .unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(model.symbolic().stiffness, [["k"]]);
+    assert_eq!(model.symbolic().stiffness(), &[["k"]]);
     assert!(model.linearize(&[1.0, 2.0]).is_ok());
 }
 
@@ -93,12 +93,12 @@ fn huge_and_tiny_literals_are_named_errors_or_exact() {
     let model = derive("coordinates(x), kinetic = 1e30 * m / 2.0 * dot(x).powi(2), potential = 1e-30 * k / 2.0 * x.powi(2)")
         .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(
-        model.symbolic().mass,
-        [["1000000000000000000000000000000*m"]]
+        model.symbolic().mass(),
+        &[["1000000000000000000000000000000*m"]]
     );
     assert_eq!(
-        model.symbolic().stiffness,
-        [["k/1000000000000000000000000000000"]]
+        model.symbolic().stiffness(),
+        &[["k/1000000000000000000000000000000"]]
     );
 }
 

@@ -4,12 +4,18 @@
 
 mod models;
 
-use eom::Lagrangian;
+use eom::{Lagrangian, MatrixKind};
+use eom_core::symbolic::Derivation;
 use models::*;
 
+/// The derivation of a test model, by the macro's own path (`syn` and the lowering).
+fn derivation<M: Lagrangian>(text: &str) -> Derivation {
+    let parameters: Vec<String> = M::PARAMETERS.iter().map(|p| p.to_string()).collect();
+    eom_core::bridge::__private::derive_general(text, &parameters).unwrap_or_else(|e| panic!("{e}"))
+}
+
 fn both_routes_agree<M: Lagrangian>(text: &str) {
-    let model = runtime::<M>(text);
-    let mut d = model.derivation().clone();
+    let mut d = derivation::<M>(text);
     let qe = d
         .equilibrium
         .clone()
@@ -24,11 +30,23 @@ fn both_routes_agree<M: Lagrangian>(text: &str) {
             .map(|r| r.iter().map(|&e| d.arena.to_text(e)).collect())
             .collect()
     };
-    assert_eq!(show(&lin.stiffness), show(&k), "K of {text}");
-    assert_eq!(show(&lin.damping), show(&c), "C of {text}");
-    assert_eq!(show(&lin.gyroscopic), show(&g), "G of {text}");
+    assert_eq!(
+        show(&lin.matrices[MatrixKind::Stiffness]),
+        show(&k),
+        "K of {text}"
+    );
+    assert_eq!(
+        show(&lin.matrices[MatrixKind::Damping]),
+        show(&c),
+        "C of {text}"
+    );
+    assert_eq!(
+        show(&lin.matrices[MatrixKind::Gyroscopic]),
+        show(&g),
+        "G of {text}"
+    );
     assert!(
-        lin.circulatory
+        lin.matrices[MatrixKind::Circulatory]
             .iter()
             .flatten()
             .all(|&e| d.arena.is_zero(e)),
@@ -50,8 +68,7 @@ fn jacobian_and_energy_routes_agree_on_every_conservative_model() {
 fn routes_differ_for_a_follower_force_as_they_must() {
     // The energy route knows nothing of non-conservative forces: its K is k·I, while the
     // Jacobian route splits −∂f/∂q = [[k, −p], [0, k]] into K and H.
-    let model = runtime::<FollowerForce>(FOLLOWER_FORCE);
-    let mut d = model.derivation().clone();
+    let mut d = derivation::<FollowerForce>(FOLLOWER_FORCE);
     let qe = d.equilibrium.clone().unwrap_or_default();
     let (k, _, _) = d.energy_route(&qe);
     let lin = d
@@ -59,6 +76,12 @@ fn routes_differ_for_a_follower_force_as_they_must() {
         .clone()
         .unwrap_or_else(|| panic!("not linearized"));
     assert_eq!(d.arena.to_text(k[0][1]), "0");
-    assert_eq!(d.arena.to_text(lin.stiffness[0][1]), "-p/2");
-    assert_eq!(d.arena.to_text(lin.circulatory[1][0]), "p/2");
+    assert_eq!(
+        d.arena.to_text(lin.matrices[MatrixKind::Stiffness][0][1]),
+        "-p/2"
+    );
+    assert_eq!(
+        d.arena.to_text(lin.matrices[MatrixKind::Circulatory][1][0]),
+        "p/2"
+    );
 }

@@ -3,6 +3,7 @@
 //! points ([`OperatingPoint`]), the nonlinear evaluation and [`simulate`], and the support
 //! module the generated code calls.
 
+mod assemble;
 mod checks;
 mod equilibrium;
 mod lagrangian;
@@ -23,6 +24,7 @@ pub use simulate::{Simulation, simulate};
 /// Items the generated code calls; not part of the public API.
 #[doc(hidden)]
 pub mod __private {
+    pub use super::assemble::linearize_at_equilibrium;
     pub use super::checks::{
         all_finite, check_equilibrium, check_parameters, check_time, check_vector,
     };

@@ -12,18 +12,18 @@
 //! # Ok::<(), eom_core::Error>(())
 //! ```
 
-use super::checks::{check_equilibrium, check_parameters, check_time, check_vector};
+use super::assemble::linearize_at_equilibrium;
+use super::checks::{check_parameters, check_time, check_vector};
 use super::mass_solve::solve_mass;
 use super::operating_point::{OperatingPoint, assemble_operating_point};
 use super::worker::on_derivation_thread;
 use crate::Error;
-use crate::MatrixKind;
 use crate::numeric::LinearModel;
 use crate::symbolic::program::{
     LinearizationProgram, NonlinearProgram, Variable, symbol_values, variables,
 };
 use crate::symbolic::{Derivation, ModelSpec, SymbolicText, text_parser};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 
 /// A model derived at run time.
 #[derive(Debug, Clone)]
@@ -50,9 +50,18 @@ impl RuntimeModel {
         })
     }
 
-    /// The symbolic derivation.
-    pub fn derivation(&self) -> &Derivation {
-        &self.derivation
+    /// The coordinate names, in order.
+    pub fn coordinates(&self) -> &[String] {
+        &self.derivation.coordinates
+    }
+    /// The input names, in order.
+    pub fn inputs(&self) -> &[String] {
+        &self.derivation.inputs
+    }
+    /// The parameter names, in the order [`RuntimeModel::linearize`] and
+    /// [`RuntimeModel::nonlinear`] take their values.
+    pub fn parameters(&self) -> &[String] {
+        &self.derivation.parameters
     }
     /// The derivation as text.
     pub fn symbolic(&self) -> SymbolicText {
@@ -79,31 +88,9 @@ impl RuntimeModel {
         check_parameters(&names, parameters)?;
         let symbols = symbol_values(&variables(d), parameters, 0.0, &[], &[], &[]);
         let values = program.tape.eval_vec(&symbols);
-        let n = program.dof;
         let coordinates: Vec<&str> = d.coordinates.iter().map(String::as_str).collect();
-        check_equilibrium(&coordinates, &values[..n], &values[n..2 * n])?;
-        let mut matrices: Vec<DMatrix<f64>> = MatrixKind::ALL
-            .iter()
-            .map(|k| match k {
-                MatrixKind::Input => DMatrix::zeros(n, program.inputs),
-                _ => DMatrix::zeros(n, n),
-            })
-            .collect();
-        for (&(kind, i, j), &v) in program.entries.iter().zip(&values[2 * n..]) {
-            let k = MatrixKind::ALL.iter().position(|x| *x == kind).unwrap_or(0);
-            matrices[k][(i, j)] = v;
-        }
-        let mut it = matrices.into_iter();
-        let mut next = || it.next().unwrap_or_else(|| DMatrix::zeros(0, 0));
-        let (m, c, g, k, h, b) = (next(), next(), next(), next(), next(), next());
-        LinearModel::builder(m, k)
-            .damping(c)
-            .gyroscopic(g)
-            .circulatory(h)
-            .input_matrix(b)
-            .coordinates(d.coordinates.iter().cloned())
-            .inputs(d.inputs.iter().cloned())
-            .build()
+        let inputs: Vec<&str> = d.inputs.iter().map(String::as_str).collect();
+        linearize_at_equilibrium(&program.entries, &values, &coordinates, &inputs)
     }
 }
 
@@ -199,7 +186,7 @@ impl NonlinearRuntime {
         check_vector("input", &i, u)?;
         let symbols = symbol_values(&self.variables, &self.parameters, 0.0, q, &[], u);
         let values = self.program.operating_point.tape.eval_vec(&symbols);
-        assemble_operating_point(&values, &self.program.operating_point.entries, &c, &i, q, u)
+        assemble_operating_point(&self.program.operating_point.entries, &values, &c, &i, q, u)
     }
 }
 

@@ -19,27 +19,20 @@ use super::keyword as kw;
 use super::spec::{EquilibriumSpec, ModelSpec};
 use crate::symbolic::lower::{Lower, LowerError, Name, NameKind, Scope};
 use crate::symbolic::sym::{Arena, ExprId, Func, Node, Rational, Substitution};
+use crate::{Matrices, MatrixKind};
 use proc_macro2::Ident;
 use rustc_hash::FxHashMap;
 
 /// A square or rectangular matrix of expressions, row-major.
 pub type ExprMatrix = Vec<Vec<ExprId>>;
 
-/// The linearized matrices, symbolic, in the parameters.
+/// The linearized matrices, symbolic, in the parameters, with the residual force they were
+/// linearized at.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinearizedMatrices {
-    /// M(q_e).
-    pub mass: ExprMatrix,
-    /// C, symmetric part of `−∂f/∂q̇`.
-    pub damping: ExprMatrix,
-    /// G, skew part of `−∂f/∂q̇`.
-    pub gyroscopic: ExprMatrix,
-    /// K, symmetric part of `−∂f/∂q`.
-    pub stiffness: ExprMatrix,
-    /// H, skew part of `−∂f/∂q`.
-    pub circulatory: ExprMatrix,
-    /// B = ∂f/∂u (n × r).
-    pub input: ExprMatrix,
+    /// M(q_e), C and K (symmetric parts of `−∂f/∂q̇`, `−∂f/∂q`), G and H (their skew parts) and
+    /// B = ∂f/∂u (n × r), indexed by [`MatrixKind`].
+    pub matrices: Matrices<ExprMatrix>,
     /// `f(q_e, 0, 0, 0)`, which must vanish.
     pub residual: Vec<ExprId>,
     /// The size of the terms making up each residual (a bound with |sin|, |cos| ≤ 1).
@@ -463,12 +456,11 @@ impl Derivation {
         let a = &mut self.arena;
         let f_still = a.substitute_all(&forcing, &at_rest_velocity);
         let f_rest = a.substitute_all(&f_still, &rest);
-        let mut jq = vec![vec![zero; n]; n];
-        let mut jv = vec![vec![zero; n]; n];
-        let mut ju = vec![vec![zero; r]; n];
         // Differentiate everything, then substitute the operating point once for all entries
-        // (one memo: shared subexpressions are substituted once).
-        let mut derivatives = Vec::with_capacity(n * (2 * n + r));
+        // (one memo: shared subexpressions are substituted once). Row i holds
+        // `∂f_i/∂q_0, ∂f_i/∂q̇_0, …, ∂f_i/∂q_{n−1}, ∂f_i/∂q̇_{n−1}, ∂f_i/∂u_0, …, ∂f_i/∂u_{r−1}`.
+        let row = 2 * n + r;
+        let mut derivatives = Vec::with_capacity(n * row);
         for i in 0..n {
             for j in 0..n {
                 derivatives.push(a.diff(f_rest[i], qs[j]));
@@ -478,19 +470,23 @@ impl Derivation {
                 derivatives.push(a.diff(f_still[i], us[k]));
             }
         }
-        let substituted = a.substitute_all(&derivatives, &at);
-        let mut next = substituted.into_iter();
-        for i in 0..n {
-            for j in 0..n {
-                jq[i][j] = next.next().unwrap_or(zero);
-                jv[i][j] = next.next().unwrap_or(zero);
-            }
-            for k in 0..r {
-                ju[i][k] = next.next().unwrap_or(zero);
-            }
-        }
-        let half = Rational::new(1, 2).unwrap_or(Rational::ONE);
-        let parts = |m: &ExprMatrix, sign: Rational, skew: bool, a: &mut Arena| -> ExprMatrix {
+        // `substitute_all` returns one expression per input, so every index below is in range.
+        let jacobians = a.substitute_all(&derivatives, &at);
+        let jq: ExprMatrix = (0..n)
+            .map(|i| (0..n).map(|j| jacobians[i * row + 2 * j]).collect())
+            .collect();
+        let jv: ExprMatrix = (0..n)
+            .map(|i| (0..n).map(|j| jacobians[i * row + 2 * j + 1]).collect())
+            .collect();
+        let ju: ExprMatrix = (0..n)
+            .map(|i| (0..r).map(|k| jacobians[i * row + 2 * n + k]).collect())
+            .collect();
+        // The symmetric part `(A + Aᵀ)/2` or the skew part `(A − Aᵀ)/2` of `−A`.
+        let minus_half = match Rational::new(-1, 2) {
+            Some(h) => h,
+            None => unreachable!("−1/2 has a nonzero denominator"),
+        };
+        let part = |m: &ExprMatrix, skew: bool, a: &mut Arena| -> ExprMatrix {
             let mut out = vec![vec![zero; n]; n];
             for i in 0..n {
                 for j in 0..n {
@@ -499,25 +495,32 @@ impl Derivation {
                     }
                     let other = if skew { a.neg(m[j][i]) } else { m[j][i] };
                     let s = a.add2(m[i][j], other);
-                    let s = a.scale(s, half.checked_mul(sign).unwrap_or(half));
+                    let s = a.scale(s, minus_half);
                     out[i][j] = if expand { a.expand(s) } else { s };
                 }
             }
             out
         };
-        let minus = Rational::MINUS_ONE;
-        let damping = parts(&jv, minus, false, a);
-        let gyroscopic = parts(&jv, minus, true, a);
-        let stiffness = parts(&jq, minus, false, a);
-        let circulatory = parts(&jq, minus, true, a);
-        let input = ju
-            .iter()
-            .map(|row| {
-                row.iter()
-                    .map(|&e| if expand { a.expand(e) } else { e })
-                    .collect()
-            })
-            .collect();
+        // In the order of `MatrixKind::ALL` after M (which comes from the substitution below):
+        // the arena numbers nodes in creation order, and the canonical text follows it.
+        let mut matrices: Matrices<ExprMatrix> = Matrices::default();
+        for kind in MatrixKind::ALL {
+            matrices[kind] = match kind {
+                MatrixKind::Mass => continue,
+                MatrixKind::Damping | MatrixKind::Gyroscopic => part(&jv, kind.symmetry() < 0, a),
+                MatrixKind::Stiffness | MatrixKind::Circulatory => {
+                    part(&jq, kind.symmetry() < 0, a)
+                }
+                MatrixKind::Input => ju
+                    .iter()
+                    .map(|row| {
+                        row.iter()
+                            .map(|&e| if expand { a.expand(e) } else { e })
+                            .collect()
+                    })
+                    .collect(),
+            };
+        }
         // M and the residual at the operating point, in one substitution (one memo).
         let mut flat: Vec<ExprId> = self.mass_matrix.iter().flatten().copied().collect();
         flat.extend(&f_rest);
@@ -526,17 +529,12 @@ impl Derivation {
             .into_iter()
             .map(|s| if expand { a.expand(s) } else { s })
             .collect();
-        let (mass_flat, residual) = flat.split_at(n * n);
-        let mass: ExprMatrix = mass_flat.chunks(n.max(1)).map(<[ExprId]>::to_vec).collect();
+        let (mass, residual) = flat.split_at(n * n);
+        matrices[MatrixKind::Mass] = mass.chunks(n.max(1)).map(<[ExprId]>::to_vec).collect();
         let residual = residual.to_vec();
         let residual_scale = residual.iter().map(|&e| magnitude(a, e)).collect();
         LinearizedMatrices {
-            mass,
-            damping,
-            gyroscopic,
-            stiffness,
-            circulatory,
-            input,
+            matrices,
             residual,
             residual_scale,
         }
@@ -591,39 +589,44 @@ impl Derivation {
 }
 
 /// A bound on the size of the terms of `e`: sums of absolute values, |sin|, |cos|, |tanh| ≤ 1.
+/// A coefficient whose absolute value has no exact representation (a numerator of −2¹²⁷) is
+/// bounded by the absolute value of its whole term instead, evaluated numerically.
 fn magnitude(a: &mut Arena, e: ExprId) -> ExprId {
-    match a.node(e).clone() {
-        Node::Number(r) => {
-            let v = if r.is_negative() {
-                r.checked_neg().unwrap_or(r)
-            } else {
-                r
-            };
-            a.number(v)
+    let abs = |r: Rational| {
+        if r.is_negative() {
+            r.checked_neg()
+        } else {
+            Some(r)
         }
+    };
+    match a.node(e).clone() {
+        Node::Number(r) => match abs(r) {
+            Some(v) => a.number(v),
+            None => a.func(Func::Abs, e),
+        },
         Node::Add { constant, terms } => {
-            let c = if constant.is_negative() {
-                constant.checked_neg().unwrap_or(constant)
-            } else {
-                constant
+            let Some(c) = abs(constant) else {
+                return a.func(Func::Abs, e);
             };
             let mut parts = vec![a.number(c)];
-            for (t, k) in terms.iter() {
-                let m = magnitude(a, *t);
-                let k = if k.is_negative() {
-                    k.checked_neg().unwrap_or(*k)
-                } else {
-                    *k
+            for &(t, k) in terms.iter() {
+                let m = match abs(k) {
+                    Some(k) => {
+                        let m = magnitude(a, t);
+                        a.scale(m, k)
+                    }
+                    None => {
+                        let term = a.scale(t, k);
+                        a.func(Func::Abs, term)
+                    }
                 };
-                parts.push(a.scale(m, k));
+                parts.push(m);
             }
             a.add(&parts)
         }
         Node::Mul { coeff, factors } => {
-            let c = if coeff.is_negative() {
-                coeff.checked_neg().unwrap_or(coeff)
-            } else {
-                coeff
+            let Some(c) = abs(coeff) else {
+                return a.func(Func::Abs, e);
             };
             let mut parts = vec![a.number(c)];
             for f in factors.iter() {

@@ -10,7 +10,6 @@
 use super::derive::Derivation;
 use super::program::{LinearizationProgram, NonlinearProgram, Variable, variables};
 use super::text::SymbolicText;
-use crate::MatrixKind;
 use crate::symbolic::sym::Tape;
 use std::fmt::Write;
 
@@ -132,24 +131,25 @@ impl Emitter<'_> {
         }
     }
 
-    fn assemble_linear(&mut self, program: &LinearizationProgram, roots: &[String]) {
-        let n = program.dof;
-        let r = program.inputs;
-        for kind in MatrixKind::ALL {
-            let (rows, cols) = if kind == MatrixKind::Input {
-                (n, r)
-            } else {
-                (n, n)
-            };
-            let _ = writeln!(
-                self.out,
-                "let mut __{kind:?}: __eom::nalgebra::DMatrix<f64> = __eom::nalgebra::DMatrix::zeros({rows}, {cols});"
-            );
-        }
-        for (&(kind, i, j), value) in program.entries.iter().zip(&roots[2 * n..]) {
-            let _ = writeln!(self.out, "__{kind:?}[({i}, {j})] = {value};");
-        }
-        self.line("let __model = __eom::LinearModel::builder(__Mass, __Stiffness).damping(__Damping).gyroscopic(__Gyroscopic).circulatory(__Circulatory).input_matrix(__Input).coordinates(Self::COORDINATES.iter().copied()).inputs(Self::INPUTS.iter().copied()).build()?;");
+    /// The entry table of `program` as a `const` and its root values as one array: what
+    /// `__private::linearize_at_equilibrium` and `__private::assemble_operating_point` take.
+    fn linear_values(&mut self, program: &LinearizationProgram, roots: &[String]) {
+        let entries: Vec<String> = program
+            .entries
+            .iter()
+            .map(|(kind, i, j)| format!("(__eom::MatrixKind::{kind:?}, {i}, {j})"))
+            .collect();
+        let _ = writeln!(
+            self.out,
+            "const __ENTRIES: &[(__eom::MatrixKind, usize, usize)] = &[{}];",
+            entries.join(", ")
+        );
+        let _ = writeln!(
+            self.out,
+            "let __values: [f64; {}] = [{}];",
+            roots.len(),
+            roots.join(", ")
+        );
     }
 }
 
@@ -214,13 +214,8 @@ pub fn emit_impl(d: &mut Derivation, ty: &str, krate: &str) -> String {
     e.line("fn linearize_at(&self, q: &[f64], u: &[f64]) -> ::core::result::Result<__eom::OperatingPoint, __eom::Error> {");
     e.read_inputs(true, false, true, false);
     let roots = e.tape(&nonlinear.operating_point.tape, "__t");
-    e.assemble_linear(&nonlinear.operating_point, &roots);
-    let _ = writeln!(
-        e.out,
-        "::core::result::Result::Ok(__eom::OperatingPoint {{ configuration: __eom::nalgebra::DVector::from_column_slice(q), inputs: __eom::nalgebra::DVector::from_column_slice(u), model: __model, residual: __eom::nalgebra::DVector::from_vec(::std::vec![{}]), residual_scale: __eom::nalgebra::DVector::from_vec(::std::vec![{}]) }})",
-        roots[..n].join(", "),
-        roots[n..2 * n].join(", ")
-    );
+    e.linear_values(&nonlinear.operating_point, &roots);
+    e.line("__eom::__private::assemble_operating_point(__ENTRIES, &__values, Self::COORDINATES, Self::INPUTS, q, u)");
     e.line("}");
 
     // linearize()
@@ -229,14 +224,8 @@ pub fn emit_impl(d: &mut Derivation, ty: &str, krate: &str) -> String {
         Some(program) => {
             e.read_inputs(false, false, false, false);
             let roots = e.tape(&program.tape, "__t");
-            let _ = writeln!(
-                e.out,
-                "__eom::__private::check_equilibrium(Self::COORDINATES, &[{}], &[{}])?;",
-                roots[..n].join(", "),
-                roots[n..2 * n].join(", ")
-            );
-            e.assemble_linear(&program, &roots);
-            e.line("::core::result::Result::Ok(__model)");
+            e.linear_values(&program, &roots);
+            e.line("__eom::__private::linearize_at_equilibrium(__ENTRIES, &__values, Self::COORDINATES, Self::INPUTS)");
         }
         None => {
             let _ = writeln!(
@@ -316,7 +305,7 @@ pub fn emit_impl(d: &mut Derivation, ty: &str, krate: &str) -> String {
         e.out,
         "fn symbolic() -> __eom::SymbolicText {{\nconst __TEXT: &[&str] = &[{}];\n__eom::SymbolicText::from_flat({n}, {r}, {}, {}, __TEXT)\n}}",
         quoted.join(", "),
-        !text.equilibrium.is_empty(),
+        !text.equilibrium().is_empty(),
         d.linearized.is_some()
     );
     e.line("}\n};");

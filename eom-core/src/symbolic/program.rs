@@ -3,7 +3,7 @@
 //! accelerations, T + V, Q). The runtime entry point evaluates them; the macro prints them as
 //! Rust. Both read the same layouts and symbol assignments, so they compute the same numbers.
 
-use super::derive::{Derivation, ExprMatrix, LinearizedMatrices};
+use super::derive::{Derivation, LinearizedMatrices};
 use crate::MatrixKind;
 use crate::symbolic::sym::{ExprId, Tape};
 
@@ -87,15 +87,7 @@ impl LinearizationProgram {
         roots.extend(&l.residual);
         roots.extend(&l.residual_scale);
         let mut entries = Vec::new();
-        for kind in MatrixKind::ALL {
-            let m: &ExprMatrix = match kind {
-                MatrixKind::Mass => &l.mass,
-                MatrixKind::Damping => &l.damping,
-                MatrixKind::Gyroscopic => &l.gyroscopic,
-                MatrixKind::Stiffness => &l.stiffness,
-                MatrixKind::Circulatory => &l.circulatory,
-                MatrixKind::Input => &l.input,
-            };
+        for (kind, m) in l.matrices.iter() {
             for (i, row) in m.iter().enumerate() {
                 for (j, &e) in row.iter().enumerate() {
                     if !d.arena.is_zero(e) {

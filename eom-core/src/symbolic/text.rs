@@ -1,36 +1,38 @@
 //! The derived equations and matrices as canonical text, for people and snapshots.
 
 use super::derive::{Derivation, ExprMatrix};
+use crate::symbolic::sym::ExprId;
+use crate::{Matrices, MatrixKind};
 use std::fmt;
 
 /// A matrix of expressions as text, row-major.
 pub type TextMatrix = Vec<Vec<String>>;
 
-/// The symbolic result of a derivation, as deterministic text.
+/// The symbolic result of a derivation, as deterministic text: the nonlinear equations
+/// `M(q) q̈ = f(q, q̇, u, t)` and the linearized matrices of
+/// `M δq̈ + (C + G) δq̇ + (K + H) δq = B δu` at the declared equilibrium.
+///
+/// ```
+/// use eom_core::bridge::RuntimeModel;
+/// let model = RuntimeModel::new(
+///     "coordinates(x), kinetic = m / 2.0 * dot(x).powi(2), potential = k / 2.0 * x.powi(2)",
+///     &["m", "k"],
+/// )?;
+/// let text = model.symbolic();
+/// assert_eq!(text.mass(), &[["m"]]);
+/// assert_eq!(text.stiffness(), &[["k"]]);
+/// assert_eq!(text.forcing(), ["-k*x"]);
+/// # Ok::<(), eom_core::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct SymbolicText {
-    /// Coordinate names.
-    pub coordinates: Vec<String>,
-    /// Input names.
-    pub inputs: Vec<String>,
-    /// M(q), the configuration-dependent mass matrix.
-    pub mass_matrix: TextMatrix,
-    /// f(q, q̇, u, t), with `M(q) q̈ = f`.
-    pub forcing: Vec<String>,
-    /// The equilibrium q_e (empty when it is solved for at run time).
-    pub equilibrium: Vec<String>,
-    /// M at q_e.
-    pub mass: TextMatrix,
-    /// C.
-    pub damping: TextMatrix,
-    /// G.
-    pub gyroscopic: TextMatrix,
-    /// K.
-    pub stiffness: TextMatrix,
-    /// H.
-    pub circulatory: TextMatrix,
-    /// B.
-    pub input: TextMatrix,
+    coordinates: Vec<String>,
+    inputs: Vec<String>,
+    mass_matrix: TextMatrix,
+    forcing: Vec<String>,
+    equilibrium: Vec<String>,
+    /// Empty matrices when the equilibrium is solved for at run time.
+    linearized: Matrices<TextMatrix>,
 }
 
 impl SymbolicText {
@@ -42,30 +44,79 @@ impl SymbolicText {
                 .map(|row| row.iter().map(|&e| a.to_text(e)).collect())
                 .collect()
         };
-        let vector = |v: &[crate::symbolic::sym::ExprId]| -> Vec<String> {
-            v.iter().map(|&e| a.to_text(e)).collect()
-        };
-        let mut text = SymbolicText {
+        let vector = |v: &[ExprId]| -> Vec<String> { v.iter().map(|&e| a.to_text(e)).collect() };
+        SymbolicText {
             coordinates: d.coordinates.clone(),
             inputs: d.inputs.clone(),
             mass_matrix: matrix(&d.mass_matrix),
             forcing: vector(&d.forcing),
             equilibrium: d.equilibrium.as_deref().map(vector).unwrap_or_default(),
-            ..SymbolicText::default()
-        };
-        if let Some(l) = &d.linearized {
-            text.mass = matrix(&l.mass);
-            text.damping = matrix(&l.damping);
-            text.gyroscopic = matrix(&l.gyroscopic);
-            text.stiffness = matrix(&l.stiffness);
-            text.circulatory = matrix(&l.circulatory);
-            text.input = matrix(&l.input);
+            linearized: d
+                .linearized
+                .as_ref()
+                .map(|l| Matrices::from_fn(|kind| matrix(&l.matrices[kind])))
+                .unwrap_or_default(),
         }
-        text
+    }
+
+    /// The coordinate names, in order.
+    pub fn coordinates(&self) -> &[String] {
+        &self.coordinates
+    }
+    /// The input names, in order.
+    pub fn inputs(&self) -> &[String] {
+        &self.inputs
+    }
+    /// M(q) = ∂²T/∂q̇∂q̇, the configuration-dependent mass matrix.
+    pub fn mass_matrix(&self) -> &TextMatrix {
+        &self.mass_matrix
+    }
+    /// f(q, q̇, u, t), the right-hand side of `M(q) q̈ = f`, one entry per coordinate.
+    pub fn forcing(&self) -> &[String] {
+        &self.forcing
+    }
+    /// The declared equilibrium q_e, one entry per coordinate (empty when it is solved for at
+    /// run time).
+    pub fn equilibrium(&self) -> &[String] {
+        &self.equilibrium
+    }
+    /// The linearized matrix of the given kind at q_e (empty when the equilibrium is solved for
+    /// at run time).
+    pub fn matrix(&self, kind: MatrixKind) -> &TextMatrix {
+        &self.linearized[kind]
+    }
+    /// All six linearized matrices, indexed by [`MatrixKind`].
+    pub fn matrices(&self) -> &Matrices<TextMatrix> {
+        &self.linearized
+    }
+    /// M, the mass matrix at q_e.
+    pub fn mass(&self) -> &TextMatrix {
+        self.matrix(MatrixKind::Mass)
+    }
+    /// C, the damping matrix.
+    pub fn damping(&self) -> &TextMatrix {
+        self.matrix(MatrixKind::Damping)
+    }
+    /// G, the gyroscopic matrix.
+    pub fn gyroscopic(&self) -> &TextMatrix {
+        self.matrix(MatrixKind::Gyroscopic)
+    }
+    /// K, the stiffness matrix.
+    pub fn stiffness(&self) -> &TextMatrix {
+        self.matrix(MatrixKind::Stiffness)
+    }
+    /// H, the circulatory matrix.
+    pub fn circulatory(&self) -> &TextMatrix {
+        self.matrix(MatrixKind::Circulatory)
+    }
+    /// B, the input matrix (n × r).
+    pub fn input_matrix(&self) -> &TextMatrix {
+        self.matrix(MatrixKind::Input)
     }
 
     /// Every string of the text in one fixed order (coordinates, inputs, M(q), f, equilibrium,
-    /// then M, C, G, K, H, B), the form the generated code stores as one constant.
+    /// then the linearized matrices in the order of [`MatrixKind::ALL`]), the form the
+    /// generated code stores as one constant.
     pub fn to_flat(&self) -> Vec<String> {
         let mut out = Vec::new();
         out.extend(self.coordinates.iter().cloned());
@@ -73,14 +124,7 @@ impl SymbolicText {
         out.extend(self.mass_matrix.iter().flatten().cloned());
         out.extend(self.forcing.iter().cloned());
         out.extend(self.equilibrium.iter().cloned());
-        for m in [
-            &self.mass,
-            &self.damping,
-            &self.gyroscopic,
-            &self.stiffness,
-            &self.circulatory,
-            &self.input,
-        ] {
+        for (_, m) in self.linearized.iter() {
             out.extend(m.iter().flatten().cloned());
         }
         out
@@ -96,48 +140,38 @@ impl SymbolicText {
     ) -> SymbolicText {
         let mut it = flat.iter().map(|s| (*s).to_string());
         let mut take = |k: usize| -> Vec<String> { it.by_ref().take(k).collect() };
-        let matrix = |v: Vec<String>, cols: usize| -> TextMatrix {
-            if cols == 0 {
-                return (0..n).map(|_| Vec::new()).collect();
-            }
-            v.chunks(cols).map(<[String]>::to_vec).collect()
+        let mut matrix = |(rows, cols): (usize, usize)| -> TextMatrix {
+            (0..rows).map(|_| take(cols)).collect()
         };
-        let coordinates = take(n);
-        let inputs = take(r);
-        let mass_matrix = matrix(take(n * n), n);
-        let forcing = take(n);
-        let equilibrium = if has_equilibrium { take(n) } else { Vec::new() };
-        let mut text = SymbolicText {
+        let coordinates = matrix((1, n)).concat();
+        let inputs = matrix((1, r)).concat();
+        let mass_matrix = matrix((n, n));
+        let forcing = matrix((1, n)).concat();
+        let equilibrium = if has_equilibrium {
+            matrix((1, n)).concat()
+        } else {
+            Vec::new()
+        };
+        let linearized = if has_linear {
+            Matrices::from_fn(|kind| matrix(kind.shape(n, r)))
+        } else {
+            Matrices::default()
+        };
+        SymbolicText {
             coordinates,
             inputs,
             mass_matrix,
             forcing,
             equilibrium,
-            ..SymbolicText::default()
-        };
-        if has_linear {
-            text.mass = matrix(take(n * n), n);
-            text.damping = matrix(take(n * n), n);
-            text.gyroscopic = matrix(take(n * n), n);
-            text.stiffness = matrix(take(n * n), n);
-            text.circulatory = matrix(take(n * n), n);
-            text.input = matrix(take(n * r), r);
+            linearized,
         }
-        text
     }
 
     /// The linearized matrices alone, each as rows (the form snapshots show).
     pub fn linear_matrices(&self) -> String {
         let mut s = String::new();
-        for (name, m) in [
-            ("M", &self.mass),
-            ("C", &self.damping),
-            ("G", &self.gyroscopic),
-            ("K", &self.stiffness),
-            ("H", &self.circulatory),
-            ("B", &self.input),
-        ] {
-            write_matrix(&mut s, name, m);
+        for (kind, m) in self.linearized.iter() {
+            write_matrix(&mut s, kind.symbol(), m);
         }
         s
     }

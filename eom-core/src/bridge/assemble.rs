@@ -1,0 +1,87 @@
+//! The linear model from the values of a compiled linearization: the one place where
+//! `M δq̈ + (C + G) δq̇ + (K + H) δq = B δu` is assembled from numbers, for the runtime entry
+//! point, the operating points and the generated code alike.
+//!
+//! A linearization's values are laid out as its tape's roots (see
+//! `symbolic::program::LinearizationProgram`): the residuals `f_i` (n), their scales `s_i`
+//! (n), then one value per nonzero entry, in the order of the entry table `(kind, row, column)`.
+
+use super::checks::check_equilibrium;
+use crate::numeric::LinearModel;
+use crate::{Error, Matrices, MatrixKind};
+use nalgebra::DMatrix;
+
+/// One nonzero entry of a linearized matrix: which matrix, row, column.
+pub type Entry = (MatrixKind, usize, usize);
+
+/// The values of a linearization, split along its layout.
+pub struct Values<'a> {
+    /// `f(q, 0, u, 0)`, one per coordinate.
+    pub residual: &'a [f64],
+    /// The size of the terms of each residual.
+    pub residual_scale: &'a [f64],
+    /// One value per entry of the table.
+    pub entries: &'a [f64],
+}
+
+impl<'a> Values<'a> {
+    /// Splits `values` (`2n + entries` of them) for `n` coordinates.
+    ///
+    /// The tapes and the generated arrays hold exactly `2n` values before the entries: both are
+    /// compiled from the same program, so the split points are in range.
+    pub fn split(values: &'a [f64], n: usize) -> Values<'a> {
+        let (residual, rest) = values.split_at(n);
+        let (residual_scale, entries) = rest.split_at(n);
+        Values {
+            residual,
+            residual_scale,
+            entries,
+        }
+    }
+}
+
+/// The linear model with `value[k]` at `entries[k]` and zeros elsewhere, M, C, G, K, H of size
+/// n × n and B of size n × r (n coordinates, r inputs), validated by
+/// [`LinearModelBuilder::build`](crate::numeric::LinearModelBuilder::build).
+///
+/// `entries` and `values` come from one compiled linearization of a model with these
+/// coordinates and inputs: as many values as entries, each entry inside its matrix.
+pub fn linear_model(
+    entries: &[Entry],
+    values: &[f64],
+    coordinates: &[&str],
+    inputs: &[&str],
+) -> Result<LinearModel, Error> {
+    debug_assert_eq!(entries.len(), values.len(), "one value per entry");
+    let (n, r) = (coordinates.len(), inputs.len());
+    let mut matrices = Matrices::from_fn(|kind| {
+        let (rows, cols) = kind.shape(n, r);
+        DMatrix::zeros(rows, cols)
+    });
+    for (&(kind, i, j), &v) in entries.iter().zip(values) {
+        matrices[kind][(i, j)] = v;
+    }
+    // Every kind is set by the loop, the two placeholders included.
+    let mut builder = LinearModel::builder(DMatrix::zeros(0, 0), DMatrix::zeros(0, 0));
+    for (kind, matrix) in MatrixKind::ALL.into_iter().zip(matrices.into_array()) {
+        builder = builder.matrix(kind, matrix);
+    }
+    builder
+        .coordinates(coordinates.iter().copied())
+        .inputs(inputs.iter().copied())
+        .build()
+}
+
+/// The linear model about a declared equilibrium, after checking that it is one:
+/// `|f_i| ≤ EQUILIBRIUM_TOLERANCE · s_i` for every coordinate. `values` is laid out as the
+/// module describes.
+pub fn linearize_at_equilibrium(
+    entries: &[Entry],
+    values: &[f64],
+    coordinates: &[&str],
+    inputs: &[&str],
+) -> Result<LinearModel, Error> {
+    let values = Values::split(values, coordinates.len());
+    check_equilibrium(coordinates, values.residual, values.residual_scale)?;
+    linear_model(entries, values.entries, coordinates, inputs)
+}
