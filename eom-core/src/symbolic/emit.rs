@@ -10,7 +10,7 @@
 use super::derive::Derivation;
 use super::program::{LinearizationProgram, NonlinearProgram, Variable, variables};
 use super::text::SymbolicText;
-use crate::symbolic::sym::Tape;
+use crate::symbolic::sym::{Tape, float_literal};
 use std::fmt::Write;
 
 fn string_list(items: &[String]) -> String {
@@ -115,7 +115,7 @@ impl Emitter<'_> {
             for j in i..n {
                 let v = &roots[k];
                 k += 1;
-                if v == "0.0" {
+                if *v == float_literal(0.0) {
                     continue;
                 }
                 let _ = writeln!(self.out, "{target}[{}] = {v};", index(i, j));

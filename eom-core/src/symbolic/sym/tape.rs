@@ -263,9 +263,11 @@ impl Tape {
                     }
                 }
                 Op::Powi(x, n) => format!("{}.powi({n})", paren(&name(*x))),
-                Op::Recip(x) => format!("1.0 / {}", paren(&name(*x))),
+                Op::Recip(x) => format!("{} / {}", float_literal(1.0), paren(&name(*x))),
                 Op::Sqrt(x) => format!("{}.sqrt()", paren(&name(*x))),
-                Op::RecipSqrt(x) => format!("1.0 / {}.sqrt()", paren(&name(*x))),
+                Op::RecipSqrt(x) => {
+                    format!("{} / {}.sqrt()", float_literal(1.0), paren(&name(*x)))
+                }
                 Op::Powf(x, y) => format!("{}.powf({})", paren(&name(*x)), name(*y)),
                 Op::Func(f, x) => format!("{}.{}()", paren(&name(*x)), f.name()),
             };
@@ -309,7 +311,10 @@ fn paren(x: &str) -> String {
     }
 }
 
-/// A Rust `f64` literal that reads back as exactly `c`.
+/// A Rust `f64` literal that reads back as exactly `c`, typed (`0.25f64`): an untyped literal
+/// is a `{float}` of no type yet, and a method call on it (`0.25.cos()`, which a literal
+/// equilibrium or a constant such as `PI * PI` produce) does not compile. Negative values are
+/// parenthesized, non-finite ones are `f64::NAN` and `f64::INFINITY`.
 pub fn float_literal(c: f64) -> String {
     if c.is_nan() {
         "f64::NAN".to_string()
@@ -321,12 +326,36 @@ pub fn float_literal(c: f64) -> String {
         }
         .to_string()
     } else {
-        let s = format!("{c:?}");
-        let s = if s.contains(['.', 'e', 'E']) {
-            s
+        // `Debug` prints the shortest text that reads back as `c`, with a `.` or an exponent.
+        let s = format!("{:?}f64", c.abs());
+        if c.is_sign_negative() {
+            format!("(-{s})")
         } else {
-            format!("{s}.0")
-        };
-        if c < 0.0 { format!("({s})") } else { s }
+            s
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::float_literal;
+
+    #[test]
+    fn literals_are_typed_and_read_back_exactly() {
+        assert_eq!(float_literal(0.25), "0.25f64");
+        assert_eq!(float_literal(1.0), "1.0f64");
+        assert_eq!(float_literal(-2.5), "(-2.5f64)");
+        assert_eq!(float_literal(1e-300), "1e-300f64");
+        assert_eq!(float_literal(std::f64::consts::PI), "3.141592653589793f64");
+        assert_eq!(float_literal(f64::NAN), "f64::NAN");
+        for c in [0.1, 1.0 / 3.0, 6.02e23, 5e-324, f64::MAX, -0.0] {
+            let text = float_literal(c);
+            let digits = text.trim_start_matches("(-").trim_end_matches(')');
+            let back: f64 = digits
+                .trim_end_matches("f64")
+                .parse()
+                .unwrap_or_else(|e| panic!("{text}: {e}"));
+            assert_eq!(back.to_bits(), c.abs().to_bits(), "{text}");
+        }
     }
 }
