@@ -7,7 +7,7 @@ use eom_core::symbolic::emit::{emit_impl, emit_stub};
 use eom_core::symbolic::lower::LowerError;
 use eom_core::symbolic::{Derivation, ModelSpec};
 use proc_macro::TokenStream;
-use quote::ToTokens;
+use proc_macro2::Ident;
 use syn::{Fields, Item, Type};
 
 /// Derives the equations of motion of a mechanical model from its energies; see the eom README
@@ -26,10 +26,10 @@ fn expand(
         Err(e) => return e.into_compile_error(),
     };
     let (spec, mut errors) = ModelSpec::parse(attr);
-    let krate = spec.crate_path.as_ref().map_or_else(
-        || "::eom".to_string(),
-        |p| p.to_token_stream().to_string().replace(' ', ""),
-    );
+    let krate: syn::Path = spec
+        .crate_path
+        .clone()
+        .unwrap_or_else(|| syn::parse_quote!(::eom));
     let mut parameters = Vec::new();
     let mut generic = false;
     let ty = match &parsed {
@@ -56,7 +56,7 @@ fn expand(
                 Fields::Unnamed(u) => errors.push(LowerError::new(u, "`#[lagrangian]` needs a struct with named `f64` fields (the parameters), not a tuple struct")),
                 Fields::Unit => {}
             }
-            s.ident.to_string()
+            s.ident.clone()
         }
         Item::Enum(e) => {
             errors.push(LowerError::new(&e.enum_token, "`#[lagrangian]` goes on a struct with named `f64` fields (the parameters), not on an enum"));
@@ -70,7 +70,7 @@ fn expand(
             return with_errors(item, &errors, None, &krate);
         }
     };
-    let stub = if generic { None } else { Some(ty.as_str()) };
+    let stub = if generic { None } else { Some(&ty) };
     // The derivation runs even after errors in the attribute or the struct, so that every
     // problem is reported at once.
     let mut derivation = match Derivation::new(&spec, &parameters) {
@@ -81,35 +81,33 @@ fn expand(
             return with_errors(item, &errors, stub, &krate);
         }
     };
-    let code = emit_impl(&mut derivation, &ty, &krate);
-    match code.parse::<proc_macro2::TokenStream>() {
+    match emit_impl(&mut derivation, &ty, &krate) {
         Ok(generated) => {
             let mut out = item;
             out.extend(generated);
             out
         }
-        Err(e) => syn::Error::new(
-            proc_macro2::Span::call_site(),
-            format!("eom generated invalid code (a bug in eom): {e}"),
-        )
-        .into_compile_error(),
+        Err(e) => {
+            let mut out = item;
+            out.extend(e.into_compile_error());
+            out.extend(emit_stub(&ty, &krate));
+            out
+        }
     }
 }
 
 fn with_errors(
     item: proc_macro2::TokenStream,
     errors: &[LowerError],
-    ty: Option<&str>,
-    krate: &str,
+    ty: Option<&Ident>,
+    krate: &syn::Path,
 ) -> proc_macro2::TokenStream {
     let mut out = item;
     for e in errors {
         out.extend(e.to_syn().into_compile_error());
     }
-    if let Some(ty) = ty
-        && let Ok(stub) = emit_stub(ty, krate).parse::<proc_macro2::TokenStream>()
-    {
-        out.extend(stub);
+    if let Some(ty) = ty {
+        out.extend(emit_stub(ty, krate));
     }
     out
 }

@@ -1,342 +1,514 @@
-//! Rust code for the `#[lagrangian]` impl, as text (the macro parses it into tokens).
-//! Straight-line arithmetic from the compiled tapes, shared subexpressions bound once, zero
-//! entries skipped; every runtime item named through the user's path to the crate; no
-//! allocation beyond the returned values.
+//! The `#[lagrangian]` impl as tokens. Its skeleton — the trait's items, their signatures and
+//! names — is built with `quote!` in one function, `impl_block`, for the real impl and for the
+//! stub the macro emits beside `compile_error!`. The bodies are straight-line arithmetic from the
+//! compiled tapes: shared subexpressions bound once, zero entries skipped, every literal typed,
+//! no allocation beyond the returned values. The tapes' statements are printed by
+//! [`Tape::emit_rust`] and parsed (see `Emitter::tape`); the rest is built as tokens.
 //!
-//! Invariant of the slicing below: a tape has exactly the roots it was compiled from (`2n` then
-//! one per entry for a linearization, `n(n+1)/2 + n` for the accelerations), and the generated
-//! code indexes `q`, `dq`, `u` only after their lengths are checked (`read_inputs`).
+//! Generated code names every runtime item through the support module `<crate>::__private`
+//! (`use ::eom::__private as __eom;`, or the user's `crate = "path"`), and binds its locals
+//! with a `__` prefix: the parameters `__p{k}`, the coordinates `__q{i}`, the velocities
+//! `__v{i}`, the inputs `__u{k}`, time `__time`, the tapes' slots `__t{k}`.
+//!
+//! Invariant of the slicing below: a tape has exactly the roots it was compiled from (`2n`
+//! then one per entry for a linearization, `n(n+1)/2 + n` for the accelerations), and the
+//! generated code indexes `q`, `dq`, `u` only after their lengths are checked
+//! (`Emitter::read_inputs`).
 
 use super::derive::Derivation;
-use super::program::{LinearizationProgram, NonlinearProgram, Variable, variables};
+use super::program::{
+    EquilibriumProgram, LinearizationProgram, NonlinearProgram, Variable, variables,
+};
 use super::text::SymbolicText;
-use crate::symbolic::sym::{Tape, float_literal};
-use std::fmt::Write;
+use crate::symbolic::sym::Tape;
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::{ToTokens, format_ident, quote, quote_spanned};
 
-fn string_list(items: &[String]) -> String {
-    let quoted: Vec<String> = items.iter().map(|s| format!("{s:?}")).collect();
-    format!("&[{}]", quoted.join(", "))
+/// The trait's constants: coordinate, input and parameter names (`DOF` is the number of
+/// coordinates).
+struct Names<'a> {
+    coordinates: &'a [String],
+    inputs: &'a [String],
+    parameters: &'a [String],
 }
+
+/// The body of each method of the trait.
+struct Bodies {
+    parameter_values: TokenStream,
+    equilibrium: TokenStream,
+    linearize: TokenStream,
+    linearize_at: TokenStream,
+    mass_matrix_at: TokenStream,
+    forcing_at: TokenStream,
+    generalized_forces: TokenStream,
+    accelerations: TokenStream,
+    energy: TokenStream,
+    symbolic: TokenStream,
+}
+
+impl Bodies {
+    /// The stub's: nothing runs, because the crate does not compile.
+    fn unreachable() -> Bodies {
+        let body = quote!(::core::unreachable!());
+        Bodies {
+            parameter_values: body.clone(),
+            equilibrium: body.clone(),
+            linearize: body.clone(),
+            linearize_at: body.clone(),
+            mass_matrix_at: body.clone(),
+            forcing_at: body.clone(),
+            generalized_forces: body.clone(),
+            accelerations: body.clone(),
+            energy: body.clone(),
+            symbolic: body,
+        }
+    }
+}
+
+/// The impl of the `Lagrangian` trait for `ty`, inside `const _: () = { … };` so that nothing it
+/// names can collide with the user's items. The one place where the trait's items are spelled.
+fn impl_block(ty: &Ident, krate: &syn::Path, names: &Names, bodies: Bodies) -> TokenStream {
+    let Names {
+        coordinates,
+        inputs,
+        parameters,
+    } = names;
+    let dof = Literal::usize_unsuffixed(coordinates.len());
+    let Bodies {
+        parameter_values,
+        equilibrium,
+        linearize,
+        linearize_at,
+        mass_matrix_at,
+        forcing_at,
+        generalized_forces,
+        accelerations,
+        energy,
+        symbolic,
+    } = bodies;
+    // Errors about the impl itself (a second impl of the trait) point at the struct.
+    let header = quote_spanned!(ty.span()=> impl __eom::Lagrangian for #ty);
+    quote! {
+        const _: () = {
+            use #krate::__private as __eom;
+            #[automatically_derived]
+            #[allow(unused, clippy::all, clippy::pedantic, clippy::nursery)]
+            #header {
+                const COORDINATES: &'static [&'static str] = &[#(#coordinates),*];
+                const INPUTS: &'static [&'static str] = &[#(#inputs),*];
+                const PARAMETERS: &'static [&'static str] = &[#(#parameters),*];
+                const DOF: usize = #dof;
+                fn parameter_values(&self) -> ::std::vec::Vec<f64> {
+                    #parameter_values
+                }
+                fn equilibrium(&self)
+                    -> ::core::result::Result<__eom::DVector<f64>, __eom::Error> {
+                    #equilibrium
+                }
+                fn linearize(&self) -> ::core::result::Result<__eom::LinearModel, __eom::Error> {
+                    #linearize
+                }
+                fn linearize_at(&self, q: &[f64], u: &[f64])
+                    -> ::core::result::Result<__eom::OperatingPoint, __eom::Error> {
+                    #linearize_at
+                }
+                fn mass_matrix_at(&self, q: &[f64])
+                    -> ::core::result::Result<__eom::DMatrix<f64>, __eom::Error> {
+                    #mass_matrix_at
+                }
+                fn forcing_at(&self, t: f64, q: &[f64], dq: &[f64], u: &[f64])
+                    -> ::core::result::Result<__eom::DVector<f64>, __eom::Error> {
+                    #forcing_at
+                }
+                fn generalized_forces(&self, t: f64, q: &[f64], dq: &[f64], u: &[f64])
+                    -> ::core::result::Result<__eom::DVector<f64>, __eom::Error> {
+                    #generalized_forces
+                }
+                fn accelerations(&self, t: f64, q: &[f64], dq: &[f64], u: &[f64])
+                    -> ::core::result::Result<__eom::DVector<f64>, __eom::Error> {
+                    #accelerations
+                }
+                fn energy(&self, q: &[f64], dq: &[f64])
+                    -> ::core::result::Result<f64, __eom::Error> {
+                    #energy
+                }
+                fn symbolic() -> __eom::SymbolicText {
+                    #symbolic
+                }
+            }
+        };
+    }
+}
+
+/// An identifier of the generated code; a raw one (`r#type`) for a name written raw.
+fn ident(name: &str) -> Ident {
+    match name.strip_prefix("r#") {
+        Some(raw) => Ident::new_raw(raw, Span::call_site()),
+        None => Ident::new(name, Span::call_site()),
+    }
+}
+
+fn index(i: usize) -> Literal {
+    Literal::usize_unsuffixed(i)
+}
+
+/// Which of a method's arguments [`Emitter::read_inputs`] checks and binds.
+#[derive(Copy, Clone)]
+struct Reads {
+    q: bool,
+    dq: bool,
+    u: bool,
+    t: bool,
+}
+
+const PARAMETERS_ONLY: Reads = Reads {
+    q: false,
+    dq: false,
+    u: false,
+    t: false,
+};
 
 struct Emitter<'a> {
     vars: Vec<Option<Variable>>,
     d: &'a Derivation,
-    out: String,
 }
 
 impl Emitter<'_> {
-    fn line(&mut self, s: &str) {
-        self.out.push_str(s);
-        self.out.push('\n');
+    fn symbol_tokens(&self, s: usize) -> TokenStream {
+        match self.vars.get(s).copied().flatten() {
+            Some(v) => format_ident!("{}", v.rust_name()).into_token_stream(),
+            None => quote!(f64::NAN),
+        }
     }
 
-    /// Prints `tape` with every symbol as its bound local; returns the root expressions.
-    fn tape(&mut self, tape: &Tape, prefix: &str) -> Vec<String> {
+    /// The statements of `tape` with every symbol as its bound local, and its roots. The
+    /// statements are printed and parsed once: measured on the 50-mass chain and the 8-link
+    /// pendulum, that expands no slower than building each token (the tapes are the bulk of the
+    /// generated code), while the short roots and everything around them are tokens.
+    fn tape(&self, tape: &Tape, prefix: &str) -> syn::Result<(TokenStream, Vec<TokenStream>)> {
         let vars = &self.vars;
-        let (code, roots) = tape.emit_rust(prefix, &|s| match vars.get(s).copied().flatten() {
+        let (text, _) = tape.emit_rust(prefix, &|s| match vars.get(s).copied().flatten() {
             Some(v) => v.rust_name(),
             None => "f64::NAN".to_string(),
         });
-        self.out.push_str(&code);
-        roots
+        let code = text.parse::<TokenStream>().map_err(|e| {
+            syn::Error::new(
+                Span::call_site(),
+                format!("eom generated invalid code (a bug in eom): {e}"),
+            )
+        })?;
+        Ok((code, tape.root_tokens(prefix, &|s| self.symbol_tokens(s))))
     }
 
     /// Binds the parameters and the `q`, `dq`, `u`, `t` asked for, after checking them: one
     /// branch-free test (lengths, and `Σ 0·x` finite, which holds exactly when every value is
     /// finite) on the hot path; only when it fails, the checks that name the value at fault.
-    fn read_inputs(&mut self, q: bool, dq: bool, u: bool, t: bool) {
+    fn read_inputs(&self, reads: Reads) -> TokenStream {
         let n = self.d.coordinates.len();
         let r = self.d.inputs.len();
-        for (k, p) in self.d.parameters.iter().enumerate() {
-            let _ = writeln!(self.out, "let __p{k}: f64 = self.{p};");
-        }
-        let parameters: Vec<String> = (0..self.d.parameters.len())
-            .map(|k| format!("__p{k}"))
+        let fields: Vec<Ident> = self.d.parameters.iter().map(|p| ident(p)).collect();
+        let parameters: Vec<Ident> = (0..fields.len())
+            .map(|k| format_ident!("__p{}", k))
             .collect();
-        let mut scalars = parameters.clone();
-        if t {
-            scalars.push("t".to_string());
-        }
+        let time = reads.t.then(|| quote!(t));
         let vectors = [
-            (q, "coordinate", "Self::COORDINATES", "q", "__q", n),
-            (dq, "velocity", "Self::COORDINATES", "dq", "__v", n),
-            (u, "input", "Self::INPUTS", "u", "__u", r),
+            (
+                reads.q,
+                "coordinate",
+                quote!(Self::COORDINATES),
+                quote!(q),
+                "__q",
+                n,
+            ),
+            (
+                reads.dq,
+                "velocity",
+                quote!(Self::COORDINATES),
+                quote!(dq),
+                "__v",
+                n,
+            ),
+            (reads.u, "input", quote!(Self::INPUTS), quote!(u), "__u", r),
         ];
-        let mut fast = vec![format!(
-            "__eom::__private::all_finite(&[{}])",
-            scalars.join(", ")
-        )];
-        for &(flag, _, _, slice, _, count) in &vectors {
-            if flag {
-                fast.push(format!(
-                    "{slice}.len() == {count} && __eom::__private::all_finite({slice})"
-                ));
+        let vectors = vectors.iter().filter(|v| v.0);
+        let mut fast = quote!(__eom::all_finite(&[#(#parameters,)* #time]));
+        let mut checks = TokenStream::new();
+        let mut binds = TokenStream::new();
+        for (_, what, names, slice, prefix, count) in vectors {
+            let length = index(*count);
+            fast.extend(quote!(&& #slice.len() == #length && __eom::all_finite(#slice)));
+            checks.extend(quote!(__eom::check_vector(#what, #names, #slice)?;));
+            for i in 0..*count {
+                let local = format_ident!("{}{}", prefix, i);
+                let i = index(i);
+                binds.extend(quote!(let #local: f64 = #slice[#i];));
             }
         }
-        let _ = writeln!(self.out, "if !({}) {{", fast.join(" && "));
-        let _ = writeln!(
-            self.out,
-            "__eom::__private::check_parameters(Self::PARAMETERS, &[{}])?;",
-            parameters.join(", ")
-        );
-        if t {
-            self.line("__eom::__private::check_time(t)?;");
-        }
-        for &(flag, what, names, slice, _, _) in &vectors {
-            if flag {
-                let _ = writeln!(
-                    self.out,
-                    "__eom::__private::check_vector({what:?}, {names}, {slice})?;"
-                );
+        let check_time = reads.t.then(|| quote!(__eom::check_time(t)?;));
+        let bind_time = reads.t.then(|| quote!(let __time: f64 = t;));
+        quote! {
+            #(let #parameters: f64 = self.#fields;)*
+            if !(#fast) {
+                __eom::check_parameters(Self::PARAMETERS, &[#(#parameters),*])?;
+                #check_time
+                #checks
             }
-        }
-        self.line("}");
-        if t {
-            self.line("let __time: f64 = t;");
-        }
-        for &(flag, _, _, slice, prefix, count) in &vectors {
-            if flag {
-                for i in 0..count {
-                    let _ = writeln!(self.out, "let {prefix}{i}: f64 = {slice}[{i}];");
-                }
-            }
+            #bind_time
+            #binds
         }
     }
 
+    /// `target[i][j] = m_ij` (and its mirror) for the nonzero roots of an upper triangle, row
+    /// by row; `at(i, j)` is the place of entry (i, j).
     fn symmetric_fill(
-        &mut self,
-        target: &str,
-        roots: &[String],
-        n: usize,
-        index: &dyn Fn(usize, usize) -> String,
-    ) {
+        &self,
+        tape: &Tape,
+        roots: &[TokenStream],
+        at: &dyn Fn(usize, usize) -> TokenStream,
+    ) -> TokenStream {
+        let n = self.d.coordinates.len();
+        let mut out = TokenStream::new();
         let mut k = 0;
         for i in 0..n {
             for j in i..n {
-                let v = &roots[k];
+                let (value, zero) = (&roots[k], tape.is_zero_root(k));
                 k += 1;
-                if *v == float_literal(0.0) {
+                if zero {
                     continue;
                 }
-                let _ = writeln!(self.out, "{target}[{}] = {v};", index(i, j));
+                let (upper, lower) = (at(i, j), at(j, i));
+                out.extend(quote!(#upper = #value;));
                 if i != j {
-                    let _ = writeln!(
-                        self.out,
-                        "{target}[{}] = {target}[{}];",
-                        index(j, i),
-                        index(i, j)
-                    );
+                    out.extend(quote!(#lower = #upper;));
                 }
             }
         }
+        out
     }
 
     /// The entry table of `program` as a `const` and its root values as one array: what
     /// `__private::linearize_at_equilibrium` and `__private::assemble_operating_point` take.
-    fn linear_values(&mut self, program: &LinearizationProgram, roots: &[String]) {
-        let entries: Vec<String> = program
-            .entries
-            .iter()
-            .map(|(kind, i, j)| format!("(__eom::MatrixKind::{kind:?}, {i}, {j})"))
-            .collect();
-        let _ = writeln!(
-            self.out,
-            "const __ENTRIES: &[(__eom::MatrixKind, usize, usize)] = &[{}];",
-            entries.join(", ")
-        );
-        let _ = writeln!(
-            self.out,
-            "let __values: [f64; {}] = [{}];",
-            roots.len(),
-            roots.join(", ")
-        );
+    fn linear_values(&self, program: &LinearizationProgram, roots: &[TokenStream]) -> TokenStream {
+        let entries = program.entries.iter().map(|(kind, i, j)| {
+            let kind = ident(&format!("{kind:?}"));
+            let (i, j) = (index(*i), index(*j));
+            quote!((__eom::MatrixKind::#kind, #i, #j))
+        });
+        let count = index(roots.len());
+        quote! {
+            const __ENTRIES: &[(__eom::MatrixKind, usize, usize)] = &[#(#entries),*];
+            let __values: [f64; #count] = [#(#roots),*];
+        }
+    }
+
+    fn parameter_values(&self) -> TokenStream {
+        let fields = self.d.parameters.iter().map(|p| ident(p));
+        quote!(::std::vec![#(self.#fields),*])
+    }
+
+    fn equilibrium(&self, program: &EquilibriumProgram) -> syn::Result<TokenStream> {
+        let read = self.read_inputs(PARAMETERS_ONLY);
+        Ok(match program {
+            EquilibriumProgram::Declared(tape) => {
+                let (code, roots) = self.tape(tape, "__e")?;
+                quote! {
+                    #read
+                    #code
+                    ::core::result::Result::Ok(__eom::DVector::from_vec(::std::vec![#(#roots),*]))
+                }
+            }
+            EquilibriumProgram::Solved(tape) => {
+                let (code, roots) = self.tape(tape, "__e")?;
+                let n = index(self.d.coordinates.len());
+                let r = index(self.d.inputs.len());
+                quote! {
+                    #read
+                    #code
+                    let __guess: [f64; #n] = [#(#roots),*];
+                    let __no_input = [0.0f64; #r];
+                    __eom::newton_equilibrium(&__guess, |__q| self.linearize_at(__q, &__no_input))
+                }
+            }
+        })
+    }
+
+    fn linearize(&self, program: Option<&LinearizationProgram>) -> syn::Result<TokenStream> {
+        let Some(program) = program else {
+            let r = index(self.d.inputs.len());
+            return Ok(quote! {
+                let __q = self.equilibrium()?;
+                let __point = self.linearize_at(__q.as_slice(), &[0.0f64; #r])?;
+                __eom::check_equilibrium(
+                    Self::COORDINATES,
+                    __point.residual.as_slice(),
+                    __point.residual_scale.as_slice(),
+                )?;
+                ::core::result::Result::Ok(__point.model)
+            });
+        };
+        let read = self.read_inputs(PARAMETERS_ONLY);
+        let (code, roots) = self.tape(&program.tape, "__t")?;
+        let values = self.linear_values(program, &roots);
+        Ok(quote! {
+            #read
+            #code
+            #values
+            __eom::linearize_at_equilibrium(__ENTRIES, &__values, Self::COORDINATES, Self::INPUTS)
+        })
+    }
+
+    fn linearize_at(&self, program: &LinearizationProgram) -> syn::Result<TokenStream> {
+        let read = self.read_inputs(Reads {
+            q: true,
+            u: true,
+            ..PARAMETERS_ONLY
+        });
+        let (code, roots) = self.tape(&program.tape, "__t")?;
+        let values = self.linear_values(program, &roots);
+        Ok(quote! {
+            #read
+            #code
+            #values
+            __eom::assemble_operating_point(
+                __ENTRIES, &__values, Self::COORDINATES, Self::INPUTS, q, u,
+            )
+        })
+    }
+
+    fn mass_matrix_at(&self, tape: &Tape) -> syn::Result<TokenStream> {
+        let read = self.read_inputs(Reads {
+            q: true,
+            ..PARAMETERS_ONLY
+        });
+        let (code, roots) = self.tape(tape, "__t")?;
+        let fill = self.symmetric_fill(tape, &roots, &|i, j| {
+            let (i, j) = (index(i), index(j));
+            quote!(__m[(#i, #j)])
+        });
+        let n = index(self.d.coordinates.len());
+        Ok(quote! {
+            #read
+            #code
+            let mut __m: __eom::DMatrix<f64> = __eom::DMatrix::zeros(#n, #n);
+            #fill
+            ::core::result::Result::Ok(__m)
+        })
+    }
+
+    /// A body returning the roots of `tape` as a vector, at `(t, q, q̇, u)`.
+    fn vector_at_state(&self, tape: &Tape) -> syn::Result<TokenStream> {
+        let read = self.read_inputs(Reads {
+            q: true,
+            dq: true,
+            u: true,
+            t: true,
+        });
+        let (code, roots) = self.tape(tape, "__t")?;
+        Ok(quote! {
+            #read
+            #code
+            ::core::result::Result::Ok(__eom::DVector::from_vec(::std::vec![#(#roots),*]))
+        })
+    }
+
+    /// The hot path: M(q) and f on stack arrays, one solve, no allocation but the result.
+    fn accelerations(&self, tape: &Tape) -> syn::Result<TokenStream> {
+        let read = self.read_inputs(Reads {
+            q: true,
+            dq: true,
+            u: true,
+            t: true,
+        });
+        let (code, roots) = self.tape(tape, "__t")?;
+        let n = self.d.coordinates.len();
+        let upper = n * (n + 1) / 2;
+        let fill = self.symmetric_fill(tape, &roots[..upper], &|i, j| {
+            let (i, j) = (index(i), index(j));
+            quote!(__mass[#i][#j])
+        });
+        let rhs = &roots[upper..];
+        let n = index(n);
+        Ok(quote! {
+            #read
+            #code
+            let mut __mass = [[0.0f64; #n]; #n];
+            #fill
+            let mut __rhs: [f64; #n] = [#(#rhs),*];
+            __eom::solve_mass_array(&__mass, &mut __rhs, Self::COORDINATES, q)?;
+            ::core::result::Result::Ok(__eom::DVector::from_column_slice(&__rhs))
+        })
+    }
+
+    fn energy(&self, tape: &Tape) -> syn::Result<TokenStream> {
+        let read = self.read_inputs(Reads {
+            q: true,
+            dq: true,
+            ..PARAMETERS_ONLY
+        });
+        let (code, roots) = self.tape(tape, "__t")?;
+        let total = &roots[0];
+        Ok(quote! {
+            #read
+            #code
+            ::core::result::Result::Ok(#total)
+        })
+    }
+
+    /// Every string in one constant (thousands of `String::from` calls would make the user's
+    /// release build crawl).
+    fn symbolic(&self) -> TokenStream {
+        let text = SymbolicText::of(self.d);
+        let flat = text.to_flat();
+        let n = index(self.d.coordinates.len());
+        let r = index(self.d.inputs.len());
+        let has_equilibrium = !text.equilibrium().is_empty();
+        let has_linear = self.d.linearized.is_some();
+        quote! {
+            const __TEXT: &[&str] = &[#(#flat),*];
+            __eom::SymbolicText::from_flat(#n, #r, #has_equilibrium, #has_linear, __TEXT)
+        }
     }
 }
 
-/// The whole impl block for `ty`, using `krate` (e.g. `::eom`) for runtime items.
-pub fn emit_impl(d: &mut Derivation, ty: &str, krate: &str) -> String {
+/// The whole impl for the struct `ty`, naming runtime items through `krate` (e.g. `::eom`).
+///
+/// # Errors
+/// Only a bug of eom: generated text that is not Rust tokens.
+pub fn emit_impl(d: &mut Derivation, ty: &Ident, krate: &syn::Path) -> syn::Result<TokenStream> {
     let nonlinear = NonlinearProgram::new(d);
     let d: &Derivation = d;
-    let text = SymbolicText::of(d);
-    let n = d.coordinates.len();
-    let r = d.inputs.len();
-    let mut e = Emitter {
+    let e = Emitter {
         vars: variables(d),
         d,
-        out: String::new(),
     };
-    let _ = writeln!(
-        e.out,
-        "const _: () = {{\nuse {krate} as __eom;\n#[automatically_derived]\n#[allow(unused, clippy::all, clippy::pedantic, clippy::nursery)]\nimpl __eom::Lagrangian for {ty} {{"
-    );
-    let _ = writeln!(
-        e.out,
-        "const COORDINATES: &'static [&'static str] = {};",
-        string_list(&d.coordinates)
-    );
-    let _ = writeln!(
-        e.out,
-        "const INPUTS: &'static [&'static str] = {};",
-        string_list(&d.inputs)
-    );
-    let _ = writeln!(
-        e.out,
-        "const PARAMETERS: &'static [&'static str] = {};",
-        string_list(&d.parameters)
-    );
-    let _ = writeln!(e.out, "const DOF: usize = {n};");
-    let fields: Vec<String> = d.parameters.iter().map(|p| format!("self.{p}")).collect();
-    let _ = writeln!(
-        e.out,
-        "fn parameter_values(&self) -> ::std::vec::Vec<f64> {{ ::std::vec![{}] }}",
-        fields.join(", ")
-    );
-
-    // equilibrium()
-    e.line("fn equilibrium(&self) -> ::core::result::Result<__eom::nalgebra::DVector<f64>, __eom::Error> {");
-    e.read_inputs(false, false, false, false);
-    if let Some(tape) = &nonlinear.equilibrium {
-        let roots = e.tape(tape, "__e");
-        let _ = writeln!(
-            e.out,
-            "::core::result::Result::Ok(__eom::nalgebra::DVector::from_vec(::std::vec![{}]))",
-            roots.join(", ")
-        );
-    } else if let Some(tape) = &nonlinear.equilibrium_guess {
-        let roots = e.tape(tape, "__e");
-        let _ = writeln!(e.out, "let __guess: [f64; {n}] = [{}];", roots.join(", "));
-        let _ = writeln!(e.out, "let __no_input = [0.0f64; {r}];");
-        e.line("__eom::__private::newton_equilibrium(&__guess, |__q| self.linearize_at(__q, &__no_input))");
-    }
-    e.line("}");
-
-    // linearize_at()
-    e.line("fn linearize_at(&self, q: &[f64], u: &[f64]) -> ::core::result::Result<__eom::OperatingPoint, __eom::Error> {");
-    e.read_inputs(true, false, true, false);
-    let roots = e.tape(&nonlinear.operating_point.tape, "__t");
-    e.linear_values(&nonlinear.operating_point, &roots);
-    e.line("__eom::__private::assemble_operating_point(__ENTRIES, &__values, Self::COORDINATES, Self::INPUTS, q, u)");
-    e.line("}");
-
-    // linearize()
-    e.line("fn linearize(&self) -> ::core::result::Result<__eom::LinearModel, __eom::Error> {");
-    match LinearizationProgram::new(d) {
-        Some(program) => {
-            e.read_inputs(false, false, false, false);
-            let roots = e.tape(&program.tape, "__t");
-            e.linear_values(&program, &roots);
-            e.line("__eom::__private::linearize_at_equilibrium(__ENTRIES, &__values, Self::COORDINATES, Self::INPUTS)");
-        }
-        None => {
-            let _ = writeln!(
-                e.out,
-                "let __q = self.equilibrium()?;\nlet __point = self.linearize_at(__q.as_slice(), &[0.0f64; {r}])?;"
-            );
-            e.line("__eom::__private::check_equilibrium(Self::COORDINATES, __point.residual.as_slice(), __point.residual_scale.as_slice())?;");
-            e.line("::core::result::Result::Ok(__point.model)");
-        }
-    }
-    e.line("}");
-
-    // mass_matrix_at()
-    e.line("fn mass_matrix_at(&self, q: &[f64]) -> ::core::result::Result<__eom::nalgebra::DMatrix<f64>, __eom::Error> {");
-    e.read_inputs(true, false, false, false);
-    let roots = e.tape(&nonlinear.mass, "__t");
-    let _ = writeln!(
-        e.out,
-        "let mut __m: __eom::nalgebra::DMatrix<f64> = __eom::nalgebra::DMatrix::zeros({n}, {n});"
-    );
-    e.symmetric_fill("__m", &roots, n, &|i, j| format!("({i}, {j})"));
-    e.line("::core::result::Result::Ok(__m)");
-    e.line("}");
-
-    // forcing_at()
-    e.line("fn forcing_at(&self, t: f64, q: &[f64], dq: &[f64], u: &[f64]) -> ::core::result::Result<__eom::nalgebra::DVector<f64>, __eom::Error> {");
-    e.read_inputs(true, true, true, true);
-    let roots = e.tape(&nonlinear.forcing, "__t");
-    let _ = writeln!(
-        e.out,
-        "::core::result::Result::Ok(__eom::nalgebra::DVector::from_vec(::std::vec![{}]))",
-        roots.join(", ")
-    );
-    e.line("}");
-
-    // generalized_forces()
-    e.line("fn generalized_forces(&self, t: f64, q: &[f64], dq: &[f64], u: &[f64]) -> ::core::result::Result<__eom::nalgebra::DVector<f64>, __eom::Error> {");
-    e.read_inputs(true, true, true, true);
-    let roots = e.tape(&nonlinear.generalized_forces, "__t");
-    let _ = writeln!(
-        e.out,
-        "::core::result::Result::Ok(__eom::nalgebra::DVector::from_vec(::std::vec![{}]))",
-        roots.join(", ")
-    );
-    e.line("}");
-
-    // accelerations()
-    e.line("fn accelerations(&self, t: f64, q: &[f64], dq: &[f64], u: &[f64]) -> ::core::result::Result<__eom::nalgebra::DVector<f64>, __eom::Error> {");
-    e.read_inputs(true, true, true, true);
-    let roots = e.tape(&nonlinear.accelerations, "__t");
-    let upper = n * (n + 1) / 2;
-    let _ = writeln!(e.out, "let mut __mass = [[0.0f64; {n}]; {n}];");
-    e.symmetric_fill("__mass", &roots[..upper], n, &|i, j| format!("{i}][{j}"));
-    let _ = writeln!(
-        e.out,
-        "let mut __rhs: [f64; {n}] = [{}];",
-        roots[upper..].join(", ")
-    );
-    e.line("__eom::__private::solve_mass_array(&__mass, &mut __rhs, Self::COORDINATES, q)?;");
-    e.line("::core::result::Result::Ok(__eom::nalgebra::DVector::from_column_slice(&__rhs))");
-    e.line("}");
-
-    // energy()
-    e.line(
-        "fn energy(&self, q: &[f64], dq: &[f64]) -> ::core::result::Result<f64, __eom::Error> {",
-    );
-    e.read_inputs(true, true, false, false);
-    let roots = e.tape(&nonlinear.energy, "__t");
-    let _ = writeln!(e.out, "::core::result::Result::Ok({})", roots[0]);
-    e.line("}");
-
-    // symbolic(): every string in one constant (thousands of `String::from` calls would make
-    // the user's release build crawl).
-    let flat = text.to_flat();
-    let quoted: Vec<String> = flat.iter().map(|s| format!("{s:?}")).collect();
-    let _ = writeln!(
-        e.out,
-        "fn symbolic() -> __eom::SymbolicText {{\nconst __TEXT: &[&str] = &[{}];\n__eom::SymbolicText::from_flat({n}, {r}, {}, {}, __TEXT)\n}}",
-        quoted.join(", "),
-        !text.equilibrium().is_empty(),
-        d.linearized.is_some()
-    );
-    e.line("}\n};");
-
-    e.out
+    let linear = LinearizationProgram::new(d);
+    let bodies = Bodies {
+        parameter_values: e.parameter_values(),
+        equilibrium: e.equilibrium(&nonlinear.equilibrium)?,
+        linearize: e.linearize(linear.as_ref())?,
+        linearize_at: e.linearize_at(&nonlinear.operating_point)?,
+        mass_matrix_at: e.mass_matrix_at(&nonlinear.mass)?,
+        forcing_at: e.vector_at_state(&nonlinear.forcing)?,
+        generalized_forces: e.vector_at_state(&nonlinear.generalized_forces)?,
+        accelerations: e.accelerations(&nonlinear.accelerations)?,
+        energy: e.energy(&nonlinear.energy)?,
+        symbolic: e.symbolic(),
+    };
+    let names = Names {
+        coordinates: &d.coordinates,
+        inputs: &d.inputs,
+        parameters: &d.parameters,
+    };
+    Ok(impl_block(ty, krate, &names, bodies))
 }
 
-/// The stub impl emitted beside `compile_error!`, so that one mistake gives one error.
-pub fn emit_stub(ty: &str, krate: &str) -> String {
-    let unreachable = "{ ::core::unreachable!() }";
-    format!(
-        "const _: () = {{
-use {krate} as __eom;
-#[automatically_derived]
-#[allow(unused, clippy::all)]
-impl __eom::Lagrangian for {ty} {{
-const COORDINATES: &'static [&'static str] = &[];
-const INPUTS: &'static [&'static str] = &[];
-const PARAMETERS: &'static [&'static str] = &[];
-const DOF: usize = 0;
-fn parameter_values(&self) -> ::std::vec::Vec<f64> {unreachable}
-fn equilibrium(&self) -> ::core::result::Result<__eom::nalgebra::DVector<f64>, __eom::Error> {unreachable}
-fn linearize(&self) -> ::core::result::Result<__eom::LinearModel, __eom::Error> {unreachable}
-fn linearize_at(&self, q: &[f64], u: &[f64]) -> ::core::result::Result<__eom::OperatingPoint, __eom::Error> {unreachable}
-fn mass_matrix_at(&self, q: &[f64]) -> ::core::result::Result<__eom::nalgebra::DMatrix<f64>, __eom::Error> {unreachable}
-fn forcing_at(&self, t: f64, q: &[f64], dq: &[f64], u: &[f64]) -> ::core::result::Result<__eom::nalgebra::DVector<f64>, __eom::Error> {unreachable}
-fn generalized_forces(&self, t: f64, q: &[f64], dq: &[f64], u: &[f64]) -> ::core::result::Result<__eom::nalgebra::DVector<f64>, __eom::Error> {unreachable}
-fn accelerations(&self, t: f64, q: &[f64], dq: &[f64], u: &[f64]) -> ::core::result::Result<__eom::nalgebra::DVector<f64>, __eom::Error> {unreachable}
-fn energy(&self, q: &[f64], dq: &[f64]) -> ::core::result::Result<f64, __eom::Error> {unreachable}
-fn symbolic() -> __eom::SymbolicText {unreachable}
-}}
-}};"
-    )
+/// The stub impl emitted beside `compile_error!`, so that one mistake gives one error: the
+/// same items, no names, every body `unreachable!()`.
+pub fn emit_stub(ty: &Ident, krate: &syn::Path) -> TokenStream {
+    let names = Names {
+        coordinates: &[],
+        inputs: &[],
+        parameters: &[],
+    };
+    impl_block(ty, krate, &names, Bodies::unreachable())
 }

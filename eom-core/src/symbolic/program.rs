@@ -121,10 +121,17 @@ pub struct NonlinearProgram {
     pub generalized_forces: Tape,
     /// The matrices at any operating point `(q, 0, u, 0)`, in q, u and the parameters.
     pub operating_point: LinearizationProgram,
-    /// Roots: the Newton guess of `equilibrium(solve(...))`, in the parameters.
-    pub equilibrium_guess: Option<Tape>,
-    /// Roots: the declared equilibrium q_e, in the parameters.
-    pub equilibrium: Option<Tape>,
+    /// The declared equilibrium or the Newton guess, in the parameters.
+    pub equilibrium: EquilibriumProgram,
+}
+
+/// Where the equilibrium comes from, compiled: roots one per coordinate, in the parameters.
+#[derive(Debug, Clone)]
+pub enum EquilibriumProgram {
+    /// The declared q_e of `equilibrium(q1 = …)` (0 for every coordinate by default).
+    Declared(Tape),
+    /// The guess of `equilibrium(solve(q1 = …))`, from which Newton's method starts.
+    Solved(Tape),
 }
 
 impl NonlinearProgram {
@@ -158,13 +165,20 @@ impl NonlinearProgram {
             energy: Tape::new(&d.arena, &[total]),
             generalized_forces: Tape::new(&d.arena, &d.generalized_forces),
             operating_point: LinearizationProgram::compile(d, &op),
-            equilibrium_guess: d.equilibrium_guess.as_ref().map(|g| Tape::new(&d.arena, g)),
-            equilibrium: d.equilibrium.as_ref().map(|g| Tape::new(&d.arena, g)),
+            equilibrium: match (&d.equilibrium, &d.equilibrium_guess) {
+                (Some(q), _) => EquilibriumProgram::Declared(Tape::new(&d.arena, q)),
+                (None, Some(guess)) => EquilibriumProgram::Solved(Tape::new(&d.arena, guess)),
+                (None, None) => {
+                    unreachable!("a derivation holds its declared equilibrium or a guess for it")
+                }
+            },
         }
     }
 }
 
-/// Values of every symbol, by index, for evaluating a tape.
+/// Values of every symbol, by index, for evaluating a tape. A symbol the slices do not cover
+/// (the coordinates given as `&[]` to evaluate a linearization at the declared equilibrium,
+/// whose tape holds no coordinate) is NaN: a tape that read it would say so in its result.
 pub fn symbol_values(
     variables: &[Option<Variable>],
     parameters: &[f64],

@@ -9,6 +9,8 @@
 
 use super::arena::Arena;
 use super::node::{ExprId, Func, Node};
+use proc_macro2::{Delimiter, Group, Ident, Literal, Span, TokenStream, TokenTree};
+use quote::{ToTokens, quote};
 use rustc_hash::FxHashMap;
 use std::fmt::Write;
 
@@ -275,6 +277,56 @@ impl Tape {
         }
         let roots = self.roots.iter().map(|&r| name(r)).collect();
         (code, roots)
+    }
+}
+
+impl Tape {
+    /// The expression of each root as tokens: the local `{prefix}{k}` of a slot, `symbol(i)` for
+    /// symbol `i`, or a typed literal.
+    pub fn root_tokens(
+        &self,
+        prefix: &str,
+        symbol: &dyn Fn(usize) -> TokenStream,
+    ) -> Vec<TokenStream> {
+        self.roots
+            .iter()
+            .map(|&r| operand_tokens(r, prefix, symbol))
+            .collect()
+    }
+
+    /// True when root `k` is the constant zero (a matrix entry the generated code skips).
+    pub fn is_zero_root(&self, k: usize) -> bool {
+        matches!(self.roots.get(k), Some(Operand::Const(c)) if *c == 0.0)
+    }
+}
+
+fn operand_tokens(o: Operand, prefix: &str, symbol: &dyn Fn(usize) -> TokenStream) -> TokenStream {
+    match o {
+        Operand::Const(c) => float_tokens(c),
+        Operand::Symbol(s) => symbol(s),
+        Operand::Slot(k) => {
+            Ident::new(&format!("{prefix}{k}"), Span::call_site()).into_token_stream()
+        }
+    }
+}
+
+/// [`float_literal`] as tokens: `0.25f64`, `(-0.25f64)`, `f64::NAN`.
+pub fn float_tokens(c: f64) -> TokenStream {
+    if c.is_nan() {
+        quote!(f64::NAN)
+    } else if c.is_infinite() {
+        if c > 0.0 {
+            quote!(f64::INFINITY)
+        } else {
+            quote!(f64::NEG_INFINITY)
+        }
+    } else {
+        let literal = Literal::f64_suffixed(c.abs());
+        if c.is_sign_negative() {
+            TokenTree::Group(Group::new(Delimiter::Parenthesis, quote!(-#literal))).into()
+        } else {
+            literal.into_token_stream()
+        }
     }
 }
 
