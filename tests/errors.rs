@@ -2,7 +2,7 @@
 
 mod models;
 
-use eom::{DormandPrince, Error, Lagrangian, simulate};
+use eom::{DormandPrince, Error, Lagrangian, RuntimeModel, simulate};
 use models::*;
 
 #[test]
@@ -99,4 +99,31 @@ fn every_runtime_error_of_a_derived_model_reads_as_a_sentence() {
         // And the type is a std::error::Error.
         let _: &dyn std::error::Error = e;
     }
+}
+
+#[test]
+fn a_kinetic_energy_beyond_quadratic_in_the_velocities_is_an_error() {
+    // M = ∂²T/∂q̇² = m + 12 a q̇²: no mass matrix M(q) exists. The macro rejects the same text at
+    // the kinetic energy (tests/ui/energy/kinetic_not_quadratic.rs) with the same sentence.
+    let text = "coordinates(x), kinetic = m / 2.0 * dot(x).powi(2) + a * dot(x).powi(4), potential = k / 2.0 * x.powi(2)";
+    match RuntimeModel::new(text, &["m", "a", "k"]) {
+        Err(Error::Derivation { message }) => assert_eq!(
+            message,
+            "the kinetic energy must be at most quadratic in the velocities (T = ½ q̇ᵀ M(q) q̇ + terms linear in q̇ + terms free of q̇), but its mass matrix M = ∂²T/∂q̇∂q̇ depends on `dot(x)`"
+        ),
+        other => panic!("expected an error naming `dot(x)`, got {other:?}"),
+    }
+    // The second velocity of two, through a cubic term.
+    let text = "coordinates(x, y), kinetic = m / 2.0 * (dot(x).powi(2) + dot(y).powi(2)) + a * x * dot(y).powi(3)";
+    let err = RuntimeModel::new(text, &["m", "a"])
+        .err()
+        .map(|e| e.to_string());
+    assert!(
+        err.as_deref()
+            .is_some_and(|e| e.ends_with("depends on `dot(y)`")),
+        "{err:?}"
+    );
+    // Terms linear in the velocities (gyroscopic) and free of them (centrifugal) are fine.
+    let text = "coordinates(x, y), kinetic = m / 2.0 * (dot(x).powi(2) + dot(y).powi(2)) + a * (x * dot(y) - y * dot(x)) + a * x.powi(2)";
+    assert!(RuntimeModel::new(text, &["m", "a"]).is_ok());
 }

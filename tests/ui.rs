@@ -8,5 +8,6 @@ fn ui() {
     t.compile_fail("tests/ui/keys/*.rs");
     t.compile_fail("tests/ui/names/*.rs");
     t.compile_fail("tests/ui/shape/*.rs");
+    t.compile_fail("tests/ui/energy/*.rs");
     t.pass("tests/ui/pass/*.rs");
 }

@@ -81,6 +81,14 @@ fn expand(
             return with_errors(item, &errors, stub, &krate);
         }
     };
+    // M = ∂²T/∂q̇∂q̇ must not depend on the velocities; the error points at the kinetic energy.
+    if let Err(message) = derivation.check_mass_matrix() {
+        let error = match &spec.kinetic {
+            Some(kinetic) => LowerError::new(kinetic, message),
+            None => LowerError::at(proc_macro2::Span::call_site(), message),
+        };
+        return with_errors(item, &[error], stub, &krate);
+    }
     match emit_impl(&mut derivation, &ty, &krate) {
         Ok(generated) => {
             let mut out = item;

@@ -43,6 +43,9 @@ impl RuntimeModel {
             Some(d) => d,
             None => derive_general(attribute, &parameters)?,
         };
+        derivation
+            .check_mass_matrix()
+            .map_err(|message| Error::Derivation { message })?;
         let program = LinearizationProgram::new(&derivation);
         Ok(RuntimeModel {
             derivation,

@@ -18,10 +18,10 @@
 use super::keyword as kw;
 use super::spec::{EquilibriumSpec, ModelSpec};
 use crate::symbolic::lower::{Lower, LowerError, Name, NameKind, Scope};
-use crate::symbolic::sym::{Arena, ExprId, Func, Node, Rational, Substitution};
+use crate::symbolic::sym::{Arena, ExprId, Func, Node, Rational, Substitution, SymbolId};
 use crate::{Matrices, MatrixKind};
 use proc_macro2::Ident;
-use rustc_hash::FxHashMap;
+use rustc_hash::{FxHashMap, FxHashSet};
 
 /// A square or rectangular matrix of expressions, row-major.
 pub type ExprMatrix = Vec<Vec<ExprId>>;
@@ -540,6 +540,33 @@ impl Derivation {
         }
     }
 
+    /// Checks that the mass matrix `M = ∂²T/∂q̇∂q̇` is free of the velocities, as it is when T
+    /// is at most quadratic in them (`T = ½ q̇ᵀ M(q) q̇ + Σ a_i(q) q̇_i + T₀(q)`, every system of
+    /// particles and rigid bodies): the equations `M(q) q̈ = f` and `mass_matrix_at(q)` need it.
+    ///
+    /// # Errors
+    /// A sentence naming the first velocity M depends on (a term such as `dot(x).powi(4)`).
+    pub fn check_mass_matrix(&self) -> Result<(), String> {
+        let a = &self.arena;
+        for &v in &self.dq {
+            let Some(velocity) = a.as_symbol(v) else {
+                continue;
+            };
+            if self
+                .mass_matrix
+                .iter()
+                .flatten()
+                .any(|&m| contains_symbol(a, m, velocity))
+            {
+                return Err(format!(
+                    "the kinetic energy must be at most quadratic in the velocities (T = ½ q̇ᵀ M(q) q̇ + terms linear in q̇ + terms free of q̇), but its mass matrix M = ∂²T/∂q̇∂q̇ depends on `{}`",
+                    a.symbol_name(velocity)
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// The energy route (for conservative checks): `K = ∂²(V − T₀)/∂q²`, `C = ∂²D/∂q̇²` and
     /// `G_ij = ∂a_i/∂q_j − ∂a_j/∂q_i` with `T₁ = Σ a_i(q) q̇_i`, at `q_e` with u = 0.
     pub fn energy_route(&mut self, qe: &[ExprId]) -> (ExprMatrix, ExprMatrix, ExprMatrix) {
@@ -586,6 +613,22 @@ impl Derivation {
         }
         (k, c, g)
     }
+}
+
+/// True when the symbol `s` occurs in `e`.
+fn contains_symbol(a: &Arena, e: ExprId, s: SymbolId) -> bool {
+    let mut seen = FxHashSet::default();
+    let mut stack = vec![e];
+    while let Some(e) = stack.pop() {
+        if !a.may_contain(e, s) || !seen.insert(e) {
+            continue;
+        }
+        match a.node(e) {
+            Node::Symbol(x) if *x == s => return true,
+            _ => stack.extend(a.children(e)),
+        }
+    }
+    false
 }
 
 /// A bound on the size of the terms of `e`: sums of absolute values, |sin|, |cos|, |tanh| ≤ 1.

@@ -473,8 +473,12 @@ impl Emitter<'_> {
 /// The whole impl for the struct `ty`, naming runtime items through `krate` (e.g. `::eom`).
 ///
 /// # Errors
-/// Only a bug of eom: generated text that is not Rust tokens.
+/// A mass matrix that depends on the velocities ([`Derivation::check_mass_matrix`]: the macro
+/// reports it at the kinetic energy first); otherwise only a bug of eom, generated text that is
+/// not Rust tokens.
 pub fn emit_impl(d: &mut Derivation, ty: &Ident, krate: &syn::Path) -> syn::Result<TokenStream> {
+    d.check_mass_matrix()
+        .map_err(|message| syn::Error::new(Span::call_site(), message))?;
     let nonlinear = NonlinearProgram::new(d);
     let d: &Derivation = d;
     let e = Emitter {
