@@ -15,7 +15,7 @@ use nalgebra::DMatrix;
 pub type Entry = (MatrixKind, usize, usize);
 
 /// The values of a linearization, split along its layout.
-pub struct Values<'a> {
+pub(crate) struct Values<'a> {
     /// `f(q, 0, u, 0)`, one per coordinate.
     pub residual: &'a [f64],
     /// The size of the terms of each residual.
@@ -29,7 +29,7 @@ impl<'a> Values<'a> {
     ///
     /// The tapes and the generated arrays hold exactly `2n` values before the entries: both are
     /// compiled from the same program, so the split points are in range.
-    pub fn split(values: &'a [f64], n: usize) -> Values<'a> {
+    pub(crate) fn split(values: &'a [f64], n: usize) -> Values<'a> {
         let (residual, rest) = values.split_at(n);
         let (residual_scale, entries) = rest.split_at(n);
         Values {
@@ -46,7 +46,11 @@ impl<'a> Values<'a> {
 ///
 /// `entries` and `values` come from one compiled linearization of a model with these
 /// coordinates and inputs: as many values as entries, each entry inside its matrix.
-pub fn linear_model(
+///
+/// # Errors
+/// Matrices that fail [`LinearModelBuilder::build`](crate::numeric::LinearModelBuilder::build)
+/// (a mass matrix that is not positive definite, a non-finite entry).
+pub(crate) fn linear_model(
     entries: &[Entry],
     values: &[f64],
     coordinates: &[&str],
@@ -75,6 +79,10 @@ pub fn linear_model(
 /// The linear model about a declared equilibrium, after checking that it is one:
 /// `|f_i| ≤ EQUILIBRIUM_TOLERANCE · s_i` for every coordinate. `values` is laid out as the
 /// module describes.
+///
+/// # Errors
+/// [`Error::NotAnEquilibrium`] naming the first coordinate whose residual is too large; the
+/// errors of [`LinearModelBuilder::build`](crate::numeric::LinearModelBuilder::build).
 pub fn linearize_at_equilibrium(
     entries: &[Entry],
     values: &[f64],

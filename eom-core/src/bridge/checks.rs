@@ -21,6 +21,10 @@ pub fn all_finite(values: &[f64]) -> bool {
 
 /// Every entry of `values` finite and `values.len() == names.len()`; errors name the entry
 /// (`what` is `"coordinate"`, `"velocity"` or `"input"`).
+///
+/// # Errors
+/// [`Error::DimensionMismatch`] for a wrong length, [`Error::NonFiniteValue`] naming the first
+/// entry that is not finite.
 #[inline]
 pub fn check_vector(what: &'static str, names: &[&str], values: &[f64]) -> Result<(), Error> {
     if values.len() != names.len() {
@@ -46,6 +50,9 @@ pub fn check_vector(what: &'static str, names: &[&str], values: &[f64]) -> Resul
 }
 
 /// A finite time, or an error.
+///
+/// # Errors
+/// [`Error::NonFiniteValue`] for a NaN or infinite `t`.
 #[inline]
 pub fn check_time(t: f64) -> Result<(), Error> {
     if t.is_finite() {
@@ -59,6 +66,9 @@ pub fn check_time(t: f64) -> Result<(), Error> {
 }
 
 /// Every parameter finite, or an error naming the first that is not.
+///
+/// # Errors
+/// [`Error::NonFiniteValue`] naming the parameter.
 #[inline]
 pub fn check_parameters(names: &[&str], values: &[f64]) -> Result<(), Error> {
     for (name, &value) in names.iter().zip(values) {
@@ -74,6 +84,9 @@ pub fn check_parameters(names: &[&str], values: &[f64]) -> Result<(), Error> {
 
 /// `|f_i| ≤ EQUILIBRIUM_TOLERANCE · s_i` for every coordinate, or an error naming the first
 /// that fails with its residual and scale.
+///
+/// # Errors
+/// [`Error::NotAnEquilibrium`] naming the coordinate, its residual and scale.
 #[inline]
 pub fn check_equilibrium(
     coordinates: &[&str],

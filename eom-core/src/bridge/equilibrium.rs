@@ -14,6 +14,10 @@ pub const NEWTON_TOLERANCE: f64 = 1e-12;
 /// `f(q, 0, 0, 0) = 0`: each step solves `(K + H)(q) δ = f(q)` (the Jacobian is `−(K + H)`),
 /// then halves δ until `‖f‖` decreases. `point(q)` evaluates the residual, its scale and the
 /// matrices at q.
+///
+/// # Errors
+/// [`Error::NoConvergence`] when the stiffness is singular, the line search fails or the
+/// iterations run out; the first error of `point`.
 pub fn newton_equilibrium(
     guess: &[f64],
     mut point: impl FnMut(&[f64]) -> Result<OperatingPoint, Error>,

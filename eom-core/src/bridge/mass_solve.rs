@@ -11,6 +11,10 @@ pub const SINGULAR_PIVOT: f64 = f64::EPSILON;
 /// positive, Gaussian elimination with partial pivoting on the matrix restored from its upper
 /// triangle and `diagonal` (scratch of length n). A pivot `≤ SINGULAR_PIVOT·n·max|M_ii|` in both
 /// is a singular mass matrix, named by its coordinate.
+///
+/// # Errors
+/// [`Error::SingularMassMatrix`] naming the coordinate of the failing pivot;
+/// [`Error::DimensionMismatch`] when the slices do not fit together.
 pub fn solve_mass(
     mass: &mut [f64],
     rhs: &mut [f64],
@@ -124,9 +128,12 @@ pub fn solve_mass(
 
 // Dense factorizations read best with explicit indices.
 #[allow(clippy::needless_range_loop)]
-/// [`solve_mass`] for a size known at compile time (the generated code's): `M x = b` with `M`
+/// `solve_mass` for a size known at compile time (the generated code's): `M x = b` with `M`
 /// symmetric (both triangles filled), Cholesky first, Gaussian elimination with partial pivoting
 /// if a pivot is not positive, on stack arrays — no allocation. `rhs` becomes x.
+///
+/// # Errors
+/// [`Error::SingularMassMatrix`] naming the coordinate of the failing pivot.
 #[inline]
 pub fn solve_mass_array<const N: usize>(
     mass: &[[f64; N]; N],

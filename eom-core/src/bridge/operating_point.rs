@@ -6,7 +6,23 @@ use crate::numeric::LinearModel;
 use nalgebra::DVector;
 
 /// The model linearized at an operating point `(q, q̇ = 0, u)` — not necessarily an
-/// equilibrium — with the generalized force left there.
+/// equilibrium — with the generalized force left there; from
+/// [`Lagrangian::linearize_at`](crate::bridge::Lagrangian::linearize_at) or
+/// [`NonlinearRuntime::linearize_at`](crate::bridge::NonlinearRuntime::linearize_at).
+///
+/// ```
+/// # include!("doc_model.rs");
+/// # fn main() -> Result<(), eom_core::Error> {
+/// use eom_core::bridge::Lagrangian;
+/// let point = SpringMass { m: 2.0, c: 0.4, k: 8.0 }.linearize_at(&[0.25], &[2.0])?;
+/// assert_eq!(point.configuration.as_slice(), [0.25]);
+/// assert_eq!(point.inputs.as_slice(), [2.0]);
+/// // f = u − k x = 2 − 8 · 0.25 = 0: this point is an equilibrium for u = 2.
+/// assert_eq!(point.residual[0], 0.0);
+/// assert_eq!(point.model.stiffness()[(0, 0)], 8.0);
+/// # Ok(())
+/// # }
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct OperatingPoint {
     /// The configuration q.
@@ -23,7 +39,10 @@ pub struct OperatingPoint {
 
 /// The operating point `(q, 0, u)` from the values of its compiled linearization, laid out as
 /// residuals (n), scales (n), then one value per entry of `entries` (see
-/// [`assemble`](super::assemble)).
+/// `bridge::assemble`).
+///
+/// # Errors
+/// Matrices that fail [`LinearModelBuilder::build`](crate::numeric::LinearModelBuilder::build).
 pub fn assemble_operating_point(
     entries: &[Entry],
     values: &[f64],

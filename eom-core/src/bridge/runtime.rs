@@ -25,7 +25,23 @@ use crate::symbolic::program::{
 use crate::symbolic::{Derivation, ModelSpec, SymbolicText, text_parser};
 use nalgebra::DVector;
 
-/// A model derived at run time.
+/// A model derived at run time from the text of a `#[lagrangian(...)]` attribute: the same
+/// derivation, the same tapes and so the same numbers as the generated code.
+///
+/// ```
+/// use eom_core::bridge::RuntimeModel;
+/// let model = RuntimeModel::new(
+///     "coordinates(x), inputs(f), kinetic = m / 2.0 * dot(x).powi(2), \
+///      potential = k / 2.0 * x.powi(2), force(f, along = x)",
+///     &["m", "k"],
+/// )?;
+/// assert_eq!(model.coordinates(), ["x"]);
+/// assert_eq!(model.symbolic().stiffness(), &[["k"]]);
+/// let nonlinear = model.nonlinear(&[2.0, 8.0])?;
+/// let a = nonlinear.accelerations(0.0, &[0.5], &[0.0], &[1.0])?;
+/// assert!((a[0] + 1.5).abs() < 1e-15);
+/// # Ok::<(), eom_core::Error>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct RuntimeModel {
     derivation: Derivation,
@@ -35,6 +51,17 @@ pub struct RuntimeModel {
 impl RuntimeModel {
     /// Derives the model declared by `attribute` (the text inside `#[lagrangian(...)]`) for a
     /// struct whose fields are `parameters`.
+    ///
+    /// # Errors
+    /// [`Error::Derivation`] with every problem of the text, each quoting its tokens, as the
+    /// macro reports them at compile time (unknown keys and names, unsupported syntax, a
+    /// kinetic energy beyond quadratic in the velocities, …).
+    ///
+    /// ```
+    /// use eom_core::{Error, bridge::RuntimeModel};
+    /// let err = RuntimeModel::new("coordinates(x), kinetic = m / 2.0 * dot(y).powi(2)", &["m"]);
+    /// assert!(matches!(err, Err(Error::Derivation { message }) if message.contains("`y`")));
+    /// ```
     pub fn new(attribute: &str, parameters: &[&str]) -> Result<RuntimeModel, Error> {
         let parameters: Vec<String> = parameters.iter().map(|p| (*p).to_string()).collect();
         // The common case, read directly and derived on this thread (its nesting is bounded);
@@ -53,7 +80,7 @@ impl RuntimeModel {
         })
     }
 
-    /// The coordinate names, in order.
+    /// The coordinate names, in order (as [`RuntimeModel`]'s example shows).
     pub fn coordinates(&self) -> &[String] {
         &self.derivation.coordinates
     }
@@ -66,13 +93,33 @@ impl RuntimeModel {
     pub fn parameters(&self) -> &[String] {
         &self.derivation.parameters
     }
-    /// The derivation as text.
+    /// The derivation as text (as [`RuntimeModel`]'s example shows).
     pub fn symbolic(&self) -> SymbolicText {
         SymbolicText::of(&self.derivation)
     }
 
-    /// Evaluates the linearized model for the parameter values (in the order given to
-    /// [`RuntimeModel::new`]), checking that the declared equilibrium is one.
+    /// Evaluates the linearized model `M δq̈ + (C + G) δq̇ + (K + H) δq = B δu` for the parameter
+    /// values (in the order given to [`RuntimeModel::new`]), checking that the declared
+    /// equilibrium is one.
+    ///
+    /// # Errors
+    /// A parameter vector of the wrong length or with a non-finite value (named); a model whose
+    /// equilibrium is solved for at run time ([`Error::Derivation`]: linearize it with
+    /// [`NonlinearRuntime::linearize_at`] at the equilibrium, or with the generated code); a
+    /// declared equilibrium that is not one ([`Error::NotAnEquilibrium`]); matrices that fail
+    /// [`LinearModelBuilder::build`](crate::numeric::LinearModelBuilder::build).
+    ///
+    /// ```
+    /// use eom_core::bridge::RuntimeModel;
+    /// let model = RuntimeModel::new(
+    ///     "coordinates(x), kinetic = m / 2.0 * dot(x).powi(2), potential = k / 2.0 * x.powi(2)",
+    ///     &["m", "k"],
+    /// )?;
+    /// let linear = model.linearize(&[2.0, 8.0])?;
+    /// assert_eq!((linear.mass()[(0, 0)], linear.stiffness()[(0, 0)]), (2.0, 8.0));
+    /// assert!(model.linearize(&[2.0]).is_err());
+    /// # Ok::<(), eom_core::Error>(())
+    /// ```
     pub fn linearize(&self, parameters: &[f64]) -> Result<LinearModel, Error> {
         let d = &self.derivation;
         let Some(program) = &self.program else {
@@ -80,15 +127,7 @@ impl RuntimeModel {
                 message: "this model's equilibrium is solved for at run time; linearize it with the generated code".to_string(),
             });
         };
-        if parameters.len() != d.parameters.len() {
-            return Err(Error::DimensionMismatch {
-                matrix: "parameter vector",
-                expected: (d.parameters.len(), 1),
-                found: (parameters.len(), 1),
-            });
-        }
-        let names: Vec<&str> = d.parameters.iter().map(String::as_str).collect();
-        check_parameters(&names, parameters)?;
+        self.check_parameter_values(parameters)?;
         let symbols = symbol_values(&variables(d), parameters, 0.0, &[], &[], &[]);
         let values = program.tape.eval_vec(&symbols);
         let coordinates: Vec<&str> = d.coordinates.iter().map(String::as_str).collect();
@@ -99,8 +138,39 @@ impl RuntimeModel {
 
 impl RuntimeModel {
     /// Compiles the nonlinear functions (M(q), f, accelerations, energy, operating points) for
-    /// parameter values, checked finite.
+    /// parameter values (in the order given to [`RuntimeModel::new`]).
+    ///
+    /// # Errors
+    /// A parameter vector of the wrong length or with a non-finite value (named).
+    ///
+    /// ```
+    /// use eom_core::bridge::RuntimeModel;
+    /// let model = RuntimeModel::new(
+    ///     "coordinates(theta), kinetic = m / 2.0 * dot(theta).powi(2), potential = -m * g * theta.cos()",
+    ///     &["m", "g"],
+    /// )?;
+    /// let pendulum = model.nonlinear(&[1.0, 9.81])?;
+    /// assert_eq!(pendulum.energy(&[0.0], &[2.0])?, 2.0 - 9.81);
+    /// assert!(model.nonlinear(&[1.0, f64::NAN]).is_err());
+    /// # Ok::<(), eom_core::Error>(())
+    /// ```
     pub fn nonlinear(&self, parameters: &[f64]) -> Result<NonlinearRuntime, Error> {
+        self.check_parameter_values(parameters)?;
+        let mut derivation = self.derivation.clone();
+        let program = NonlinearProgram::new(&mut derivation);
+        Ok(NonlinearRuntime {
+            variables: variables(&derivation),
+            coordinates: derivation.coordinates.clone(),
+            inputs: derivation.inputs.clone(),
+            parameters: parameters.to_vec(),
+            program,
+        })
+    }
+}
+
+impl RuntimeModel {
+    /// One value per parameter, each finite; errors name the parameter.
+    fn check_parameter_values(&self, parameters: &[f64]) -> Result<(), Error> {
         let d = &self.derivation;
         if parameters.len() != d.parameters.len() {
             return Err(Error::DimensionMismatch {
@@ -110,16 +180,7 @@ impl RuntimeModel {
             });
         }
         let names: Vec<&str> = d.parameters.iter().map(String::as_str).collect();
-        check_parameters(&names, parameters)?;
-        let mut derivation = d.clone();
-        let program = NonlinearProgram::new(&mut derivation);
-        Ok(NonlinearRuntime {
-            variables: variables(&derivation),
-            coordinates: derivation.coordinates.clone(),
-            inputs: derivation.inputs.clone(),
-            parameters: parameters.to_vec(),
-            program,
-        })
+        check_parameters(&names, parameters)
     }
 }
 
@@ -142,7 +203,25 @@ impl NonlinearRuntime {
         )
     }
 
-    /// The accelerations solving `M(q) q̈ = f(q, q̇, u, t)`.
+    /// The accelerations solving `M(q) q̈ = f(q, q̇, u, t)` (Cholesky, falling back to LU), as
+    /// [`Lagrangian::accelerations`](crate::bridge::Lagrangian::accelerations) does.
+    ///
+    /// # Errors
+    /// Wrong sizes or non-finite values of `t`, `q`, `dq`, `u` (named); a singular M(q)
+    /// ([`Error::SingularMassMatrix`], naming the coordinate).
+    ///
+    /// ```
+    /// use eom_core::bridge::RuntimeModel;
+    /// let model = RuntimeModel::new(
+    ///     "coordinates(theta), kinetic = m / 2.0 * dot(theta).powi(2), potential = -m * g * theta.cos()",
+    ///     &["m", "g"],
+    /// )?;
+    /// let pendulum = model.nonlinear(&[2.0, 9.81])?;
+    /// let a = pendulum.accelerations(0.0, &[0.5], &[0.0], &[])?;
+    /// assert!((a[0] + 9.81 * 0.5f64.sin()).abs() < 1e-14);
+    /// assert!(pendulum.accelerations(0.0, &[0.5, 0.1], &[0.0], &[]).is_err());
+    /// # Ok::<(), eom_core::Error>(())
+    /// ```
     pub fn accelerations(
         &self,
         t: f64,
@@ -173,7 +252,10 @@ impl NonlinearRuntime {
         Ok(DVector::from_vec(rhs))
     }
 
-    /// `T + V` with the inputs at zero.
+    /// `T + V` with the inputs at zero (see [`RuntimeModel::nonlinear`]'s example).
+    ///
+    /// # Errors
+    /// Wrong sizes or non-finite values of `q`, `dq` (named).
     pub fn energy(&self, q: &[f64], dq: &[f64]) -> Result<f64, Error> {
         let (c, _) = self.names();
         check_vector("coordinate", &c, q)?;
@@ -182,7 +264,26 @@ impl NonlinearRuntime {
         Ok(self.program.energy.eval_vec(&symbols)[0])
     }
 
-    /// The model linearized at `(q, 0, u)` with the residual force there.
+    /// The model linearized at `(q, 0, u)` with the residual force `f(q, 0, u, 0)` there (no
+    /// equilibrium check).
+    ///
+    /// # Errors
+    /// Wrong sizes or non-finite values of `q`, `u` (named); matrices that fail
+    /// [`LinearModelBuilder::build`](crate::numeric::LinearModelBuilder::build) there.
+    ///
+    /// ```
+    /// use eom_core::bridge::RuntimeModel;
+    /// let model = RuntimeModel::new(
+    ///     "coordinates(theta), kinetic = m / 2.0 * dot(theta).powi(2), potential = -m * g * theta.cos()",
+    ///     &["m", "g"],
+    /// )?;
+    /// let pendulum = model.nonlinear(&[2.0, 9.81])?;
+    /// // Upright: in equilibrium, and unstable (K = −m g).
+    /// let point = pendulum.linearize_at(&[std::f64::consts::PI], &[])?;
+    /// assert!(point.residual[0].abs() < 1e-14);
+    /// assert_eq!(point.model.stiffness()[(0, 0)], -2.0 * 9.81);
+    /// # Ok::<(), eom_core::Error>(())
+    /// ```
     pub fn linearize_at(&self, q: &[f64], u: &[f64]) -> Result<OperatingPoint, Error> {
         let (c, i) = self.names();
         check_vector("coordinate", &c, q)?;
@@ -196,8 +297,11 @@ impl NonlinearRuntime {
 /// The general path of [`RuntimeModel::new`]: `syn`'s parser and [`lower`](crate::symbolic::lower) (the
 /// macro's own), with every error at its tokens. Parsing and deriving recurse once per level of
 /// nesting, so they run on a thread whose stack holds the deepest input the language accepts.
-/// Public for the tests that compare it with the direct reader
-/// ([`text_parser`](super::text_parser)).
+/// Reachable through the support module only, for the tests that compare it with the direct
+/// reader ([`text_parser`](crate::symbolic::text_parser)).
+///
+/// # Errors
+/// [`Error::Derivation`] with every problem of the text, each quoting its tokens.
 #[doc(hidden)]
 pub fn derive_general(attribute: &str, parameters: &[String]) -> Result<Derivation, Error> {
     let attribute = attribute.to_string();

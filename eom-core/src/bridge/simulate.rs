@@ -2,6 +2,7 @@
 //! `x = [q; q̇]`, `ẋ = [q̇; M(q)⁻¹ f(t, q, q̇, u(t))]`, with the energy `T + V` monitored at every
 //! output time.
 
+use super::checks::check_vector;
 use crate::Error;
 use crate::bridge::Lagrangian;
 use crate::numeric::{DormandPrince, OdeStats};
@@ -25,7 +26,7 @@ pub struct Simulation {
 
 impl Simulation {
     /// The largest `|E(t) − E(t₀)|` over the output times (meaningful for unforced,
-    /// undamped models, where it measures the integration error).
+    /// undamped models, where it measures the integration error; see [`simulate`]'s example).
     pub fn energy_drift(&self) -> f64 {
         let e0 = self.energy.first().copied().unwrap_or(0.0);
         self.energy
@@ -42,6 +43,22 @@ impl Simulation {
 /// Sizes and finiteness of `q0`, `dq0` (named); the first error the model returns during the run
 /// (a singular mass matrix names its coordinate and configuration); every integrator error
 /// (step underflow, budget, non-finite state).
+///
+/// ```
+/// # include!("doc_model.rs");
+/// # fn main() -> Result<(), eom_core::Error> {
+/// use eom_core::bridge::simulate;
+/// use eom_core::numeric::DormandPrince;
+/// // Undamped (c = 0) and unforced: the energy stays k x0²/2 = 1.
+/// let model = SpringMass { m: 2.0, c: 0.0, k: 8.0 };
+/// let times = [0.0, 0.5, 1.0];
+/// let run = simulate(&model, &DormandPrince::new().rtol(1e-10).atol(1e-12), &[0.5], &[0.0], &times, |_t, u| u[0] = 0.0)?;
+/// // x(t) = x0 cos(ωt), ω = √(k/m) = 2.
+/// assert!((run.coordinates[2][0] - 0.5 * 2.0f64.cos()).abs() < 1e-8);
+/// assert!(run.energy_drift() < 1e-8);
+/// # Ok(())
+/// # }
+/// ```
 pub fn simulate<M: Lagrangian>(
     model: &M,
     integrator: &DormandPrince,
@@ -51,8 +68,8 @@ pub fn simulate<M: Lagrangian>(
     mut inputs: impl FnMut(f64, &mut [f64]),
 ) -> Result<Simulation, Error> {
     let n = M::DOF;
-    crate::bridge::checks::check_vector("coordinate", M::COORDINATES, q0)?;
-    crate::bridge::checks::check_vector("velocity", M::COORDINATES, dq0)?;
+    check_vector("coordinate", M::COORDINATES, q0)?;
+    check_vector("velocity", M::COORDINATES, dq0)?;
     let (Some(&t0), Some(&t_end)) = (times.first(), times.last()) else {
         return Err(Error::DimensionMismatch {
             matrix: "output times",
