@@ -1,11 +1,28 @@
 //! The model linearized at an operating point that need not be an equilibrium.
 
+use super::assemble::{Entry, Values, linear_model};
+use crate::Error;
 use crate::numeric::LinearModel;
-use crate::{Error, MatrixKind};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 
 /// The model linearized at an operating point `(q, q̇ = 0, u)` — not necessarily an
-/// equilibrium — with the generalized force left there.
+/// equilibrium — with the generalized force left there; from
+/// [`Lagrangian::linearize_at`](crate::bridge::Lagrangian::linearize_at) or
+/// [`NonlinearRuntime::linearize_at`](crate::bridge::NonlinearRuntime::linearize_at).
+///
+/// ```
+/// # include!("doc_model.rs");
+/// # fn main() -> Result<(), eom_core::Error> {
+/// use eom_core::bridge::Lagrangian;
+/// let point = SpringMass { m: 2.0, c: 0.4, k: 8.0 }.linearize_at(&[0.25], &[2.0])?;
+/// assert_eq!(point.configuration.as_slice(), [0.25]);
+/// assert_eq!(point.inputs.as_slice(), [2.0]);
+/// // f = u − k x = 2 − 8 · 0.25 = 0: this point is an equilibrium for u = 2.
+/// assert_eq!(point.residual[0], 0.0);
+/// assert_eq!(point.model.stiffness()[(0, 0)], 8.0);
+/// # Ok(())
+/// # }
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct OperatingPoint {
     /// The configuration q.
@@ -20,50 +37,26 @@ pub struct OperatingPoint {
     pub residual_scale: DVector<f64>,
 }
 
-/// Builds the [`LinearModel`] of an operating point from a flat tape output laid out as
-/// residuals (n), scales (n), then `entries`.
+/// The operating point `(q, 0, u)` from the values of its compiled linearization, laid out as
+/// residuals (n), scales (n), then one value per entry of `entries` (see
+/// `bridge::assemble`).
+///
+/// # Errors
+/// Matrices that fail [`LinearModelBuilder::build`](crate::numeric::LinearModelBuilder::build).
 pub fn assemble_operating_point(
+    entries: &[Entry],
     values: &[f64],
-    entries: &[(crate::MatrixKind, usize, usize)],
     coordinates: &[&str],
     inputs: &[&str],
     q: &[f64],
     u: &[f64],
 ) -> Result<OperatingPoint, Error> {
-    let n = coordinates.len();
-    let r = inputs.len();
-    let mut m: Vec<DMatrix<f64>> = MatrixKind::ALL
-        .iter()
-        .map(|k| match k {
-            MatrixKind::Input => DMatrix::zeros(n, r),
-            _ => DMatrix::zeros(n, n),
-        })
-        .collect();
-    let (head, tail) = values.split_at(2 * n.min(values.len() / 2));
-    for (&(kind, i, j), &v) in entries.iter().zip(tail) {
-        if let Some(slot) = m.get_mut(kind.index())
-            && i < slot.nrows()
-            && j < slot.ncols()
-        {
-            slot[(i, j)] = v;
-        }
-    }
-    let mut it = m.into_iter();
-    let mut next = || it.next().unwrap_or_else(|| DMatrix::zeros(0, 0));
-    let (mass, c, g, k, h, b) = (next(), next(), next(), next(), next(), next());
-    let model = LinearModel::builder(mass, k)
-        .damping(c)
-        .gyroscopic(g)
-        .circulatory(h)
-        .input_matrix(b)
-        .coordinates(coordinates.iter().copied())
-        .inputs(inputs.iter().copied())
-        .build()?;
+    let values = Values::split(values, coordinates.len());
     Ok(OperatingPoint {
         configuration: DVector::from_column_slice(q),
         inputs: DVector::from_column_slice(u),
-        model,
-        residual: DVector::from_iterator(n, head.iter().take(n).copied()),
-        residual_scale: DVector::from_iterator(n, head.iter().skip(n).take(n).copied()),
+        model: linear_model(entries, values.entries, coordinates, inputs)?,
+        residual: DVector::from_column_slice(values.residual),
+        residual_scale: DVector::from_column_slice(values.residual_scale),
     })
 }

@@ -12,20 +12,36 @@
 //! # Ok::<(), eom_core::Error>(())
 //! ```
 
-use super::checks::{check_equilibrium, check_parameters, check_time, check_vector};
+use super::assemble::linearize_at_equilibrium;
+use super::checks::{check_parameters, check_time, check_vector};
 use super::mass_solve::solve_mass;
 use super::operating_point::{OperatingPoint, assemble_operating_point};
 use super::worker::on_derivation_thread;
 use crate::Error;
-use crate::MatrixKind;
 use crate::numeric::LinearModel;
 use crate::symbolic::program::{
     LinearizationProgram, NonlinearProgram, Variable, symbol_values, variables,
 };
 use crate::symbolic::{Derivation, ModelSpec, SymbolicText, text_parser};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 
-/// A model derived at run time.
+/// A model derived at run time from the text of a `#[lagrangian(...)]` attribute: the same
+/// derivation, the same tapes and so the same numbers as the generated code.
+///
+/// ```
+/// use eom_core::bridge::RuntimeModel;
+/// let model = RuntimeModel::new(
+///     "coordinates(x), inputs(f), kinetic = m / 2.0 * dot(x).powi(2), \
+///      potential = k / 2.0 * x.powi(2), force(f, along = x)",
+///     &["m", "k"],
+/// )?;
+/// assert_eq!(model.coordinates(), ["x"]);
+/// assert_eq!(model.symbolic().stiffness(), &[["k"]]);
+/// let nonlinear = model.nonlinear(&[2.0, 8.0])?;
+/// let a = nonlinear.accelerations(0.0, &[0.5], &[0.0], &[1.0])?;
+/// assert!((a[0] + 1.5).abs() < 1e-15);
+/// # Ok::<(), eom_core::Error>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct RuntimeModel {
     derivation: Derivation,
@@ -35,6 +51,17 @@ pub struct RuntimeModel {
 impl RuntimeModel {
     /// Derives the model declared by `attribute` (the text inside `#[lagrangian(...)]`) for a
     /// struct whose fields are `parameters`.
+    ///
+    /// # Errors
+    /// [`Error::Derivation`] with every problem of the text, each quoting its tokens, as the
+    /// macro reports them at compile time (unknown keys and names, unsupported syntax, a
+    /// kinetic energy beyond quadratic in the velocities, …).
+    ///
+    /// ```
+    /// use eom_core::{Error, bridge::RuntimeModel};
+    /// let err = RuntimeModel::new("coordinates(x), kinetic = m / 2.0 * dot(y).powi(2)", &["m"]);
+    /// assert!(matches!(err, Err(Error::Derivation { message }) if message.contains("`y`")));
+    /// ```
     pub fn new(attribute: &str, parameters: &[&str]) -> Result<RuntimeModel, Error> {
         let parameters: Vec<String> = parameters.iter().map(|p| (*p).to_string()).collect();
         // The common case, read directly and derived on this thread (its nesting is bounded);
@@ -50,17 +77,46 @@ impl RuntimeModel {
         })
     }
 
-    /// The symbolic derivation.
-    pub fn derivation(&self) -> &Derivation {
-        &self.derivation
+    /// The coordinate names, in order (as [`RuntimeModel`]'s example shows).
+    pub fn coordinates(&self) -> &[String] {
+        &self.derivation.coordinates
     }
-    /// The derivation as text.
+    /// The input names, in order.
+    pub fn inputs(&self) -> &[String] {
+        &self.derivation.inputs
+    }
+    /// The parameter names, in the order [`RuntimeModel::linearize`] and
+    /// [`RuntimeModel::nonlinear`] take their values.
+    pub fn parameters(&self) -> &[String] {
+        &self.derivation.parameters
+    }
+    /// The derivation as text (as [`RuntimeModel`]'s example shows).
     pub fn symbolic(&self) -> SymbolicText {
         SymbolicText::of(&self.derivation)
     }
 
-    /// Evaluates the linearized model for the parameter values (in the order given to
-    /// [`RuntimeModel::new`]), checking that the declared equilibrium is one.
+    /// Evaluates the linearized model `M δq̈ + (C + G) δq̇ + (K + H) δq = B δu` for the parameter
+    /// values (in the order given to [`RuntimeModel::new`]), checking that the declared
+    /// equilibrium is one.
+    ///
+    /// # Errors
+    /// A parameter vector of the wrong length or with a non-finite value (named); a model whose
+    /// equilibrium is solved for at run time ([`Error::Derivation`]: linearize it with
+    /// [`NonlinearRuntime::linearize_at`] at the equilibrium, or with the generated code); a
+    /// declared equilibrium that is not one ([`Error::NotAnEquilibrium`]); matrices that fail
+    /// [`LinearModelBuilder::build`](crate::numeric::LinearModelBuilder::build).
+    ///
+    /// ```
+    /// use eom_core::bridge::RuntimeModel;
+    /// let model = RuntimeModel::new(
+    ///     "coordinates(x), kinetic = m / 2.0 * dot(x).powi(2), potential = k / 2.0 * x.powi(2)",
+    ///     &["m", "k"],
+    /// )?;
+    /// let linear = model.linearize(&[2.0, 8.0])?;
+    /// assert_eq!((linear.mass()[(0, 0)], linear.stiffness()[(0, 0)]), (2.0, 8.0));
+    /// assert!(model.linearize(&[2.0]).is_err());
+    /// # Ok::<(), eom_core::Error>(())
+    /// ```
     pub fn linearize(&self, parameters: &[f64]) -> Result<LinearModel, Error> {
         let d = &self.derivation;
         let Some(program) = &self.program else {
@@ -68,60 +124,36 @@ impl RuntimeModel {
                 message: "this model's equilibrium is solved for at run time; linearize it with the generated code".to_string(),
             });
         };
-        if parameters.len() != d.parameters.len() {
-            return Err(Error::DimensionMismatch {
-                matrix: "parameter vector",
-                expected: (d.parameters.len(), 1),
-                found: (parameters.len(), 1),
-            });
-        }
-        let names: Vec<&str> = d.parameters.iter().map(String::as_str).collect();
-        check_parameters(&names, parameters)?;
+        self.check_parameter_values(parameters)?;
         let symbols = symbol_values(&variables(d), parameters, 0.0, &[], &[], &[]);
         let values = program.tape.eval_vec(&symbols);
-        let n = program.dof;
         let coordinates: Vec<&str> = d.coordinates.iter().map(String::as_str).collect();
-        check_equilibrium(&coordinates, &values[..n], &values[n..2 * n])?;
-        let mut matrices: Vec<DMatrix<f64>> = MatrixKind::ALL
-            .iter()
-            .map(|k| match k {
-                MatrixKind::Input => DMatrix::zeros(n, program.inputs),
-                _ => DMatrix::zeros(n, n),
-            })
-            .collect();
-        for (&(kind, i, j), &v) in program.entries.iter().zip(&values[2 * n..]) {
-            let k = MatrixKind::ALL.iter().position(|x| *x == kind).unwrap_or(0);
-            matrices[k][(i, j)] = v;
-        }
-        let mut it = matrices.into_iter();
-        let mut next = || it.next().unwrap_or_else(|| DMatrix::zeros(0, 0));
-        let (m, c, g, k, h, b) = (next(), next(), next(), next(), next(), next());
-        LinearModel::builder(m, k)
-            .damping(c)
-            .gyroscopic(g)
-            .circulatory(h)
-            .input_matrix(b)
-            .coordinates(d.coordinates.iter().cloned())
-            .inputs(d.inputs.iter().cloned())
-            .build()
+        let inputs: Vec<&str> = d.inputs.iter().map(String::as_str).collect();
+        linearize_at_equilibrium(&program.entries, &values, &coordinates, &inputs)
     }
 }
 
 impl RuntimeModel {
     /// Compiles the nonlinear functions (M(q), f, accelerations, energy, operating points) for
-    /// parameter values, checked finite.
+    /// parameter values (in the order given to [`RuntimeModel::new`]).
+    ///
+    /// # Errors
+    /// A parameter vector of the wrong length or with a non-finite value (named).
+    ///
+    /// ```
+    /// use eom_core::bridge::RuntimeModel;
+    /// let model = RuntimeModel::new(
+    ///     "coordinates(theta), kinetic = m / 2.0 * dot(theta).powi(2), potential = -m * g * theta.cos()",
+    ///     &["m", "g"],
+    /// )?;
+    /// let pendulum = model.nonlinear(&[1.0, 9.81])?;
+    /// assert_eq!(pendulum.energy(&[0.0], &[2.0])?, 2.0 - 9.81);
+    /// assert!(model.nonlinear(&[1.0, f64::NAN]).is_err());
+    /// # Ok::<(), eom_core::Error>(())
+    /// ```
     pub fn nonlinear(&self, parameters: &[f64]) -> Result<NonlinearRuntime, Error> {
-        let d = &self.derivation;
-        if parameters.len() != d.parameters.len() {
-            return Err(Error::DimensionMismatch {
-                matrix: "parameter vector",
-                expected: (d.parameters.len(), 1),
-                found: (parameters.len(), 1),
-            });
-        }
-        let names: Vec<&str> = d.parameters.iter().map(String::as_str).collect();
-        check_parameters(&names, parameters)?;
-        let mut derivation = d.clone();
+        self.check_parameter_values(parameters)?;
+        let mut derivation = self.derivation.clone();
         let program = NonlinearProgram::new(&mut derivation);
         Ok(NonlinearRuntime {
             variables: variables(&derivation),
@@ -130,6 +162,22 @@ impl RuntimeModel {
             parameters: parameters.to_vec(),
             program,
         })
+    }
+}
+
+impl RuntimeModel {
+    /// One value per parameter, each finite; errors name the parameter.
+    fn check_parameter_values(&self, parameters: &[f64]) -> Result<(), Error> {
+        let d = &self.derivation;
+        if parameters.len() != d.parameters.len() {
+            return Err(Error::DimensionMismatch {
+                matrix: "parameter vector",
+                expected: (d.parameters.len(), 1),
+                found: (parameters.len(), 1),
+            });
+        }
+        let names: Vec<&str> = d.parameters.iter().map(String::as_str).collect();
+        check_parameters(&names, parameters)
     }
 }
 
@@ -152,7 +200,25 @@ impl NonlinearRuntime {
         )
     }
 
-    /// The accelerations solving `M(q) q̈ = f(q, q̇, u, t)`.
+    /// The accelerations solving `M(q) q̈ = f(q, q̇, u, t)` (Cholesky, falling back to LU), as
+    /// [`Lagrangian::accelerations`](crate::bridge::Lagrangian::accelerations) does.
+    ///
+    /// # Errors
+    /// Wrong sizes or non-finite values of `t`, `q`, `dq`, `u` (named); a singular M(q)
+    /// ([`Error::SingularMassMatrix`], naming the coordinate).
+    ///
+    /// ```
+    /// use eom_core::bridge::RuntimeModel;
+    /// let model = RuntimeModel::new(
+    ///     "coordinates(theta), kinetic = m / 2.0 * dot(theta).powi(2), potential = -m * g * theta.cos()",
+    ///     &["m", "g"],
+    /// )?;
+    /// let pendulum = model.nonlinear(&[2.0, 9.81])?;
+    /// let a = pendulum.accelerations(0.0, &[0.5], &[0.0], &[])?;
+    /// assert!((a[0] + 9.81 * 0.5f64.sin()).abs() < 1e-14);
+    /// assert!(pendulum.accelerations(0.0, &[0.5, 0.1], &[0.0], &[]).is_err());
+    /// # Ok::<(), eom_core::Error>(())
+    /// ```
     pub fn accelerations(
         &self,
         t: f64,
@@ -183,7 +249,10 @@ impl NonlinearRuntime {
         Ok(DVector::from_vec(rhs))
     }
 
-    /// `T + V` with the inputs at zero.
+    /// `T + V` with the inputs at zero (see [`RuntimeModel::nonlinear`]'s example).
+    ///
+    /// # Errors
+    /// Wrong sizes or non-finite values of `q`, `dq` (named).
     pub fn energy(&self, q: &[f64], dq: &[f64]) -> Result<f64, Error> {
         let (c, _) = self.names();
         check_vector("coordinate", &c, q)?;
@@ -192,22 +261,44 @@ impl NonlinearRuntime {
         Ok(self.program.energy.eval_vec(&symbols)[0])
     }
 
-    /// The model linearized at `(q, 0, u)` with the residual force there.
+    /// The model linearized at `(q, 0, u)` with the residual force `f(q, 0, u, 0)` there (no
+    /// equilibrium check).
+    ///
+    /// # Errors
+    /// Wrong sizes or non-finite values of `q`, `u` (named); matrices that fail
+    /// [`LinearModelBuilder::build`](crate::numeric::LinearModelBuilder::build) there.
+    ///
+    /// ```
+    /// use eom_core::bridge::RuntimeModel;
+    /// let model = RuntimeModel::new(
+    ///     "coordinates(theta), kinetic = m / 2.0 * dot(theta).powi(2), potential = -m * g * theta.cos()",
+    ///     &["m", "g"],
+    /// )?;
+    /// let pendulum = model.nonlinear(&[2.0, 9.81])?;
+    /// // Upright: in equilibrium, and unstable (K = −m g).
+    /// let point = pendulum.linearize_at(&[std::f64::consts::PI], &[])?;
+    /// assert!(point.residual[0].abs() < 1e-14);
+    /// assert_eq!(point.model.stiffness()[(0, 0)], -2.0 * 9.81);
+    /// # Ok::<(), eom_core::Error>(())
+    /// ```
     pub fn linearize_at(&self, q: &[f64], u: &[f64]) -> Result<OperatingPoint, Error> {
         let (c, i) = self.names();
         check_vector("coordinate", &c, q)?;
         check_vector("input", &i, u)?;
         let symbols = symbol_values(&self.variables, &self.parameters, 0.0, q, &[], u);
         let values = self.program.operating_point.tape.eval_vec(&symbols);
-        assemble_operating_point(&values, &self.program.operating_point.entries, &c, &i, q, u)
+        assemble_operating_point(&self.program.operating_point.entries, &values, &c, &i, q, u)
     }
 }
 
 /// The general path of [`RuntimeModel::new`]: `syn`'s parser and [`lower`](crate::symbolic::lower) (the
 /// macro's own), with every error at its tokens. Parsing and deriving recurse once per level of
 /// nesting, so they run on a thread whose stack holds the deepest input the language accepts.
-/// Public for the tests that compare it with the direct reader
-/// ([`text_parser`](super::text_parser)).
+/// Reachable through the support module only, for the tests that compare it with the direct
+/// reader ([`text_parser`](crate::symbolic::text_parser)).
+///
+/// # Errors
+/// [`Error::Derivation`] with every problem of the text, each quoting its tokens.
 #[doc(hidden)]
 pub fn derive_general(attribute: &str, parameters: &[String]) -> Result<Derivation, Error> {
     let attribute = attribute.to_string();

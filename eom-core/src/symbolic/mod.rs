@@ -11,9 +11,9 @@ mod front;
 pub mod lower;
 pub mod program;
 pub mod sym;
-pub mod text;
+mod text;
 
 pub use derive::{Derivation, ExprMatrix, LinearizedMatrices};
 pub use front::text_parser;
 pub use front::{LowerError, ModelSpec};
-pub use text::SymbolicText;
+pub use text::{SymbolicText, TextMatrix};

@@ -3,7 +3,7 @@
 //! accelerations, T + V, Q). The runtime entry point evaluates them; the macro prints them as
 //! Rust. Both read the same layouts and symbol assignments, so they compute the same numbers.
 
-use super::derive::{Derivation, ExprMatrix, LinearizedMatrices};
+use super::derive::{Derivation, LinearizedMatrices};
 use crate::MatrixKind;
 use crate::symbolic::sym::{ExprId, Tape};
 
@@ -87,15 +87,7 @@ impl LinearizationProgram {
         roots.extend(&l.residual);
         roots.extend(&l.residual_scale);
         let mut entries = Vec::new();
-        for kind in MatrixKind::ALL {
-            let m: &ExprMatrix = match kind {
-                MatrixKind::Mass => &l.mass,
-                MatrixKind::Damping => &l.damping,
-                MatrixKind::Gyroscopic => &l.gyroscopic,
-                MatrixKind::Stiffness => &l.stiffness,
-                MatrixKind::Circulatory => &l.circulatory,
-                MatrixKind::Input => &l.input,
-            };
+        for (kind, m) in l.matrices.iter() {
             for (i, row) in m.iter().enumerate() {
                 for (j, &e) in row.iter().enumerate() {
                     if !d.arena.is_zero(e) {
@@ -129,10 +121,17 @@ pub struct NonlinearProgram {
     pub generalized_forces: Tape,
     /// The matrices at any operating point `(q, 0, u, 0)`, in q, u and the parameters.
     pub operating_point: LinearizationProgram,
-    /// Roots: the Newton guess of `equilibrium(solve(...))`, in the parameters.
-    pub equilibrium_guess: Option<Tape>,
-    /// Roots: the declared equilibrium q_e, in the parameters.
-    pub equilibrium: Option<Tape>,
+    /// The declared equilibrium or the Newton guess, in the parameters.
+    pub equilibrium: EquilibriumProgram,
+}
+
+/// Where the equilibrium comes from, compiled: roots one per coordinate, in the parameters.
+#[derive(Debug, Clone)]
+pub enum EquilibriumProgram {
+    /// The declared q_e of `equilibrium(q1 = …)` (0 for every coordinate by default).
+    Declared(Tape),
+    /// The guess of `equilibrium(solve(q1 = …))`, from which Newton's method starts.
+    Solved(Tape),
 }
 
 impl NonlinearProgram {
@@ -166,13 +165,20 @@ impl NonlinearProgram {
             energy: Tape::new(&d.arena, &[total]),
             generalized_forces: Tape::new(&d.arena, &d.generalized_forces),
             operating_point: LinearizationProgram::compile(d, &op),
-            equilibrium_guess: d.equilibrium_guess.as_ref().map(|g| Tape::new(&d.arena, g)),
-            equilibrium: d.equilibrium.as_ref().map(|g| Tape::new(&d.arena, g)),
+            equilibrium: match (&d.equilibrium, &d.equilibrium_guess) {
+                (Some(q), _) => EquilibriumProgram::Declared(Tape::new(&d.arena, q)),
+                (None, Some(guess)) => EquilibriumProgram::Solved(Tape::new(&d.arena, guess)),
+                (None, None) => {
+                    unreachable!("a derivation holds its declared equilibrium or a guess for it")
+                }
+            },
         }
     }
 }
 
-/// Values of every symbol, by index, for evaluating a tape.
+/// Values of every symbol, by index, for evaluating a tape. A symbol the slices do not cover
+/// (the coordinates given as `&[]` to evaluate a linearization at the declared equilibrium,
+/// whose tape holds no coordinate) is NaN: a tape that read it would say so in its result.
 pub fn symbol_values(
     variables: &[Option<Variable>],
     parameters: &[f64],

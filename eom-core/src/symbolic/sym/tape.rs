@@ -9,6 +9,8 @@
 
 use super::arena::Arena;
 use super::node::{ExprId, Func, Node};
+use proc_macro2::{Delimiter, Group, Ident, Literal, Span, TokenStream, TokenTree};
+use quote::{ToTokens, quote};
 use rustc_hash::FxHashMap;
 use std::fmt::Write;
 
@@ -274,9 +276,11 @@ impl Tape {
                     }
                 }
                 Op::Powi(x, n) => format!("{}.powi({n})", paren(&name(*x))),
-                Op::Recip(x) => format!("1.0 / {}", paren(&name(*x))),
+                Op::Recip(x) => format!("{} / {}", float_literal(1.0), paren(&name(*x))),
                 Op::Sqrt(x) => format!("{}.sqrt()", paren(&name(*x))),
-                Op::RecipSqrt(x) => format!("1.0 / {}.sqrt()", paren(&name(*x))),
+                Op::RecipSqrt(x) => {
+                    format!("{} / {}.sqrt()", float_literal(1.0), paren(&name(*x)))
+                }
                 Op::Powf(x, y) => format!("{}.powf({})", paren(&name(*x)), name(*y)),
                 Op::Func(f, x) => format!("{}.{}()", paren(&name(*x)), f.name()),
             };
@@ -284,6 +288,56 @@ impl Tape {
         }
         let roots = self.roots.iter().map(|&r| name(r)).collect();
         (code, roots)
+    }
+}
+
+impl Tape {
+    /// The expression of each root as tokens: the local `{prefix}{k}` of a slot, `symbol(i)` for
+    /// symbol `i`, or a typed literal.
+    pub fn root_tokens(
+        &self,
+        prefix: &str,
+        symbol: &dyn Fn(usize) -> TokenStream,
+    ) -> Vec<TokenStream> {
+        self.roots
+            .iter()
+            .map(|&r| operand_tokens(r, prefix, symbol))
+            .collect()
+    }
+
+    /// True when root `k` is the constant zero (a matrix entry the generated code skips).
+    pub fn is_zero_root(&self, k: usize) -> bool {
+        matches!(self.roots.get(k), Some(Operand::Const(c)) if *c == 0.0)
+    }
+}
+
+fn operand_tokens(o: Operand, prefix: &str, symbol: &dyn Fn(usize) -> TokenStream) -> TokenStream {
+    match o {
+        Operand::Const(c) => float_tokens(c),
+        Operand::Symbol(s) => symbol(s),
+        Operand::Slot(k) => {
+            Ident::new(&format!("{prefix}{k}"), Span::call_site()).into_token_stream()
+        }
+    }
+}
+
+/// [`float_literal`] as tokens: `0.25f64`, `(-0.25f64)`, `f64::NAN`.
+pub fn float_tokens(c: f64) -> TokenStream {
+    if c.is_nan() {
+        quote!(f64::NAN)
+    } else if c.is_infinite() {
+        if c > 0.0 {
+            quote!(f64::INFINITY)
+        } else {
+            quote!(f64::NEG_INFINITY)
+        }
+    } else {
+        let literal = Literal::f64_suffixed(c.abs());
+        if c.is_sign_negative() {
+            TokenTree::Group(Group::new(Delimiter::Parenthesis, quote!(-#literal))).into()
+        } else {
+            literal.into_token_stream()
+        }
     }
 }
 
@@ -320,7 +374,10 @@ fn paren(x: &str) -> String {
     }
 }
 
-/// A Rust `f64` literal that reads back as exactly `c`.
+/// A Rust `f64` literal that reads back as exactly `c`, typed (`0.25f64`): an untyped literal
+/// is a `{float}` of no type yet, and a method call on it (`0.25.cos()`, which a literal
+/// equilibrium or a constant such as `PI * PI` produce) does not compile. Negative values are
+/// parenthesized, non-finite ones are `f64::NAN` and `f64::INFINITY`.
 pub fn float_literal(c: f64) -> String {
     if c.is_nan() {
         "f64::NAN".to_string()
@@ -332,12 +389,36 @@ pub fn float_literal(c: f64) -> String {
         }
         .to_string()
     } else {
-        let s = format!("{c:?}");
-        let s = if s.contains(['.', 'e', 'E']) {
-            s
+        // `Debug` prints the shortest text that reads back as `c`, with a `.` or an exponent.
+        let s = format!("{:?}f64", c.abs());
+        if c.is_sign_negative() {
+            format!("(-{s})")
         } else {
-            format!("{s}.0")
-        };
-        if c < 0.0 { format!("({s})") } else { s }
+            s
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::float_literal;
+
+    #[test]
+    fn literals_are_typed_and_read_back_exactly() {
+        assert_eq!(float_literal(0.25), "0.25f64");
+        assert_eq!(float_literal(1.0), "1.0f64");
+        assert_eq!(float_literal(-2.5), "(-2.5f64)");
+        assert_eq!(float_literal(1e-300), "1e-300f64");
+        assert_eq!(float_literal(std::f64::consts::PI), "3.141592653589793f64");
+        assert_eq!(float_literal(f64::NAN), "f64::NAN");
+        for c in [0.1, 1.0 / 3.0, 6.02e23, 5e-324, f64::MAX, -0.0] {
+            let text = float_literal(c);
+            let digits = text.trim_start_matches("(-").trim_end_matches(')');
+            let back: f64 = digits
+                .trim_end_matches("f64")
+                .parse()
+                .unwrap_or_else(|e| panic!("{text}: {e}"));
+            assert_eq!(back.to_bits(), c.abs().to_bits(), "{text}");
+        }
     }
 }
