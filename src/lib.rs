@@ -31,6 +31,7 @@ pub use eom_core::numeric::{
 };
 
 // ── Frequency response ──────────────────────────────────────────────────────────────────────
+pub use eom_core::numeric::FRF_CONDITION_LIMIT;
 pub use eom_core::numeric::{
     Extremum, FrequencyResponse, FrfKind, dynamic_stiffness, frf_complex_modes, frf_direct,
     frf_modal, harmonic_response,

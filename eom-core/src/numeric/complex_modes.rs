@@ -248,7 +248,7 @@ fn decompose(a: &DMatrix<f64>) -> Result<ComplexModes, Error> {
 }
 
 /// The number of zero eigenvalues of `K + H`: singular values of the block `−M⁻¹(K + H)` of A
-/// at most [`RIGID_BODY_TOLERANCE`] times the largest.
+/// at most `RIGID_BODY_TOLERANCE · n` times the largest, the rule of [`RIGID_BODY_TOLERANCE`].
 fn rigid_body_count(a: &DMatrix<f64>) -> usize {
     let n = a.nrows() / 2;
     let block = a.view((n, 0), (n, n)).into_owned();
@@ -259,7 +259,7 @@ fn rigid_body_count(a: &DMatrix<f64>) -> usize {
     let largest = sigma.max();
     sigma
         .iter()
-        .filter(|s| **s <= RIGID_BODY_TOLERANCE * largest)
+        .filter(|s| **s <= RIGID_BODY_TOLERANCE * n as f64 * largest)
         .count()
 }
 

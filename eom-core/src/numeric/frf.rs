@@ -2,12 +2,19 @@
 //! conventions are documented on [`FrequencyResponse`].
 use crate::Error;
 use crate::numeric::LinearModel;
-use crate::numeric::linalg::Lu;
+use crate::numeric::linalg::{self, Lu};
 use crate::numeric::response::ModalSuperposition;
 use crate::numeric::response::types::{csv_field, write_row};
 use nalgebra::{Complex, DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 use std::io::{self, Write};
+
+/// The largest condition number `κ(ω)` of a frequency's solve that the FRF functions accept
+/// (see [`FrequencyResponse::conditions`]): the relative error of `H(ω)` is bounded by about
+/// `κ ε`, so beyond 1e14 fewer than about two digits are left. An undamped resonance hit
+/// exactly (to rounding) gives `κ ≈ 1/ε` or infinity and is reported as an error instead of a
+/// meaningless 1e15.
+pub const FRF_CONDITION_LIMIT: f64 = 1e14;
 
 /// Which response quantity per unit input, the `kind` argument of [`frf_direct`],
 /// [`frf_modal`] and [`frf_complex_modes`].
@@ -88,6 +95,21 @@ pub struct FrequencyResponse {
     pub frequencies: Vec<f64>,
     /// `values[k][i * inputs + j] = [Re, Im]` of `H_ij(ω_k)`.
     pub values: Vec<Vec<[f64; 2]>>,
+    /// The condition number `κ(ω_k)` of the solve at each frequency: how much the rounding of
+    /// the model's matrices (relative size ε) can grow in `H(ω_k)`, whose relative error is
+    /// bounded by about `κ ε`; `−log₁₀(κ ε)` is roughly the number of correct digits. Near an
+    /// undamped or lightly damped resonance κ grows like `1 / |ω_r² − ω²|`; above
+    /// [`FRF_CONDITION_LIMIT`] the FRF functions return an error instead of a number.
+    ///
+    /// - [`frf_direct`]: `κ = ‖Z(ω)⁻¹‖₁ ‖ |K + H| + ω² |M| + |ω| |C + G| ‖₁`, the inverse's norm
+    ///   estimated from the LU factors (Hager–Higham), against the size of the terms that make
+    ///   up `Z(ω)` (so that the cancellation of `K − ω² M` near a resonance counts).
+    /// - [`frf_modal`]: `κ = max_r (|ω_r²| + ω² + |ω c_r|) / |ω_r² − ω² + iω c_r|`, the same for
+    ///   the diagonal modal dynamic stiffness.
+    /// - [`frf_complex_modes`]: `κ = max_r κ_r (|ω| + |λ_r|) / |iω − λ_r|`, with the eigenvalue
+    ///   condition numbers `κ_r` of [`ComplexModes::condition_numbers`](crate::numeric::ComplexModes::condition_numbers).
+    #[serde(default)]
+    pub conditions: Vec<f64>,
 }
 
 impl FrequencyResponse {
@@ -237,39 +259,83 @@ fn check_frequencies(omegas: &[f64]) -> Result<(), Error> {
 /// # Ok::<(), eom_core::Error>(())
 /// ```
 pub fn dynamic_stiffness(model: &LinearModel, omega: f64) -> DMatrix<Complex<f64>> {
-    let s = model.displacement_matrix() - model.mass() * (omega * omega);
-    let d = model.velocity_matrix() * omega;
-    DMatrix::from_fn(model.dof(), model.dof(), |i, j| {
-        Complex::new(s[(i, j)], d[(i, j)])
-    })
+    DynamicStiffness::new(model).matrix(omega)
 }
 
-/// Solves `Z X = B` by the complex LU of the linear-algebra layer. `None` when the solution is not
-/// finite (Z singular).
-fn solve_complex(
-    z: &DMatrix<Complex<f64>>,
-    b: &DMatrix<Complex<f64>>,
-) -> Option<DMatrix<Complex<f64>>> {
-    let out = Lu::factor(z).solve(b);
-    out.iter()
+/// `x` when every entry is finite.
+fn finite(x: DMatrix<Complex<f64>>) -> Option<DMatrix<Complex<f64>>> {
+    x.iter()
         .all(|v| v.re.is_finite() && v.im.is_finite())
-        .then_some(out)
+        .then_some(x)
 }
 
 fn singular_at(omega: f64) -> Error {
     Error::InvalidArgument {
         argument: "the frequency ω (rad/s)",
         value: omega,
-        requirement: "away from the undamped resonances, where the dynamic stiffness is singular",
+        requirement: "away from an undamped resonance: the dynamic stiffness Z(ω) is singular there to working precision (condition number above FRF_CONDITION_LIMIT)",
+    }
+}
+
+/// `κ` is a usable condition number: finite and at most [`FRF_CONDITION_LIMIT`].
+fn acceptable(condition: f64) -> bool {
+    condition <= FRF_CONDITION_LIMIT
+}
+
+/// The dynamic stiffness at ω and the size of its terms, `|K + H| + ω² |M| + |ω| |C + G|`.
+struct DynamicStiffness {
+    displacement: DMatrix<f64>,
+    velocity: DMatrix<f64>,
+    abs_displacement: DMatrix<f64>,
+    abs_velocity: DMatrix<f64>,
+    abs_mass: DMatrix<f64>,
+    mass: DMatrix<f64>,
+}
+
+impl DynamicStiffness {
+    fn new(model: &LinearModel) -> Self {
+        let displacement = model.displacement_matrix();
+        let velocity = model.velocity_matrix();
+        DynamicStiffness {
+            abs_displacement: displacement.abs(),
+            abs_velocity: velocity.abs(),
+            abs_mass: model.mass().abs(),
+            mass: model.mass().clone(),
+            displacement,
+            velocity,
+        }
+    }
+
+    /// `Z(ω) = K + H − ω² M + iω (C + G)`.
+    fn matrix(&self, omega: f64) -> DMatrix<Complex<f64>> {
+        (&self.displacement - &self.mass * (omega * omega))
+            .zip_map(&(&self.velocity * omega), Complex::new)
+    }
+
+    /// `Z(ω)` factored, and the condition number `κ = ‖Z⁻¹‖₁ ‖terms‖₁` of solving with it; an
+    /// error when κ is above [`FRF_CONDITION_LIMIT`] (or not finite).
+    fn factor(&self, omega: f64) -> Result<(Lu<Complex<f64>>, f64), Error> {
+        let w2 = omega * omega;
+        let z = self.matrix(omega);
+        let terms = &self.abs_displacement + &self.abs_mass * w2 + &self.abs_velocity * omega.abs();
+        let lu = Lu::factor(&z);
+        let condition = linalg::norm1(&terms) * lu.inverse_norm1();
+        if acceptable(condition) {
+            Ok((lu, condition))
+        } else {
+            Err(singular_at(omega))
+        }
     }
 }
 
 /// The frequency response by a complex LU solve of `Z(ω) H = B` at each ω: any damping,
-/// gyroscopic and circulatory terms included. See [`FrequencyResponse`] for an example.
+/// gyroscopic and circulatory terms included, with the condition of each solve in
+/// [`FrequencyResponse::conditions`]. See [`FrequencyResponse`] for an example.
 ///
 /// # Errors
-/// [`Error::NonFiniteValue`] for a non-finite frequency, [`Error::InvalidArgument`] where
-/// `Z(ω)` is singular.
+/// [`Error::NonFiniteValue`] for a non-finite frequency, [`Error::InvalidArgument`] (naming ω)
+/// where `Z(ω)` is singular to working precision, at an undamped resonance: condition number
+/// above [`FRF_CONDITION_LIMIT`].
 pub fn frf_direct(
     model: &LinearModel,
     omegas: &[f64],
@@ -277,10 +343,14 @@ pub fn frf_direct(
 ) -> Result<FrequencyResponse, Error> {
     check_frequencies(omegas)?;
     let b = model.input_matrix().map(|v| Complex::new(v, 0.0));
+    let z = DynamicStiffness::new(model);
     let mut values = Vec::with_capacity(omegas.len());
+    let mut conditions = Vec::with_capacity(omegas.len());
     for &w in omegas {
-        let h = solve_complex(&dynamic_stiffness(model, w), &b).ok_or_else(|| singular_at(w))?;
-        values.push(flatten(&h, kind.factor(w)));
+        let (lu, condition) = z.factor(w)?;
+        let h = finite(lu.solve(&b)).ok_or_else(|| singular_at(w))?;
+        values.push(flatten(&h, kind.factor(w), w)?);
+        conditions.push(condition);
     }
     Ok(FrequencyResponse {
         kind,
@@ -288,18 +358,36 @@ pub fn frf_direct(
         inputs: model.inputs().to_vec(),
         frequencies: omegas.to_vec(),
         values,
+        conditions,
     })
 }
 
-fn flatten(h: &DMatrix<Complex<f64>>, factor: Complex<f64>) -> Vec<[f64; 2]> {
+/// The entries of `factor · H`, row by row; an error if one is not finite (ω so large that ω²
+/// overflows).
+fn flatten(
+    h: &DMatrix<Complex<f64>>,
+    factor: Complex<f64>,
+    omega: f64,
+) -> Result<Vec<[f64; 2]>, Error> {
     let mut row = Vec::with_capacity(h.len());
     for i in 0..h.nrows() {
         for j in 0..h.ncols() {
             let v = h[(i, j)] * factor;
+            if !(v.re.is_finite() && v.im.is_finite()) {
+                return Err(Error::NonFiniteValue {
+                    name: format!("the frequency response at ω = {omega}"),
+                    value: if v.re.is_finite() { v.im } else { v.re },
+                });
+            }
             row.push([v.re, v.im]);
         }
     }
-    row
+    Ok(row)
+}
+
+/// The larger of two condition numbers, NaN counting as infinite.
+fn worse(a: f64, b: f64) -> f64 {
+    if b.is_nan() { f64::INFINITY } else { a.max(b) }
 }
 
 /// The frequency response by modal superposition of a proportionally damped model,
@@ -343,8 +431,9 @@ impl ModalSuperposition {
     /// computed once, by [`ModalSuperposition::new`], for any number of grids.
     ///
     /// # Errors
-    /// [`Error::NonFiniteValue`] for a non-finite frequency, [`Error::InvalidArgument`] at an
-    /// undamped resonance.
+    /// [`Error::NonFiniteValue`] for a non-finite frequency, [`Error::InvalidArgument`] (naming
+    /// ω) at an undamped resonance, where the condition of the modal solve (see
+    /// [`FrequencyResponse::conditions`]) is above [`FRF_CONDITION_LIMIT`].
     pub fn frequency_response(
         &self,
         omegas: &[f64],
@@ -358,12 +447,16 @@ impl ModalSuperposition {
         let k_r = self.modal_stiffness();
         let c_r = self.modal_damping();
         let mut values = Vec::with_capacity(omegas.len());
+        let mut conditions = Vec::with_capacity(omegas.len());
         let mut h = DMatrix::<Complex<f64>>::zeros(n, r);
         for &w in omegas {
             h.fill(Complex::new(0.0, 0.0));
+            let mut condition = 0.0_f64;
             for m in 0..k_r.len() {
                 let den = Complex::new(k_r[m] - w * w, w * c_r[m]);
-                if den.norm() == 0.0 {
+                let terms = k_r[m].abs() + w * w + (w * c_r[m]).abs();
+                condition = worse(condition, terms / den.norm());
+                if !acceptable(condition) {
                     return Err(singular_at(w));
                 }
                 let g = den.inv();
@@ -374,7 +467,8 @@ impl ModalSuperposition {
                     }
                 }
             }
-            values.push(flatten(&h, kind.factor(w)));
+            values.push(flatten(&h, kind.factor(w), w)?);
+            conditions.push(condition);
         }
         Ok(FrequencyResponse {
             kind,
@@ -382,6 +476,7 @@ impl ModalSuperposition {
             inputs: self.inputs().to_vec(),
             frequencies: omegas.to_vec(),
             values,
+            conditions,
         })
     }
 }
@@ -400,8 +495,9 @@ impl ModalSuperposition {
 /// ```
 ///
 /// # Errors
-/// [`Error::DimensionMismatch`] for `Q₀` of the wrong length, [`Error::InvalidArgument`] at an
-/// undamped resonance.
+/// [`Error::DimensionMismatch`] for `Q₀` of the wrong length, [`Error::NonFiniteValue`] for a
+/// non-finite ω, [`Error::InvalidArgument`] at an undamped resonance (the condition of the
+/// solve, as in [`FrequencyResponse::conditions`], above [`FRF_CONDITION_LIMIT`]).
 pub fn harmonic_response(
     model: &LinearModel,
     omega: f64,
@@ -417,8 +513,8 @@ pub fn harmonic_response(
     }
     check_frequencies(&[omega])?;
     let rhs = DMatrix::from_column_slice(n, 1, amplitude);
-    let x =
-        solve_complex(&dynamic_stiffness(model, omega), &rhs).ok_or_else(|| singular_at(omega))?;
+    let (lu, _) = DynamicStiffness::new(model).factor(omega)?;
+    let x = finite(lu.solve(&rhs)).ok_or_else(|| singular_at(omega))?;
     Ok(DVector::from_column_slice(x.as_slice()))
 }
 
@@ -447,7 +543,9 @@ pub fn harmonic_response(
 /// # Errors
 /// Those of [`LinearModel::complex_modes`] (a defective state matrix, e.g. an undamped
 /// rigid-body mode), [`Error::NonFiniteValue`] for a non-finite frequency,
-/// [`Error::InvalidArgument`] at an eigenvalue on the imaginary axis.
+/// [`Error::InvalidArgument`] (naming ω) at an eigenvalue on the imaginary axis, where the
+/// condition of the modal solve (see [`FrequencyResponse::conditions`]) is above
+/// [`FRF_CONDITION_LIMIT`].
 pub fn frf_complex_modes(
     model: &LinearModel,
     omegas: &[f64],
@@ -461,13 +559,20 @@ pub fn frf_complex_modes(
     let x = modes.right_eigenvectors();
     let beta = modes.left_eigenvectors().transpose() * ss.b().map(|v| Complex::new(v, 0.0));
     let lambda = modes.eigenvalues();
+    let kappa = modes.condition_numbers();
     let mut values = Vec::with_capacity(omegas.len());
+    let mut conditions = Vec::with_capacity(omegas.len());
     let mut h = DMatrix::<Complex<f64>>::zeros(n, r);
     for &w in omegas {
         h.fill(Complex::new(0.0, 0.0));
+        let mut condition = 0.0_f64;
         for m in 0..lambda.len() {
             let den = Complex::new(0.0, w) - lambda[m];
-            if den.norm() == 0.0 {
+            condition = worse(
+                condition,
+                kappa[m] * (w.abs() + lambda[m].norm()) / den.norm(),
+            );
+            if !acceptable(condition) {
                 return Err(singular_at(w));
             }
             let g = den.inv();
@@ -478,7 +583,8 @@ pub fn frf_complex_modes(
                 }
             }
         }
-        values.push(flatten(&h, kind.factor(w)));
+        values.push(flatten(&h, kind.factor(w), w)?);
+        conditions.push(condition);
     }
     Ok(FrequencyResponse {
         kind,
@@ -486,5 +592,6 @@ pub fn frf_complex_modes(
         inputs: model.inputs().to_vec(),
         frequencies: omegas.to_vec(),
         values,
+        conditions,
     })
 }

@@ -255,13 +255,13 @@ impl LinearModelBuilder {
     }
 
     /// Validates and builds the model. Checks, in order, naming the matrix at fault: every matrix
-    /// square (B: n rows) and of the mass matrix's size; every entry finite; M, C, K symmetric and
+    /// square (B: n rows) and of the mass matrix's size, with at least one coordinate; every entry finite; M, C, K symmetric and
     /// G, H skew-symmetric (relative tolerance [`SYMMETRY_TOLERANCE`]); M positive definite
     /// (the error names the coordinate whose Cholesky pivot fails); names of the right count.
     ///
     /// # Errors
     /// [`Error::NotSquare`] or [`Error::DimensionMismatch`] for a matrix or a name list of the
-    /// wrong size, [`Error::NonFinite`] for a NaN or infinite entry, [`Error::NotSymmetric`]
+    /// wrong size, [`Error::InvalidArgument`] for an empty (0 × 0) model, [`Error::NonFinite`] for a NaN or infinite entry, [`Error::NotSymmetric`]
     /// for a matrix that is not (skew-)symmetric, [`Error::NotPositiveDefinite`] for a mass
     /// matrix that is not positive definite.
     pub fn build(self) -> Result<LinearModel, Error> {
@@ -274,6 +274,13 @@ impl LinearModelBuilder {
                 matrix: MatrixKind::Mass.name(),
                 rows: n,
                 cols: mass.ncols(),
+            });
+        }
+        if n == 0 {
+            return Err(Error::InvalidArgument {
+                argument: "the number of coordinates (the order of M)",
+                value: 0.0,
+                requirement: "at least 1",
             });
         }
         let mut matrices = Matrices::default();

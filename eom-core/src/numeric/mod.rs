@@ -40,8 +40,8 @@ mod state_space;
 pub use complex_modes::{CLUSTER_TOLERANCE, CONDITION_LIMIT, ComplexModes};
 pub use damping::{ModalDamping, PROPORTIONAL_DAMPING_TOLERANCE, RayleighDamping};
 pub use frf::{
-    Extremum, FrequencyResponse, FrfKind, dynamic_stiffness, frf_complex_modes, frf_direct,
-    frf_modal, harmonic_response,
+    Extremum, FRF_CONDITION_LIMIT, FrequencyResponse, FrfKind, dynamic_stiffness,
+    frf_complex_modes, frf_direct, frf_modal, harmonic_response,
 };
 pub use linear::{LinearModel, LinearModelBuilder, SYMMETRY_TOLERANCE};
 pub use modal::{

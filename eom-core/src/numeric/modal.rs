@@ -9,11 +9,20 @@ use nalgebra::{DMatrix, DVector};
 use std::fmt;
 use std::ops::Range;
 
-/// Relative tolerance for rigid-body modes: `|ω²_r| ≤ RIGID_BODY_TOLERANCE · max_s |ω²_s|`.
-pub const RIGID_BODY_TOLERANCE: f64 = 1e-9;
+/// The rounding level of the eigenvalues of `K u = ω² M u`, per degree of freedom and relative
+/// to the largest `|ω²|`: an eigenvalue with `|ω²_r| ≤ RIGID_BODY_TOLERANCE · n · max_s |ω²_s|`
+/// cannot be told from zero and is a rigid-body mode (see [`Modes`]). It is 8 ε: a
+/// backward-stable symmetric eigensolver returns every eigenvalue of the reduced matrix
+/// `A = L⁻¹ K L⁻ᵀ` to within a small multiple of `n ε ‖A‖₂ = n ε max|ω²|`, whatever its size
+/// (Weyl's theorem); the computed ω² of exact rigid-body modes stay below `0.3 n ε max|ω²|` on
+/// free-free chains whose masses span eight decades and stiffnesses ten.
+pub const RIGID_BODY_TOLERANCE: f64 = 8.0 * f64::EPSILON;
 
-/// Relative gap under which two eigenvalues form a cluster of repeated frequencies:
-/// `|ω²_{r+1} − ω²_r| ≤ REPEATED_FREQUENCY_TOLERANCE · max_s |ω²_s|`.
+/// Relative gap under which two neighbouring eigenvalues form a cluster of repeated frequencies:
+/// `|ω²_{r+1} − ω²_r| ≤ REPEATED_FREQUENCY_TOLERANCE · max(|ω²_r|, |ω²_{r+1}|)` plus the rounding
+/// level `RIGID_BODY_TOLERANCE · n · max_s |ω²_s|` (so that rigid-body modes, all at 0, form one
+/// cluster). Judged against the pair itself: two distinct soft modes stay distinct next to a
+/// stiff one.
 pub const REPEATED_FREQUENCY_TOLERANCE: f64 = 1e-8;
 
 /// Components of magnitude at most `SIGN_TOLERANCE · max_i |u_i|` are treated as zero by the
@@ -50,16 +59,23 @@ pub const SIGN_TOLERANCE: f64 = 1e-8;
 /// Conventions, all deterministic:
 /// - **Order**: eigenvalues `ω²` ascending, signed: unstable modes (`ω² < 0`) come first, then
 ///   rigid-body modes (`ω² = 0`), then the elastic modes.
-/// - **Rigid-body modes**: `|ω²_r| ≤ RIGID_BODY_TOLERANCE · max_s |ω²_s|` counts as a
-///   rigid-body mode, and its `ω²` is reported as exactly `0`.
+/// - **Rigid-body modes** are the eigenvalues at the rounding level of the reduced problem:
+///   `|ω²_r| ≤ RIGID_BODY_TOLERANCE · n · max_s |ω²_s|` (8 n ε of the largest), where the
+///   computed ω² cannot be told from zero; their `ω²` is reported as exactly `0`. Any larger
+///   ω² is numerically meaningful and is an elastic (or unstable) mode, however small beside
+///   the largest: a stiff link next to soft springs keeps its soft modes. With
+///   `K = diag(1, 1e10)` the modes are ω = 1 and 1e5; a ratio of stiffnesses of about
+///   `1 / (8 n ε)` (2.8e14 for n = 2) is where the soft mode is lost in the rounding of the
+///   stiff one.
 /// - **Unstable modes** (`ω² < 0`, an equilibrium that is a maximum of the potential energy in
 ///   some direction) are kept, with their negative `ω²`; their natural frequency does not exist
 ///   and is reported as NaN, and [`Modes::divergence_rates`] gives the growth rate `√(−ω²)`.
 /// - **Signs**: each mass-normalized shape is flipped so that its first component of magnitude
 ///   above `SIGN_TOLERANCE · max_i |u_i|` is positive (Hatch's convention).
-/// - **Repeated frequencies**: the shapes of a cluster of equal `ω²` (relative gap
-///   `≤ REPEATED_FREQUENCY_TOLERANCE`) are an M-orthonormal basis of its eigenspace; which basis
-///   is the eigensolver's choice, deterministic for a given input.
+/// - **Repeated frequencies**: the shapes of a cluster of equal `ω²` (neighbours whose gap is
+///   at most `REPEATED_FREQUENCY_TOLERANCE` of their own size, or at the rounding level; see
+///   [`Modes::clusters`]) are an M-orthonormal basis of its eigenspace; which basis is the
+///   eigensolver's choice, deterministic for a given input.
 ///
 /// The modes are those of the conservative part `M, K`: damping `C`, gyroscopic `G` and
 /// circulatory `H` matrices are ignored here (see [`ModalDamping`](crate::numeric::ModalDamping) and
@@ -90,11 +106,11 @@ impl LinearModel {
         check_finite_result("symmetric eigensolver", eigenvalues.as_slice(), n)?;
         let mut shapes = factor.back_transform(v);
         check_finite_result("symmetric eigensolver", shapes.as_slice(), n)?;
-        let scale = eigenvalues.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        let level = rounding_level(&eigenvalues);
         let mut unstable = 0;
         let mut rigid_body = 0;
         for value in eigenvalues.iter_mut() {
-            if value.abs() <= RIGID_BODY_TOLERANCE * scale {
+            if value.abs() <= level {
                 *value = 0.0;
                 rigid_body += 1;
             } else if *value < 0.0 {
@@ -207,9 +223,12 @@ impl LinearModel {
 ///
 /// # Errors
 /// [`Error::NotSquare`], [`Error::NonFinite`] or [`Error::NotSymmetric`] for a K that is not a
-/// finite symmetric square matrix; [`Error::SingularMatrix`] when K is singular, i.e. when the
-/// smallest pivot of its partially pivoted LU factorization is at most [`RIGID_BODY_TOLERANCE`]
-/// times the largest (a model with rigid-body modes has no flexibility matrix).
+/// finite symmetric square matrix; [`Error::SingularMatrix`] when K is singular to working
+/// precision: when its reciprocal condition number `1 / (‖K‖₁ ‖K⁻¹‖₁)` (estimated from its LU
+/// factorization, and reported as the error's `relative_pivot`) is at most
+/// `RIGID_BODY_TOLERANCE · n` — the rule that makes a mode a rigid-body mode (see
+/// [`RIGID_BODY_TOLERANCE`]): a model with rigid-body modes has no flexibility matrix, a stiff
+/// link beside soft springs has one.
 pub fn flexibility(stiffness: &DMatrix<f64>) -> Result<DMatrix<f64>, Error> {
     let name = MatrixKind::Stiffness.name();
     let n = stiffness.nrows();
@@ -226,11 +245,12 @@ pub fn flexibility(stiffness: &DMatrix<f64>) -> Result<DMatrix<f64>, Error> {
         return Ok(DMatrix::zeros(0, 0));
     }
     let lu = Lu::factor(stiffness);
-    let relative_pivot = lu.pivot_ratio();
-    if relative_pivot <= RIGID_BODY_TOLERANCE {
+    // The reciprocal condition number 1/κ₁(K); NaN or 0 when K is exactly singular.
+    let reciprocal_condition = 1.0 / (linalg::norm1(stiffness) * lu.inverse_norm1());
+    if reciprocal_condition.is_nan() || reciprocal_condition <= RIGID_BODY_TOLERANCE * n as f64 {
         return Err(Error::SingularMatrix {
             matrix: name,
-            relative_pivot,
+            relative_pivot: reciprocal_condition,
         });
     }
     let mut inverse = lu.inverse();
@@ -312,7 +332,8 @@ impl Modes {
         self.unstable == 0
     }
 
-    /// The number of rigid-body modes (`ω² = 0` within [`RIGID_BODY_TOLERANCE`]).
+    /// The number of rigid-body modes (`ω² = 0` to the rounding level, see
+    /// [`RIGID_BODY_TOLERANCE`]).
     pub fn rigid_body_modes(&self) -> usize {
         self.rigid_body
     }
@@ -333,17 +354,19 @@ impl Modes {
         self.shapes.columns(r.start, r.len()).into_owned()
     }
 
-    /// The clusters of repeated eigenvalues (index ranges of length ≥ 1 covering all modes),
-    /// grouped with [`REPEATED_FREQUENCY_TOLERANCE`].
+    /// The clusters of repeated eigenvalues (index ranges of length ≥ 1 covering all modes):
+    /// neighbours `ω²_{r−1}, ω²_r` belong together when their gap is at most
+    /// [`REPEATED_FREQUENCY_TOLERANCE`] times the larger of the two, plus the rounding level
+    /// `RIGID_BODY_TOLERANCE · n · max|ω²|` (so all rigid-body modes form one cluster).
     pub fn clusters(&self) -> Vec<Range<usize>> {
-        let scale = self.eigenvalues.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        let floor = rounding_level(&self.eigenvalues);
         let mut clusters = Vec::new();
         let mut start = 0;
         for r in 1..=self.len() {
-            if r == self.len()
-                || self.eigenvalues[r] - self.eigenvalues[r - 1]
-                    > REPEATED_FREQUENCY_TOLERANCE * scale
-            {
+            if r == self.len() || {
+                let (a, b) = (self.eigenvalues[r - 1], self.eigenvalues[r]);
+                b - a > REPEATED_FREQUENCY_TOLERANCE * a.abs().max(b.abs()) + floor
+            } {
                 clusters.push(start..r);
                 start = r;
             }
@@ -613,6 +636,12 @@ impl MassFactor {
             }
         }
     }
+}
+
+/// The rounding level of computed eigenvalues `ω²` of `K u = ω² M u`:
+/// `RIGID_BODY_TOLERANCE · n · max|ω²|`, below which an eigenvalue cannot be told from zero.
+pub(crate) fn rounding_level(eigenvalues: &DVector<f64>) -> f64 {
+    RIGID_BODY_TOLERANCE * eigenvalues.len() as f64 * eigenvalues.amax()
 }
 
 /// `A ← (A + Aᵀ) / 2`.

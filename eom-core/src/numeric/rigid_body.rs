@@ -61,12 +61,21 @@ impl LinearModel {
     /// example.
     ///
     /// # Errors
-    /// Those of [`LinearModel::modes`]; [`Error::SingularMatrix`] when the momenta of the
-    /// rigid-body modes are linearly dependent (not expected of mass-orthonormal shapes).
+    /// Those of [`LinearModel::modes`]; [`Error::InvalidArgument`] when every mode is a
+    /// rigid-body mode (K = 0: nothing is left to reduce to); [`Error::SingularMatrix`] when the
+    /// momenta of the rigid-body modes are linearly dependent (not expected of mass-orthonormal
+    /// shapes).
     pub fn rigid_body_reduction(&self) -> Result<RigidBodyReduction, Error> {
         let n = self.dof();
         let modes = self.modes()?;
         let r = modes.rigid_body_modes();
+        if r == n {
+            return Err(Error::InvalidArgument {
+                argument: "the number of elastic modes",
+                value: 0.0,
+                requirement: "at least 1 for a rigid-body reduction (every mode is rigid-body: nothing is left)",
+            });
+        }
         let p = modes.rigid_body_mode_shapes().transpose() * self.mass(); // r × n
         // Complete pivoting, ties to the later coordinate.
         let mut eliminated = Vec::with_capacity(r);

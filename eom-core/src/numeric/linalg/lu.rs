@@ -1,5 +1,6 @@
 //! LU factorization with partial pivoting, `P A = L U`, of a real or complex square matrix, and
-//! what it is used for: solves `A X = B` and the inverse.
+//! what it is used for: solves `A X = B`, the inverse, and an estimate of `‖A⁻¹‖₁` for the
+//! condition number `κ₁(A) = ‖A‖₁ ‖A⁻¹‖₁`.
 
 use super::backend::{PAR, view, view_mut};
 use faer::dyn_stack::{MemBuffer, MemStack};
@@ -137,6 +138,27 @@ impl<T: Entry> Lu<T> {
         x
     }
 
+    /// Solves `Aᴴ X = B` in place (the conjugate transpose; `Aᵀ` for a real A).
+    fn solve_adjoint_in_place(&self, b: &mut DMatrix<T>) {
+        let n = self.dim();
+        let mut buf = MemBuffer::new(
+            faer::linalg::lu::partial_pivoting::solve::solve_transpose_in_place_scratch::<usize, T>(
+                n,
+                b.ncols(),
+                PAR,
+            ),
+        );
+        faer::linalg::lu::partial_pivoting::solve::solve_transpose_in_place_with_conj(
+            self.factors(),
+            self.factors(),
+            self.permutation(),
+            Conj::Yes,
+            view_mut(b),
+            PAR,
+            MemStack::new(&mut buf),
+        );
+    }
+
     /// `A⁻¹` (n solves with the columns of I; not finite when A is singular).
     pub(crate) fn inverse(&self) -> DMatrix<T> {
         let n = self.dim();
@@ -146,7 +168,7 @@ impl<T: Entry> Lu<T> {
     }
 
     /// `min_i |u_ii| / max_i |u_ii|`: 0 when A is exactly singular, 1 for n = 0. A cheap
-    /// indicator of singularity, not a condition number.
+    /// indicator of singularity, not a condition number (see [`Lu::inverse_norm1`]).
     pub(crate) fn pivot_ratio(&self) -> f64 {
         let n = self.dim();
         if n == 0 {
@@ -161,6 +183,78 @@ impl<T: Entry> Lu<T> {
             0.0
         }
     }
+
+    /// An estimate of `‖A⁻¹‖₁` (largest column sum of moduli) by Hager's method as refined by
+    /// Higham (LAPACK's `xLACN2`): a few solves with A and Aᴴ, O(n²) after the factorization.
+    /// The estimate is a lower bound, in practice within a factor of about 3; it is infinite or
+    /// NaN when A is singular. 0 for n = 0.
+    pub(crate) fn inverse_norm1(&self) -> f64 {
+        let n = self.dim();
+        if n == 0 {
+            return 0.0;
+        }
+        let norm1 = |v: &DMatrix<T>| v.iter().map(|z| z.modulus()).sum::<f64>();
+        let sign = |v: &DMatrix<T>| {
+            v.map(|z| {
+                let m = z.modulus();
+                if m > 0.0 {
+                    z / T::from_real(m)
+                } else {
+                    T::from_real(1.0)
+                }
+            })
+        };
+        let largest = |v: &DMatrix<T>| {
+            let mut best = (0, f64::NEG_INFINITY);
+            for (i, z) in v.iter().enumerate() {
+                if z.modulus() > best.1 {
+                    best = (i, z.modulus());
+                }
+            }
+            best
+        };
+        let mut x = DMatrix::from_element(n, 1, T::from_real(1.0 / n as f64));
+        self.solve_in_place(&mut x);
+        if n == 1 {
+            return x[(0, 0)].modulus();
+        }
+        let mut estimate = norm1(&x);
+        let mut z = sign(&x);
+        self.solve_adjoint_in_place(&mut z);
+        let mut j = largest(&z).0;
+        for _ in 1..5 {
+            let mut y = DMatrix::from_element(n, 1, T::from_real(0.0));
+            y[(j, 0)] = T::from_real(1.0);
+            self.solve_in_place(&mut y);
+            let next = norm1(&y);
+            if next.is_nan() || next <= estimate {
+                break;
+            }
+            estimate = next;
+            let mut z = sign(&y);
+            self.solve_adjoint_in_place(&mut z);
+            let (k, zk) = largest(&z);
+            if k == j || zk <= z[(j, 0)].modulus() {
+                break;
+            }
+            j = k;
+        }
+        // Higham's alternative vector x_i = (−1)^i (1 + i/(n − 1)) guards against the cases
+        // where the iteration stalls.
+        let mut alt = DMatrix::from_fn(n, 1, |i, _| {
+            let v = 1.0 + i as f64 / (n - 1) as f64;
+            T::from_real(if i % 2 == 0 { v } else { -v })
+        });
+        self.solve_in_place(&mut alt);
+        estimate.max(2.0 * norm1(&alt) / (3.0 * n as f64))
+    }
+}
+
+/// `‖A‖₁`, the largest column sum of moduli.
+pub(crate) fn norm1<T: Entry>(a: &DMatrix<T>) -> f64 {
+    a.column_iter()
+        .map(|c| c.iter().map(|z| z.modulus()).sum::<f64>())
+        .fold(0.0, f64::max)
 }
 
 #[cfg(test)]
@@ -197,12 +291,33 @@ mod tests {
     }
 
     #[test]
+    fn inverse_norm_estimate_is_close_to_the_true_norm() {
+        for n in [1, 2, 5, 30, 90] {
+            let a = sample(n) + DMatrix::identity(n, n) * 0.3;
+            let lu = Lu::factor(&a);
+            let exact = norm1(&lu.inverse());
+            let estimate = lu.inverse_norm1();
+            assert!(
+                estimate <= exact * (1.0 + 1e-10) && estimate >= exact / 3.0,
+                "n = {n}: {estimate} vs {exact}"
+            );
+            let ac = a.map(|v| Complex::new(v, 0.5 * v));
+            let luc = Lu::factor(&ac);
+            let exact = norm1(&luc.inverse());
+            let estimate = luc.inverse_norm1();
+            assert!(estimate <= exact * (1.0 + 1e-10) && estimate >= exact / 3.0);
+        }
+    }
+
+    #[test]
     fn singular_and_empty_matrices() {
         let a = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 4.0]);
         let lu = Lu::factor(&a);
         assert!(lu.pivot_ratio() <= 0.0);
+        assert!(!lu.inverse_norm1().is_finite());
         let empty = Lu::factor(&DMatrix::<f64>::zeros(0, 0));
         assert!(empty.pivot_ratio() >= 1.0);
         assert_eq!(empty.solve(&DMatrix::zeros(0, 3)).shape(), (0, 3));
+        assert!(empty.inverse_norm1() <= 0.0);
     }
 }

@@ -5,7 +5,7 @@
 //! | factorization | entry point | equation |
 //! |---|---|---|
 //! | Cholesky | [`Cholesky::factor`] | `A = L Lᵀ`, then `A X = B`, `L⁻¹ A L⁻ᵀ` |
-//! | LU, partial pivoting (real or complex) | [`Lu::factor`] | `P A = L U`, then `A X = B`, `A⁻¹` |
+//! | LU, partial pivoting (real or complex) | [`Lu::factor`] | `P A = L U`, then `A X = B`, `A⁻¹`, `‖A⁻¹‖₁` |
 //! | symmetric eigen | [`symmetric_eigen`] | `A V = V diag(λ)`, `Vᵀ V = I` |
 //! | general real eigen | [`general_eigen`] | `A X = X Λ`, `Uᴴ A = Λ Uᴴ` |
 //! | singular values | [`singular_values`] | `A = U Σ Vᵀ` (Σ only) |
@@ -25,6 +25,6 @@ mod tridiagonal_eigen;
 pub(crate) use backend::{matmul, matmul_tn};
 pub(crate) use cholesky::Cholesky;
 pub(crate) use general_eigen::general_eigen;
-pub(crate) use lu::Lu;
+pub(crate) use lu::{Lu, norm1};
 pub(crate) use singular_values::singular_values;
 pub(crate) use symmetric_eigen::symmetric_eigen;

@@ -3,6 +3,8 @@
 //! Solves `T Z = Z Λ`, `Zᵀ Z = I`, the eigenvalues `λ` ascending, where `T` has the diagonal
 //! `d` and the sub-diagonal `e`. This is Cuppen's method as LAPACK's `dstedc` runs it:
 //!
+//! 0. **Split** `T` where a coupling is negligible, `|e_i| ≤ ε √|d_i| √|d_{i+1}|`, and solve each
+//!    unreduced block on its own scale (unit max-norm): uncoupled parts keep their own digits.
 //! 1. **Tear** `T` at its middle coupling `ρ = e[m−1]`:
 //!    `T = diag(T₁ − |ρ| e_m e_mᵀ, T₂ − |ρ| e₁ e₁ᵀ) + |ρ| v vᵀ` with `v = [e_m; sgn(ρ) e₁]`,
 //!    and solve both halves recursively, `T_h = Q_h D_h Q_hᵀ` (blocks of at most [`LEAF`] rows go to
@@ -13,7 +15,7 @@
 //!    `(d_k, d_k + ρ'‖z‖²)`.
 //! 3. **Deflation** (Dongarra–Sorensen): a weight with `ρ'|zⱼ| ≤ tol` leaves `(dⱼ, Q eⱼ)` an
 //!    eigenpair as it is; two nearly equal `dᵢ ≈ dⱼ` are combined by a Givens rotation that zeroes
-//!    one weight. `tol = 8 ε max(‖d‖∞, ‖z‖∞)` after `T` is scaled to unit max-norm.
+//!    one weight. `tol = 8 ε max(‖d‖∞, ‖z‖∞)` after the block is scaled to unit max-norm.
 //! 4. **Roots** by a two-pole rational model of the secular function: each step solves
 //!    `c + b_p/(base_p − t) + b_q/(base_q − t) = 0` for the new offset `t` from the nearer pole,
 //!    the two sides fitted by their own slopes (the "middle way" of Li) or, when `f` falls
@@ -71,20 +73,53 @@ pub(crate) fn tridiagonal_eigen(
     if !d.iter().chain(e.iter()).all(|x| x.is_finite()) {
         return Err(Failure::NonFinite);
     }
-    // Scale to unit max-norm so that no product or square below can overflow or underflow.
-    let scale = d.iter().chain(e.iter()).fold(0.0f64, |m, x| m.max(x.abs()));
-    if scale == 0.0 {
-        for i in 0..n {
+    // Split at negligible couplings, |e_i| ≤ ε √|d_i| √|d_{i+1}| (LAPACK's dstedc): the blocks
+    // are independent to working precision, and each is solved on its own scale, so that an
+    // uncoupled or weakly coupled stiff part does not cost the soft part its digits.
+    let mut solver = Solver::new(n);
+    let mut start = 0;
+    for end in 1..=n {
+        if end < n {
+            let tiny = f64::EPSILON * d[end - 1].abs().sqrt() * d[end].abs().sqrt();
+            if e[end - 1].abs() > tiny {
+                continue;
+            }
+            e[end - 1] = 0.0;
+        }
+        solve_block(&mut solver, d, e, z, n, start, end - start)?;
+        start = end;
+    }
+    sort_ascending(d, z);
+    Ok(())
+}
+
+/// Solves the unreduced block `off..off + len` of `T` into the same rows and columns of `z`,
+/// scaled to unit max-norm so that no product or square of the recursion can overflow or
+/// underflow.
+fn solve_block(
+    solver: &mut Solver,
+    d: &mut [f64],
+    e: &mut [f64],
+    z: &mut [f64],
+    n: usize,
+    off: usize,
+    len: usize,
+) -> Result<(), Failure> {
+    let couplings = off..off + len - 1;
+    let scale = d[off..off + len]
+        .iter()
+        .chain(&e[couplings.clone()])
+        .fold(0.0f64, |m, x| m.max(x.abs()));
+    if len == 1 || scale == 0.0 {
+        for i in off..off + len {
             z[i * n + i] = 1.0;
         }
         return Ok(());
     }
-    d.iter_mut().for_each(|x| *x /= scale);
-    e.iter_mut().for_each(|x| *x /= scale);
-    let mut solver = Solver::new(n);
-    solver.solve(d, e, z, n, 0, n)?;
-    sort_ascending(d, z);
-    d.iter_mut().for_each(|x| *x *= scale);
+    d[off..off + len].iter_mut().for_each(|x| *x /= scale);
+    e[couplings].iter_mut().for_each(|x| *x /= scale);
+    solver.solve(d, e, z, n, off, len)?;
+    d[off..off + len].iter_mut().for_each(|x| *x *= scale);
     Ok(())
 }
 

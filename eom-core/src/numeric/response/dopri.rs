@@ -322,6 +322,8 @@ impl DormandPrince {
     /// # Errors
     /// [`Error::DimensionMismatch`] for a per-component `atol` of the wrong length,
     /// [`Error::NonFiniteValue`] for a non-finite setting, time or initial state,
+    /// [`Error::InvalidArgument`] for a negative tolerance, a `max_step` that is not positive or
+    /// a zero `first_step`,
     /// [`Error::InvalidTimeGrid`] for unusable output times, and during the run
     /// [`Error::NonFiniteState`], [`Error::StepSizeUnderflow`] and
     /// [`Error::StepBudgetExhausted`].
@@ -640,29 +642,34 @@ impl DormandPrince {
         for &a in &self.atol {
             finite("atol", a)?;
             if a < 0.0 {
-                return Err(Error::NonFiniteValue {
-                    name: "atol (it must be non-negative)".into(),
+                return Err(Error::InvalidArgument {
+                    argument: "atol",
                     value: a,
+                    requirement: "non-negative",
                 });
             }
         }
         if self.rtol < 0.0 {
-            return Err(Error::NonFiniteValue {
-                name: "rtol (it must be non-negative)".into(),
+            return Err(Error::InvalidArgument {
+                argument: "rtol",
                 value: self.rtol,
+                requirement: "non-negative",
             });
         }
         if self.max_step.is_nan() || self.max_step <= 0.0 {
-            return Err(Error::NonFiniteValue {
-                name: "max_step (it must be positive)".into(),
+            return Err(Error::InvalidArgument {
+                argument: "max_step",
                 value: self.max_step,
+                requirement: "positive (infinite for no limit)",
             });
         }
         if let Some(h) = self.first_step {
-            if !h.is_finite() || h == 0.0 {
-                return Err(Error::NonFiniteValue {
-                    name: "first_step (it must be finite and nonzero)".into(),
+            finite("first_step", h)?;
+            if h == 0.0 {
+                return Err(Error::InvalidArgument {
+                    argument: "first_step",
                     value: h,
+                    requirement: "nonzero",
                 });
             }
         }

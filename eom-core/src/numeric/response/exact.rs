@@ -75,7 +75,8 @@ impl Discretization {
 }
 
 /// Discretizes `ẋ = A x + B u` exactly for the step h by one augmented matrix exponential (see
-/// [`ModalStepper`] for the formulas).
+/// [`ModalStepper`] for the formulas; [`expm`](crate::numeric::expm) balances the matrix first,
+/// so that stiff systems, `ω h` in the hundreds or thousands, keep their accuracy).
 ///
 /// ```
 /// use eom_core::numeric::{Hold, discretize};
@@ -199,13 +200,7 @@ where
     let mut u_k = DVector::zeros(r);
     let mut u_next = DVector::zeros(r);
     input(0.0, u_k.as_mut_slice());
-    let mut out = TimeResponse {
-        coordinates: model.coordinates().to_vec(),
-        times: Vec::with_capacity(steps + 1),
-        displacements: Vec::with_capacity(steps + 1),
-        velocities: Vec::with_capacity(steps + 1),
-        modal: None,
-    };
+    let mut out = TimeResponse::reserve(model.coordinates().to_vec(), steps.saturating_add(1));
     let push = |out: &mut TimeResponse, t: f64, x: &DVector<f64>| {
         out.times.push(t);
         out.displacements.push(x.as_slice()[..n].to_vec());
@@ -413,7 +408,7 @@ impl ModalStepper {
             return Err(Error::DimensionMismatch {
                 matrix: "state component index",
                 expected: (m, 1),
-                found: (i + 1, 1),
+                found: (i.saturating_add(1), 1),
             });
         }
         Ok(self.component(i))

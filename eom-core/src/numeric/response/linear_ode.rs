@@ -77,7 +77,8 @@ pub(crate) fn check_len(name: &'static str, v: &[f64], n: usize) -> Result<(), E
 }
 
 /// Integrates `M q̈ + (C + G) q̇ + (K + H) q = B u(t)` from `q(t0) = q0`, `q̇(t0) = dq0` to the
-/// last of `times` (which must be ordered, starting at or after `t0`) and samples it there.
+/// last of `times` (which must be ordered, starting at or after `t0`) and samples it there;
+/// with no times nothing is integrated and the response is empty.
 /// `input(t, u)` writes the r inputs at time t.
 ///
 /// ```
@@ -113,6 +114,7 @@ where
     let mut u = vec![0.0; form.r];
     let mut x0 = q0.to_vec();
     x0.extend_from_slice(dq0);
+    // No output times: integrate from t0 to t0, i.e. nothing (documented above).
     let t_end = times.last().copied().unwrap_or(t0);
     let sol = solver.solve(
         |t, x, dx| {

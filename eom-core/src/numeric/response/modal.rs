@@ -3,7 +3,7 @@
 use super::linear_ode::check_len;
 use super::types::{ModalContributions, TimeResponse};
 use crate::Error;
-use crate::numeric::{LinearModel, Modes};
+use crate::numeric::{LinearModel, Modes, RIGID_BODY_TOLERANCE};
 use nalgebra::{Complex, DMatrix, DVector};
 
 /// Relative tolerance of the proportional-damping test: off-diagonal entries of `Uᵀ C U` must
@@ -196,23 +196,24 @@ impl ModalSuperposition {
             });
         }
         let modal_input = shapes.transpose() * model.input_matrix();
+        let abs_damping = model.damping().abs();
         Ok(ModalSuperposition {
             input_matrix: model.input_matrix().clone(),
             inputs: model.inputs().to_vec(),
             modal_input,
             modal_stiffness: omega2.clone(),
             natural_frequencies: omega2.iter().map(|w2| w2.sqrt()).collect(),
-            // Entries below the coupling tolerance are rounding (a rigid-body mode that no
-            // damper resists has u_rᵀ C u_r ≈ 1e-17): snap them to 0 so the mode stays a
-            // polynomial in t instead of a catastrophic (a/c) t − a (1 − e^{−ct})/c².
+            // A mode that no damper resists (C u_r = 0, e.g. a rigid-body mode with dampers
+            // between the masses) comes out with u_rᵀ C u_r at the rounding level of the
+            // product, a few ε |u_r|ᵀ |C| |u_r|: snap that to 0 so the mode stays a polynomial
+            // in t instead of a catastrophic (a/c) t − a (1 − e^{−ct})/c². Judged per mode, so
+            // that light damping next to heavy damping is kept.
             modal_damping: (0..n)
                 .map(|r| {
                     let c = modal_c[(r, r)];
-                    if c.abs() <= PROPORTIONAL_TOLERANCE * cmax {
-                        0.0
-                    } else {
-                        c
-                    }
+                    let u = shapes.column(r).abs();
+                    let level = RIGID_BODY_TOLERANCE * n as f64 * u.dot(&(&abs_damping * &u));
+                    if c.abs() <= level { 0.0 } else { c }
                 })
                 .collect(),
             modes,
@@ -251,7 +252,10 @@ impl ModalSuperposition {
     pub fn mode_shapes(&self) -> &DMatrix<f64> {
         self.modes.mode_shapes()
     }
-    /// Modal damping coefficients `c_r = u_rᵀ C u_r = 2 ζ_r ω_r`.
+    /// Modal damping coefficients `c_r = u_rᵀ C u_r = 2 ζ_r ω_r`. A value at the rounding level of
+    /// its product, `|c_r| ≤ RIGID_BODY_TOLERANCE · n · |u_r|ᵀ |C| |u_r|` (a mode no damper
+    /// resists, e.g. a rigid-body mode with dampers between the masses), is exactly 0; any larger
+    /// one is kept, however small beside the others.
     pub fn modal_damping(&self) -> &[f64] {
         &self.modal_damping
     }
@@ -276,7 +280,8 @@ impl ModalSuperposition {
     /// The principal initial conditions `η(0) = Uᵀ M q(0)` and `η̇(0) = Uᵀ M q̇(0)`.
     ///
     /// # Errors
-    /// [`Error::DimensionMismatch`] for vectors that are not of length n.
+    /// [`Error::DimensionMismatch`] for vectors that are not of length n, [`Error::NonFinite`]
+    /// for a non-finite entry.
     pub fn modal_initial_conditions(
         &self,
         q0: &[f64],
@@ -285,6 +290,8 @@ impl ModalSuperposition {
         let n = self.modes.len();
         check_len("initial displacement", q0, n)?;
         check_len("initial velocity", dq0, n)?;
+        check_finite_values("initial displacement", q0)?;
+        check_finite_values("initial velocity", dq0)?;
         let ut_m = self.mode_shapes().transpose() * self.modes.mass();
         Ok((
             &ut_m * DVector::from_column_slice(q0),
@@ -298,8 +305,8 @@ impl ModalSuperposition {
     ///
     /// # Errors
     /// [`Error::DimensionMismatch`] when the amplitudes do not have one entry per input (per
-    /// coordinate for [`LoadTarget::Coordinates`]), [`Error::NonFiniteValue`] for a non-finite
-    /// start time, frequency or phase.
+    /// coordinate for [`LoadTarget::Coordinates`]), [`Error::NonFinite`] for a non-finite
+    /// amplitude, [`Error::NonFiniteValue`] for a non-finite start time, frequency or phase.
     pub fn modal_load(&self, load: &Load) -> Result<DVector<f64>, Error> {
         let amplitudes = DVector::from_column_slice(&load.amplitudes);
         let (expected, name) = match load.target {
@@ -307,6 +314,7 @@ impl ModalSuperposition {
             LoadTarget::Coordinates => (self.modes.len(), "load vector (per coordinate)"),
         };
         check_len(name, &load.amplitudes, expected)?;
+        check_finite_values(name, &load.amplitudes)?;
         let mut params = vec![("load start time", load.start)];
         if let LoadShape::Harmonic { frequency, phase } = load.shape {
             params.push(("load frequency", frequency));
@@ -331,7 +339,8 @@ impl ModalSuperposition {
     ///
     /// # Errors
     /// [`Error::DimensionMismatch`] for vectors of the wrong length,
-    /// [`Error::InvalidTimeGrid`] for negative or non-finite times, and the errors of
+    /// [`Error::InvalidTimeGrid`] for negative or non-finite times, [`Error::NonFiniteState`]
+    /// when the response overflows (an unstable mode over a long time), and the errors of
     /// [`modal_initial_conditions`](Self::modal_initial_conditions) and
     /// [`modal_load`](Self::modal_load).
     pub fn response(
@@ -393,6 +402,16 @@ impl ModalSuperposition {
                 }
             }
         }
+        // The closed forms overflow only for extreme data (an unstable mode over a long time,
+        // damping near f64::MAX): say so rather than return infinities or NaN.
+        for (ti, (q, v)) in displacements.iter().zip(&velocities).enumerate() {
+            if let Some(component) = q.iter().chain(v).position(|x| !x.is_finite()) {
+                return Err(Error::NonFiniteState {
+                    t: times[ti],
+                    component,
+                });
+            }
+        }
         Ok(TimeResponse {
             coordinates: self.coordinates().to_vec(),
             times: times.to_vec(),
@@ -405,6 +424,19 @@ impl ModalSuperposition {
                 per_mode,
             }),
         })
+    }
+}
+
+/// Every value finite, or the first that is not.
+fn check_finite_values(name: &'static str, values: &[f64]) -> Result<(), Error> {
+    match values.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(row) => Err(Error::NonFinite {
+            matrix: name,
+            row,
+            col: 0,
+            value: values[row],
+        }),
     }
 }
 

@@ -145,13 +145,7 @@ impl Newmark {
                 .solve(&DMatrix::from_column_slice(n, 1, initial_force.as_slice()))
                 .as_slice(),
         );
-        let mut out = TimeResponse {
-            coordinates: model.coordinates().to_vec(),
-            times: Vec::with_capacity(steps + 1),
-            displacements: Vec::with_capacity(steps + 1),
-            velocities: Vec::with_capacity(steps + 1),
-            modal: None,
-        };
+        let mut out = TimeResponse::reserve(model.coordinates().to_vec(), steps.saturating_add(1));
         out.times.push(0.0);
         out.displacements.push(d.as_slice().to_vec());
         out.velocities.push(v.as_slice().to_vec());

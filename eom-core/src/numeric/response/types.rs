@@ -46,6 +46,19 @@ pub struct TimeResponse {
 }
 
 impl TimeResponse {
+    /// An empty response in `coordinates` with room for `samples` samples, of which at most
+    /// 2²⁰ are reserved up front (a huge run grows as it goes instead of failing at once).
+    pub(crate) fn reserve(coordinates: Vec<String>, samples: usize) -> Self {
+        let room = samples.min(1 << 20);
+        TimeResponse {
+            coordinates,
+            times: Vec::with_capacity(room),
+            displacements: Vec::with_capacity(room),
+            velocities: Vec::with_capacity(room),
+            modal: None,
+        }
+    }
+
     /// Number of samples.
     pub fn len(&self) -> usize {
         self.times.len()
