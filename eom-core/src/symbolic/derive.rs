@@ -624,16 +624,12 @@ impl Derivation {
     /// A sentence naming the first velocity M depends on (a term such as `dot(x).powi(4)`).
     pub fn check_mass_matrix(&self) -> Result<(), String> {
         let a = &self.arena;
+        let present = symbols_in(a, self.mass_matrix.iter().flatten().copied());
         for &v in &self.dq {
             let Some(velocity) = a.as_symbol(v) else {
                 continue;
             };
-            if self
-                .mass_matrix
-                .iter()
-                .flatten()
-                .any(|&m| contains_symbol(a, m, velocity))
-            {
+            if present.contains(&velocity) {
                 return Err(format!(
                     "the kinetic energy must be at most quadratic in the velocities (T = ½ q̇ᵀ M(q) q̇ + terms linear in q̇ + terms free of q̇), but its mass matrix M = ∂²T/∂q̇∂q̇ depends on `{}`",
                     a.symbol_name(velocity)
@@ -692,19 +688,23 @@ impl Derivation {
 }
 
 /// True when the symbol `s` occurs in `e`.
-fn contains_symbol(a: &Arena, e: ExprId, s: SymbolId) -> bool {
+/// The symbols that occur in any of `roots`, in one walk of the shared DAG (each node once).
+fn symbols_in(a: &Arena, roots: impl IntoIterator<Item = ExprId>) -> FxHashSet<SymbolId> {
     let mut seen = FxHashSet::default();
-    let mut stack = vec![e];
+    let mut symbols = FxHashSet::default();
+    let mut stack: Vec<ExprId> = roots.into_iter().collect();
     while let Some(e) = stack.pop() {
-        if !a.may_contain(e, s) || !seen.insert(e) {
+        if !seen.insert(e) {
             continue;
         }
         match a.node(e) {
-            Node::Symbol(x) if *x == s => return true,
+            Node::Symbol(x) => {
+                symbols.insert(*x);
+            }
             _ => stack.extend(a.children(e)),
         }
     }
-    false
+    symbols
 }
 
 /// A bound on the size of the terms of `e`: sums of absolute values, |sin|, |cos|, |tanh| ≤ 1.
