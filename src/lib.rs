@@ -34,7 +34,7 @@ pub use eom_core::numeric::{
 pub use eom_core::numeric::{
     Campbell, CampbellBranch, CampbellBuilder, ComplexModeSweep, CriticalSpeed, Eigensolver,
     MAX_WARM_START_RUN, ModeSet, ModeSweep, NearestModes, PARTIAL_TOLERANCE,
-    REAL_EIGENVALUE_TOLERANCE, REPEATED_EIGENVALUE_TOLERANCE, STABILITY_TOLERANCE,
+    REAL_EIGENVALUE_TOLERANCE, REFINEMENT_MAC, REPEATED_EIGENVALUE_TOLERANCE, STABILITY_TOLERANCE,
     StabilityThreshold, Sweep, Tracking, WHIRL_TOLERANCE, Whirl, campbell, mac, mac_matrix,
     sweep_complex_modes, sweep_modes,
 };

@@ -309,3 +309,199 @@ fn results_do_not_depend_on_the_number_of_threads() {
     let two = run(2);
     assert_eq!(one, two);
 }
+
+/// The `count` eigenvalues of the dense solve nearest `shift` (both members of a conjugate
+/// pair), by the shift-invert solver's order, in the upper half-plane: what a shift-invert
+/// mode set holds.
+fn nearest_upper(dense: &[Complex<f64>], shift: Complex<f64>, count: usize) -> Vec<Complex<f64>> {
+    let mut all = dense.to_vec();
+    all.sort_by(|a, b| {
+        (a - shift)
+            .norm()
+            .total_cmp(&(b - shift).norm())
+            .then(a.re.total_cmp(&b.re))
+            .then(b.im.total_cmp(&a.im))
+    });
+    all.truncate(count);
+    all.retain(|l| l.im >= -1e-10 * l.norm());
+    all
+}
+
+/// Every eigenvalue of `found` matches one of `expected` to `tolerance` relative, one to one.
+fn same_set(
+    found: &[Complex<f64>],
+    expected: &[Complex<f64>],
+    tolerance: f64,
+) -> Result<(), String> {
+    if found.len() != expected.len() {
+        return Err(format!(
+            "{} eigenvalues, expected {}",
+            found.len(),
+            expected.len()
+        ));
+    }
+    let mut free: Vec<Complex<f64>> = expected.to_vec();
+    for l in found {
+        let (k, d) = free
+            .iter()
+            .enumerate()
+            .map(|(k, r)| (k, (r - l).norm() / r.norm().max(1e-300)))
+            .fold(
+                (usize::MAX, f64::INFINITY),
+                |a, b| if b.1 < a.1 { b } else { a },
+            );
+        if d > tolerance {
+            return Err(format!("{l}: nearest expected {d:e} away"));
+        }
+        free.remove(k);
+    }
+    Ok(())
+}
+
+/// A banded rotor (25 stations, 100 coordinates), where the sweep follows the eigenpairs from
+/// value to value by Newton's method between Krylov–Schur solves: at every speed the mode set is
+/// the `count` eigenvalues nearest the shift of the dense solve, to 1e-10.
+fn long_rotor(spin: f64) -> Result<LinearModel, Error> {
+    Ok(chain_rotor(25, spin, &mut Rng(11)))
+}
+
+#[test]
+fn followed_sweep_is_the_nearest_set_of_the_dense_solve() {
+    let speeds: Vec<f64> = (0..40).map(|i| 1.5 * f64::from(i)).collect();
+    for (shift, count) in [
+        (Complex::new(0.0, 0.0), 20),
+        (Complex::new(0.0, 0.0), 7),
+        (Complex::new(-0.01, 9.0), 9),
+    ] {
+        let partial = sweep_complex_modes(
+            &speeds,
+            long_rotor,
+            Eigensolver::ShiftInvert { shift, count },
+        )
+        .unwrap();
+        for (&speed, p) in speeds.iter().zip(partial.points()).step_by(3) {
+            let dense = long_rotor(speed).unwrap().complex_modes().unwrap();
+            let expected = nearest_upper(dense.eigenvalues().as_slice(), shift, count);
+            let found = p.eigenvalues().as_slice();
+            if let Err(e) = same_set(found, &expected, 1e-10) {
+                panic!("σ = {shift}, {count} modes, Ω = {speed}: {e}");
+            }
+        }
+    }
+}
+
+/// A free-free chain (no springs to ground): four rigid-body eigenvalues at zero, defective,
+/// where Newton's method converges only linearly; the sweep still equals the Krylov–Schur
+/// solve of each speed.
+fn free_rotor(spin: f64) -> Result<LinearModel, Error> {
+    let stations = 20;
+    let n = 4 * stations;
+    let base = chain_rotor(stations, spin, &mut Rng(5));
+    // A free chain of springs between neighbouring stations in each of the four directions.
+    let mut k = DMatrix::zeros(n, n);
+    for d in 0..4 {
+        for s in 0..stations - 1 {
+            let (a, b) = (4 * s + d, 4 * (s + 1) + d);
+            let stiffness = if d < 2 { 1.0e3 } else { 20.0 } * (1.0 + 0.1 * (s as f64).sin());
+            k[(a, a)] += stiffness;
+            k[(b, b)] += stiffness;
+            k[(a, b)] -= stiffness;
+            k[(b, a)] -= stiffness;
+        }
+    }
+    // Stiffness-proportional damping leaves the rigid-body modes undamped.
+    let c = &k * 1e-4;
+    LinearModel::builder(base.mass().clone(), k)
+        .damping(c)
+        .gyroscopic(base.gyroscopic().clone())
+        .build()
+}
+
+#[test]
+fn followed_sweep_keeps_rigid_body_modes() {
+    let speeds: Vec<f64> = (0..24).map(|i| 2.5 * f64::from(i)).collect();
+    let shift = Complex::new(1.0, 0.0);
+    let count = 16;
+    let partial = sweep_complex_modes(
+        &speeds,
+        free_rotor,
+        Eigensolver::ShiftInvert { shift, count },
+    )
+    .unwrap();
+    for (&speed, p) in speeds.iter().zip(partial.points()).step_by(5) {
+        // The dense solve refuses the defective state matrix: the reference is the Krylov–Schur
+        // solve at that speed alone, from a cold start. The rigid-body eigenvalues are zero
+        // only to rounding (a defective eigenvalue is perturbed by about the square root of
+        // the rounding): the others are compared.
+        let cold = free_rotor(speed)
+            .unwrap()
+            .eigenvalues_near(shift, count)
+            .unwrap();
+        let flexible = |v: &[Complex<f64>]| -> Vec<Complex<f64>> {
+            v.iter()
+                .copied()
+                .filter(|l| l.norm() > 1e-3 && l.im >= -1e-10 * l.norm())
+                .collect()
+        };
+        let expected = flexible(cold.eigenvalues().as_slice());
+        let found = flexible(p.eigenvalues().as_slice());
+        if let Err(e) = same_set(&found, &expected, 1e-10) {
+            panic!("Ω = {speed}: {e}");
+        }
+    }
+}
+
+/// The critical speeds of a banded rotor's Campbell diagram, refined by Newton's method on the
+/// branch: at each, an eigenvalue of the dense solve there has `Im λ = Ω` to 1e-9.
+#[test]
+fn refined_critical_speeds_are_roots_of_the_dense_solve() {
+    let speeds: Vec<f64> = (0..32).map(|i| 2.0 * f64::from(i)).collect();
+    let diagram = campbell(&speeds, long_rotor)
+        .whirl_pair("q1", "q2")
+        .solver(Eigensolver::ShiftInvert {
+            shift: Complex::new(0.0, 0.0),
+            count: 20,
+        })
+        .run()
+        .unwrap();
+    assert!(!diagram.critical_speeds().is_empty());
+    for c in diagram.critical_speeds() {
+        let dense = long_rotor(c.speed).unwrap().complex_modes().unwrap();
+        let nearest = dense
+            .eigenvalues()
+            .iter()
+            .map(|l| (l.im - c.speed).abs() / c.speed)
+            .fold(f64::INFINITY, f64::min);
+        assert!(nearest <= 1e-9, "{c:?}: {nearest:e}");
+    }
+}
+
+#[test]
+fn named_errors_of_complex_sweeps_and_campbell() {
+    let solver = Eigensolver::ShiftInvert {
+        shift: Complex::new(0.0, 0.0),
+        count: 4,
+    };
+    assert_eq!(
+        sweep_complex_modes(&[], long_rotor, solver).err(),
+        Some(Error::EmptyParameterList)
+    );
+    // A model whose size changes between speeds, named at the speed where it changes, by the
+    // Campbell diagram with either solver.
+    let growing = |p: f64| Ok(chain_rotor(if p < 2.5 { 6 } else { 7 }, p, &mut Rng(1)));
+    for solver in [Eigensolver::Dense, solver] {
+        let err = campbell(&[1.0, 2.0, 3.0, 4.0], growing)
+            .solver(solver)
+            .run()
+            .err();
+        assert_eq!(
+            err,
+            Some(Error::ModelSizeChanged {
+                value: 3.0,
+                expected: 24,
+                found: 28
+            }),
+            "{solver:?}"
+        );
+    }
+}

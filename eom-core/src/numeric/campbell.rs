@@ -4,6 +4,7 @@
 use crate::Error;
 use crate::numeric::LinearModel;
 use crate::numeric::brent::brent;
+use crate::numeric::continuation::{QuadraticPencil, band, krylov_cost, newton_cost};
 use crate::numeric::sweep::{
     ComplexModeSweep, Eigensolver, ModeSet, REAL_EIGENVALUE_TOLERANCE, Sweep, complex_points,
     solve_point,
@@ -13,6 +14,11 @@ use nalgebra::Complex;
 use std::f64::consts::PI;
 
 type C64 = Complex<f64>;
+
+/// In the refinement of a critical speed or threshold, the pair reached by Newton's method from
+/// the branch's pair at the nearer grid speed is taken as the branch's when the MAC of their
+/// shapes is at least this; otherwise the trial speed is solved in full.
+pub const REFINEMENT_MAC: f64 = 0.9;
 
 /// A mode whirls (forward or backward) when the magnitude of its whirl index exceeds this;
 /// below it, it is planar.
@@ -289,8 +295,11 @@ where
 /// **Critical speeds**: for each harmonic k, where a branch's frequency meets the line kΩ,
 /// `Im λ(Ω) − kΩ = 0`. A sign change between neighbouring grid speeds at which the branch is
 /// oscillatory (`Im λ > REAL_EIGENVALUE_TOLERANCE |λ|`) brackets one; Brent's
-/// method refines it, solving the eigenproblem at each trial speed and taking the mode whose
-/// shape has the largest MAC with the branch's shape at the nearer grid speed. They are sorted
+/// method refines it. At each trial speed the branch's pair is the one Newton's method on
+/// `P(λ) u = 0` reaches from the branch's pair at the nearer grid speed, when its shape has a
+/// MAC of at least [`REFINEMENT_MAC`] with the branch's there (and `P(λ)` is banded or small);
+/// otherwise the eigenproblem is solved there by the diagram's solver and the mode whose shape
+/// has the largest MAC with the branch's shape at the nearer grid speed is taken. They are sorted
 /// by speed, then harmonic, then branch.
 ///
 /// **Stability threshold**: the first speed where a branch's `Re λ` crosses zero from below
@@ -481,8 +490,11 @@ where
         }
     }
 
-    /// The eigenvalue and shape of bracket `r`'s branch at `speed`: the mode at that speed
-    /// whose shape is closest (largest MAC) to the branch's shape at the nearer end.
+    /// The eigenvalue and shape of bracket `r`'s branch at `speed`: the pair that Newton's
+    /// method reaches from the branch's pair at the nearer end when its shape has a MAC of at
+    /// least [`REFINEMENT_MAC`] with the branch's there, otherwise (or for a model whose
+    /// `P(λ)` is neither banded nor small) the mode at that speed, solved by the diagram's
+    /// solver, whose shape is closest (largest MAC) to the branch's shape at the nearer end.
     fn at(&self, r: &Bracket, speed: f64) -> Result<(C64, Vec<C64>), Error> {
         let speeds = self.sweep.values();
         let end = if (speed - speeds[r.lo]).abs() <= (speeds[r.hi] - speed).abs() {
@@ -491,10 +503,26 @@ where
             r.hi
         };
         let m = self.sweep.tracking().branch(r.branch)[end].unwrap_or(0);
-        let (_, reference) = self.mode(end, m);
+        let (lambda, reference) = self.mode(end, m);
+        let model = (self.model)(speed)?;
+        // Newton's method from the branch's pair at the nearer grid speed, when P(λ) is cheap
+        // to factor and the pair it reaches is clearly the branch's.
+        let band = band(&model);
+        let alternative = match self.solver {
+            Eigensolver::Dense => f64::INFINITY,
+            Eigensolver::ShiftInvert { count, .. } => krylov_cost(model.dof(), count),
+        };
+        if newton_cost(model.dof(), band, 1) < alternative {
+            let pencil = QuadraticPencil::new(&model, band);
+            if let Some((l, u)) = pencil.newton(lambda, &reference) {
+                let upper = l.im >= -REAL_EIGENVALUE_TOLERANCE * l.norm();
+                if upper && mac(&reference, &u) >= REFINEMENT_MAC {
+                    return Ok((l, u));
+                }
+            }
+        }
         let start = self.sweep.points()[end].state_vectors();
         let start = (start.ncols() > 0).then_some(start);
-        let model = (self.model)(speed)?;
         let (set, _) = solve_point(&model, self.solver, start, self.min_natural_frequency)?;
         let shapes = set.shapes();
         let best = (0..set.len())

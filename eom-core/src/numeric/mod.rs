@@ -29,6 +29,7 @@
 mod brent;
 mod campbell;
 mod complex_modes;
+mod continuation;
 mod damping;
 mod display;
 mod frf;
@@ -44,7 +45,7 @@ mod tracking;
 mod with_matrix;
 
 pub use campbell::{
-    Campbell, CampbellBranch, CampbellBuilder, CriticalSpeed, STABILITY_TOLERANCE,
+    Campbell, CampbellBranch, CampbellBuilder, CriticalSpeed, REFINEMENT_MAC, STABILITY_TOLERANCE,
     StabilityThreshold, WHIRL_TOLERANCE, Whirl, campbell,
 };
 pub use complex_modes::{CLUSTER_TOLERANCE, CONDITION_LIMIT, ComplexModes};

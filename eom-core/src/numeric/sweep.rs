@@ -2,6 +2,7 @@
 //! values, solved in parallel and tracked by the modal assurance criterion. The conventions are
 //! documented on [`Sweep`].
 use crate::Error;
+use crate::numeric::continuation::{Chain, QuadraticPencil, band, guard, krylov_cost, newton_cost};
 use crate::numeric::linalg::shift_invert::normalize;
 use crate::numeric::nearest_modes::nearest_modes;
 use crate::numeric::tracking::Tracking;
@@ -14,10 +15,12 @@ type C64 = Complex<f64>;
 /// |λ|`; of a complex-conjugate pair only the member with `Im λ > 0` is kept.
 pub const REAL_EIGENVALUE_TOLERANCE: f64 = 1e-10;
 
-/// Consecutive parameter values are solved as runs of at most this many, in order inside a run
-/// (each warm-started from its predecessor) and runs in parallel; the runs depend only on the
-/// number of values, so the results do not depend on the number of threads.
-pub const MAX_WARM_START_RUN: usize = 32;
+/// Consecutive parameter values are solved as runs of about this many (`⌈len / 16⌉` runs of
+/// equal length, the last shorter), in order inside a run (each warm-started from its
+/// predecessor) and runs in parallel; the runs depend only on the number of values, so the
+/// results do not depend on the number of threads, and the number of cold starts grows with
+/// the number of values, so the cost per value does not fall or rise with it.
+pub const MAX_WARM_START_RUN: usize = 16;
 
 /// How the complex modes at each parameter value are computed.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -268,12 +271,10 @@ where
 {
     solve_values(values, |run| {
         let mut out = Vec::with_capacity(run.len());
-        let mut previous: Option<DMatrix<C64>> = None;
+        let mut state = RunState::default();
         for &v in run {
             let point = model(v).and_then(|m| {
-                let (set, vectors) =
-                    solve_point(&m, solver, previous.as_ref(), min_natural_frequency)?;
-                previous = Some(vectors);
+                let set = solve_in_run(&m, v, solver, &mut state, min_natural_frequency)?;
                 Ok((m.dof(), set))
             });
             let failed = point.is_err();
@@ -284,6 +285,84 @@ where
         }
         out
     })
+}
+
+/// What a run of a shift-invert sweep carries from one value to the next.
+#[derive(Default)]
+struct RunState {
+    /// The pairs followed by Newton's method (banded or small models).
+    chain: Option<Chain>,
+    /// The previous eigenvectors, the Krylov warm start (other models).
+    previous: Option<DMatrix<C64>>,
+}
+
+/// The mode set of one value of a run. With the shift-invert solver on a model where following
+/// the eigenpairs by Newton's method costs fewer operations than a Krylov–Schur solve (a banded
+/// or small `P(λ)`, see [`newton_cost`] and [`krylov_cost`]), the `count` nearest eigenvalues
+/// are followed from the previous value while the chain can vouch for them (see [`Chain`]),
+/// and solved by Krylov–Schur (for `count` plus a guard) where it cannot; otherwise each value
+/// is solved by Krylov–Schur, warm-started from the previous one.
+fn solve_in_run(
+    model: &LinearModel,
+    value: f64,
+    solver: Eigensolver,
+    state: &mut RunState,
+    min_natural_frequency: f64,
+) -> Result<ModeSet, Error> {
+    let size = 2 * model.dof();
+    let Eigensolver::ShiftInvert { shift, count } = solver else {
+        return Ok(solve_point(model, solver, None, min_natural_frequency)?.0);
+    };
+    let count = count.min(size);
+    let total = (count + guard(count)).min(size);
+    let followed = if shift.im == 0.0 {
+        total.div_ceil(2)
+    } else {
+        total
+    };
+    let band = band(model);
+    if newton_cost(model.dof(), band, followed) >= krylov_cost(model.dof(), count) {
+        let (set, vectors) = solve_point(
+            model,
+            solver,
+            state.previous.as_ref(),
+            min_natural_frequency,
+        )?;
+        state.previous = Some(vectors);
+        return Ok(set);
+    }
+    let pencil = QuadraticPencil::new(model, band);
+    if let Some(chain) = state.chain.as_mut() {
+        if let Some((values, vectors)) = chain.advance(&pencil, value) {
+            let pairs = values
+                .iter()
+                .enumerate()
+                .map(|(j, l)| (*l, vectors.column(j).iter().copied().collect::<Vec<_>>()));
+            return Ok(ModeSet::from_pairs(pairs, size, min_natural_frequency));
+        }
+    }
+    let start = state
+        .chain
+        .as_ref()
+        .map(Chain::state_vectors)
+        .filter(|v| v.nrows() == size);
+    let near = nearest_modes(model, shift, total, start.as_ref())?;
+    let x = near.right_eigenvectors();
+    state.chain = Some(Chain::seed(
+        shift,
+        count,
+        value,
+        near.eigenvalues().as_slice(),
+        x,
+        total == size,
+    ));
+    let pairs = near
+        .eigenvalues()
+        .iter()
+        .take(count)
+        .enumerate()
+        .map(|(j, l)| (*l, x.column(j).iter().copied().collect::<Vec<_>>()));
+    Ok(ModeSet::from_pairs(pairs, size, min_natural_frequency))
 }
 
 /// The mode set of one model, and the raw eigenvectors to warm-start the next value with.
@@ -332,10 +411,11 @@ fn at(value: f64, error: Error) -> Error {
     }
 }
 
-/// The length of the warm-start runs for `len` values: about 16 runs, at most
-/// [`MAX_WARM_START_RUN`] values each.
+/// The length of the warm-start runs for `len` values: `⌈len / MAX_WARM_START_RUN⌉` runs of
+/// equal length (the last shorter), at most [`MAX_WARM_START_RUN`] values each.
 fn run_length(len: usize) -> usize {
-    len.div_ceil(16).clamp(1, MAX_WARM_START_RUN)
+    let runs = len.div_ceil(MAX_WARM_START_RUN).max(1);
+    len.div_ceil(runs).max(1)
 }
 
 /// What a run returns: for each value in order, the model's size and its result, up to and

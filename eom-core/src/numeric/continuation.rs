@@ -1,0 +1,609 @@
+//! Eigenpairs followed from one parameter value to the next by Newton's method on the quadratic
+//! eigenproblem, so that a sweep solves the shift-invert Krylov problem only now and then.
+//!
+//! For `P(λ) = λ² M + λ C̃ + K̃` (`C̃ = C + G`, `K̃ = K + H`) and a pair `(λ₀, u₀)` of a
+//! neighbouring parameter value, Newton's method on `P(λ) u = 0`, `u₀ᴴ u = 1` (nonlinear inverse
+//! iteration) is
+//!
+//! ```text
+//! z = P(λ_k)⁻¹ P'(λ_k) u_k,   λ_{k+1} = λ_k − 1 / (u₀ᴴ z),   u_{k+1} = z / (u₀ᴴ z),
+//! ```
+//!
+//! with `P'(λ) = 2λ M + C̃`: one complex factorization of `P(λ_k)` per step (banded when the
+//! model's matrices are), converging quadratically. A [`Chain`] follows the `count + guard`
+//! eigenvalues nearest the shift σ that a Krylov–Schur solve found at its first value, and
+//! keeps the `count` nearest at each value, as long as it can vouch for them:
+//! - every pair converges within [`MAX_NEWTON_STEPS`]: backward error at most
+//!   [`CONVERGED_BACKWARD_ERROR`], or step at most [`NEWTON_TOLERANCE`] `|λ|` with backward
+//!   error at most [`ACCEPTED_BACKWARD_ERROR`];
+//! - every pair keeps its identity (MAC with its shape at the previous value at least
+//!   [`IDENTITY_MAC`]) and no two converge to the same pair;
+//! - no eigenvalue it does not follow can have come nearer σ than the `count`-th it keeps: at
+//!   the Krylov solve every other eigenvalue lay at least `R` from σ (the farthest followed
+//!   one); the chain adds up `D`, the largest move of a followed eigenvalue at each step, and
+//!   requires `r_count + DRIFT_SAFETY · D < R` (an eigenvalue it does not follow is assumed to
+//!   move at most `DRIFT_SAFETY` times as fast as the fastest it follows).
+//!
+//! When one of these fails the value is solved by Krylov–Schur again and a new chain starts
+//! there. The Krylov solve stays the reference; the tests compare both with the dense solve.
+
+use crate::numeric::LinearModel;
+use crate::numeric::linalg::Lu;
+use crate::numeric::linalg::banded_lu::{BandedLu, bandwidths};
+use crate::numeric::linalg::shift_invert::normalize;
+use crate::numeric::sweep::REAL_EIGENVALUE_TOLERANCE;
+use crate::numeric::tracking::mac;
+use nalgebra::{Complex, DMatrix};
+
+type C64 = Complex<f64>;
+
+/// An eigenvalue and its vector.
+type Pair = (C64, Vec<C64>);
+
+/// Newton's method has converged when its step is at most this times `|λ|` (and the pair's
+/// backward error at most [`ACCEPTED_BACKWARD_ERROR`]).
+pub(crate) const NEWTON_TOLERANCE: f64 = 1e-11;
+
+/// Newton's method has converged, whatever its last step, when the backward error of its pair
+/// is at most this (a few units of rounding).
+pub(crate) const CONVERGED_BACKWARD_ERROR: f64 = 1e-15;
+
+/// Newton's method gives up after this many steps.
+pub(crate) const MAX_NEWTON_STEPS: usize = 8;
+
+/// A converged pair is accepted when its backward error
+/// `‖P(λ) u‖ / ((|λ|² ‖M‖ + |λ| ‖C̃‖ + ‖K̃‖) ‖u‖)` is at most this.
+pub(crate) const ACCEPTED_BACKWARD_ERROR: f64 = 1e-12;
+
+/// A followed pair keeps its identity when the MAC of its shapes at neighbouring values is at
+/// least this.
+pub(crate) const IDENTITY_MAC: f64 = 0.4;
+
+/// An eigenvalue the chain does not follow is assumed to move at most this many times as far
+/// as the farthest-moving one it follows.
+pub(crate) const DRIFT_SAFETY: f64 = 2.0;
+
+/// Below this size `P(λ)` is factored dense (banded storage gains nothing).
+const SMALL_DENSE: usize = 24;
+
+/// Banded factorization when the band is at most this fraction of n (as the shift-invert
+/// operator decides).
+const BANDED_FRACTION: usize = 4;
+
+/// The factors of `P(λ)`.
+enum Factor {
+    Banded(BandedLu<C64>),
+    Dense(Lu<C64>),
+}
+
+/// The band of a model's `P(λ)`: `(kl, ku)`, and whether it is factored banded.
+pub(crate) fn band(model: &LinearModel) -> (usize, usize, bool) {
+    let n = model.dof();
+    let (kl, ku) = bandwidths(
+        n,
+        [
+            model.mass(),
+            model.damping(),
+            model.gyroscopic(),
+            model.stiffness(),
+            model.circulatory(),
+        ],
+    );
+    (kl, ku, BANDED_FRACTION * (2 * kl + ku + 1) <= n)
+}
+
+/// The estimated floating-point operations of following `pairs` pairs by Newton's method
+/// (three steps of one complex factorization of `P(λ)` and three products each) on a model of
+/// n coordinates with band `(kl, ku)`; infinite when `P(λ)` is neither banded nor small.
+pub(crate) fn newton_cost(n: usize, (kl, ku, banded): (usize, usize, bool), pairs: usize) -> f64 {
+    let (kl, ku) = if banded {
+        (kl, ku)
+    } else if n <= SMALL_DENSE {
+        (n, n)
+    } else {
+        return f64::INFINITY;
+    };
+    let (n, kl, ku) = (n as f64, kl as f64, ku as f64);
+    3.0 * pairs as f64 * (8.0 * n * kl * (kl + ku) + 24.0 * n * (kl + ku + 1.0))
+}
+
+/// The estimated floating-point operations of one shift-invert Krylov–Schur solve for `count`
+/// eigenvalues of a model of n coordinates: the Arnoldi orthogonalization of a basis of
+/// dimension `d = max(64, 2 count)` (at most 2n) and two Schur decompositions of order d.
+pub(crate) fn krylov_cost(n: usize, count: usize) -> f64 {
+    let size = (2 * n) as f64;
+    let d = ((2 * count).max(64) as f64).min(size);
+    4.0 * size * d * d + 20.0 * d * d * d
+}
+
+/// The quadratic pencil of one model in band storage: column j holds `(M, C̃, K̃)` at rows
+/// `j − ku ..= j + kl`.
+pub(crate) struct QuadraticPencil {
+    n: usize,
+    kl: usize,
+    ku: usize,
+    banded: bool,
+    entries: Vec<[f64; 3]>,
+    /// Frobenius norms of M, C̃, K̃.
+    norms: [f64; 3],
+}
+
+impl QuadraticPencil {
+    /// The pencil of `model`, whose band is `band` (from [`band`]).
+    pub(crate) fn new(model: &LinearModel, (kl, ku, banded): (usize, usize, bool)) -> Self {
+        let n = model.dof();
+        let (kl, ku) = if banded {
+            (kl, ku)
+        } else {
+            (n.saturating_sub(1), n.saturating_sub(1))
+        };
+        let width = kl + ku + 1;
+        let (m, c, g, k, h) = (
+            model.mass(),
+            model.damping(),
+            model.gyroscopic(),
+            model.stiffness(),
+            model.circulatory(),
+        );
+        let mut entries = vec![[0.0; 3]; width * n];
+        let mut squares = [0.0_f64; 3];
+        for j in 0..n {
+            for i in j.saturating_sub(ku)..=(j + kl).min(n - 1) {
+                let e = [m[(i, j)], c[(i, j)] + g[(i, j)], k[(i, j)] + h[(i, j)]];
+                for (s, v) in squares.iter_mut().zip(e) {
+                    *s += v * v;
+                }
+                entries[j * width + i + ku - j] = e;
+            }
+        }
+        QuadraticPencil {
+            n,
+            kl,
+            ku,
+            banded,
+            entries,
+            norms: squares.map(f64::sqrt),
+        }
+    }
+
+    /// `(M, C̃, K̃)` at (i, j), inside the band.
+    fn at(&self, i: usize, j: usize) -> [f64; 3] {
+        self.entries[j * (self.kl + self.ku + 1) + i + self.ku - j]
+    }
+
+    /// The rows of column j inside the band.
+    fn rows(&self, j: usize) -> std::ops::RangeInclusive<usize> {
+        j.saturating_sub(self.ku)..=(j + self.kl).min(self.n - 1)
+    }
+
+    /// `α₂ M u + α₁ C̃ u + α₀ K̃ u`.
+    fn combine(&self, [a2, a1, a0]: [C64; 3], u: &[C64]) -> Vec<C64> {
+        let mut y = vec![C64::new(0.0, 0.0); self.n];
+        let width = self.kl + self.ku + 1;
+        for (j, &uj) in u.iter().enumerate() {
+            if uj == C64::new(0.0, 0.0) {
+                continue;
+            }
+            let (s2, s1, s0) = (a2 * uj, a1 * uj, a0 * uj);
+            let column = &self.entries[j * width..(j + 1) * width];
+            for i in self.rows(j) {
+                let [m, c, k] = column[i + self.ku - j];
+                y[i] += s2 * m + s1 * c + s0 * k;
+            }
+        }
+        y
+    }
+
+    fn factor(&self, lambda: C64) -> Option<Factor> {
+        let l2 = lambda * lambda;
+        let entry = |i: usize, j: usize| {
+            let [m, c, k] = self.at(i, j);
+            l2 * m + lambda * c + C64::new(k, 0.0)
+        };
+        let (factor, relative) = if self.banded {
+            let (lu, relative) = BandedLu::factor(self.n, self.kl, self.ku, entry);
+            (Factor::Banded(lu), relative)
+        } else {
+            let lu = Lu::factor(&DMatrix::from_fn(self.n, self.n, entry));
+            let relative = lu.pivot_ratio();
+            (Factor::Dense(lu), relative)
+        };
+        // At an eigenvalue to rounding the step is already converged; the solve is not finite,
+        // which the caller reports as a failure (the Krylov solve takes over).
+        (relative.is_finite() && relative > 0.0).then_some(factor)
+    }
+
+    /// The backward error of `(λ, u)` in `P(λ) u = 0` (see [`ACCEPTED_BACKWARD_ERROR`]).
+    pub(crate) fn backward_error(&self, lambda: C64, u: &[C64]) -> f64 {
+        let one = C64::new(1.0, 0.0);
+        let r = self.combine([lambda * lambda, lambda, one], u);
+        let norm = |v: &[C64]| v.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+        let l = lambda.norm();
+        let scale = (l * l * self.norms[0] + l * self.norms[1] + self.norms[2]) * norm(u);
+        if scale > 0.0 { norm(&r) / scale } else { 0.0 }
+    }
+
+    /// Newton's method from `(λ₀, u₀)` (see the module documentation): the converged pair
+    /// `(λ, u)`, or `None` when it does not converge to an accepted pair.
+    pub(crate) fn newton(&self, lambda0: C64, u0: &[C64]) -> Option<(C64, Vec<C64>)> {
+        let w: Vec<C64> = u0.to_vec();
+        let dot =
+            |a: &[C64], b: &[C64]| -> C64 { a.iter().zip(b).map(|(x, y)| x.conj() * y).sum() };
+        let scale = dot(&w, u0);
+        if scale.norm() == 0.0 {
+            return None;
+        }
+        let mut u: Vec<C64> = u0.iter().map(|z| z / scale).collect();
+        let mut lambda = lambda0;
+        for _ in 0..MAX_NEWTON_STEPS {
+            let factor = self.factor(lambda)?;
+            let mut z = self.derivative(lambda, &u);
+            match &factor {
+                Factor::Banded(lu) => lu.solve_in_place(&mut z),
+                Factor::Dense(lu) => {
+                    let x = lu.solve_vector(&nalgebra::DVector::from_vec(z));
+                    z = x.as_slice().to_vec();
+                }
+            }
+            let d = dot(&w, &z);
+            let step = C64::new(1.0, 0.0) / d;
+            if !(step.re.is_finite() && step.im.is_finite()) {
+                return None;
+            }
+            lambda -= step;
+            u = z.iter().map(|x| x * step).collect();
+            if u.iter().any(|x| !(x.re.is_finite() && x.im.is_finite())) {
+                return None;
+            }
+            let eta = self.backward_error(lambda, &u);
+            if eta <= CONVERGED_BACKWARD_ERROR
+                || (step.norm() <= NEWTON_TOLERANCE * lambda.norm()
+                    && eta <= ACCEPTED_BACKWARD_ERROR)
+            {
+                return Some((lambda, u));
+            }
+        }
+        None
+    }
+
+    /// `P'(λ) u = 2λ M u + C̃ u`.
+    fn derivative(&self, lambda: C64, u: &[C64]) -> Vec<C64> {
+        self.combine([2.0 * lambda, C64::new(1.0, 0.0), C64::new(0.0, 0.0)], u)
+    }
+}
+
+/// How many eigenvalues a chain follows beyond the `count` it keeps: half as many more, at
+/// least 8, and even (conjugate pairs).
+pub(crate) fn guard(count: usize) -> usize {
+    let g = (count / 2).max(8);
+    g + g % 2
+}
+
+/// One followed eigenpair: λ at the last two values and the shape u at the last.
+#[derive(Debug, Clone)]
+struct Followed {
+    lambda: C64,
+    before: Option<C64>,
+    u: Vec<C64>,
+}
+
+/// The eigenpairs followed from a Krylov–Schur solve (see the module documentation).
+#[derive(Debug, Clone)]
+pub(crate) struct Chain {
+    shift: C64,
+    count: usize,
+    /// A real shift: the pencil is real, so only one of each conjugate pair is followed.
+    real: bool,
+    followed: Vec<Followed>,
+    value: f64,
+    before: Option<f64>,
+    /// No eigenvalue the chain does not follow lay nearer σ than this at the Krylov solve.
+    radius: f64,
+    /// The sum over the steps of the largest move of a followed eigenvalue.
+    drift: f64,
+}
+
+/// The ordering of the shift-invert solver: ascending `|λ − σ|`, then ascending `Re λ`, then
+/// descending `Im λ`.
+fn nearest_first(shift: C64) -> impl Fn(&Pair, &Pair) -> std::cmp::Ordering {
+    move |(a, _), (b, _)| {
+        (a - shift)
+            .norm()
+            .total_cmp(&(b - shift).norm())
+            .then(a.re.total_cmp(&b.re))
+            .then(b.im.total_cmp(&a.im))
+    }
+}
+
+fn is_real(l: C64) -> bool {
+    l.im.abs() <= REAL_EIGENVALUE_TOLERANCE * l.norm()
+}
+
+impl Chain {
+    /// Starts a chain at `value` from the `values` nearest σ (nearest first) and their state
+    /// vectors `[u; λu]` (columns) found by Krylov–Schur; `complete` when they are all the
+    /// eigenvalues (then none can enter).
+    pub(crate) fn seed(
+        shift: C64,
+        count: usize,
+        value: f64,
+        values: &[C64],
+        vectors: &DMatrix<C64>,
+        complete: bool,
+    ) -> Self {
+        let n = vectors.nrows() / 2;
+        let real = shift.im == 0.0;
+        let mut followed: Vec<Followed> = Vec::new();
+        for (j, &l) in values.iter().enumerate() {
+            let u: Vec<C64> = vectors.column(j).rows(0, n).iter().copied().collect();
+            if !real || is_real(l) || l.im > 0.0 {
+                followed.push(Followed {
+                    lambda: l,
+                    before: None,
+                    u,
+                });
+            } else if !values
+                .iter()
+                .any(|p| p.im > 0.0 && (p - l.conj()).norm() <= 1e-8 * l.norm())
+            {
+                // The lower member of a pair whose upper member fell outside the set.
+                followed.push(Followed {
+                    lambda: l.conj(),
+                    before: None,
+                    u: u.iter().map(|z| z.conj()).collect(),
+                });
+            }
+        }
+        let radius = if complete {
+            f64::INFINITY
+        } else {
+            values
+                .iter()
+                .fold(0.0_f64, |m, l| m.max((l - shift).norm()))
+        };
+        Chain {
+            shift,
+            count,
+            real,
+            followed,
+            value,
+            before: None,
+            radius,
+            drift: 0.0,
+        }
+    }
+
+    /// The state vectors `[u; λu]` of the followed pairs, a warm start for Krylov–Schur.
+    pub(crate) fn state_vectors(&self) -> DMatrix<C64> {
+        let n = self.followed.first().map_or(0, |f| f.u.len());
+        DMatrix::from_fn(2 * n, self.followed.len(), |i, j| {
+            let f = &self.followed[j];
+            if i < n { f.u[i] } else { f.lambda * f.u[i - n] }
+        })
+    }
+
+    /// The `count` eigenvalues nearest σ at `value` (nearest first) and their state vectors
+    /// (unit norm, largest component real positive), followed from the previous value; `None`
+    /// when the chain cannot vouch for them (then it is left as it was).
+    pub(crate) fn advance(
+        &mut self,
+        pencil: &QuadraticPencil,
+        value: f64,
+    ) -> Option<(Vec<C64>, DMatrix<C64>)> {
+        if self.followed.iter().any(|f| f.u.len() != pencil.n) {
+            return None;
+        }
+        let mut next = Vec::with_capacity(self.followed.len());
+        let mut largest_move = 0.0_f64;
+        for f in &self.followed {
+            let guess = match (f.before, self.before) {
+                (Some(b), Some(vb)) if (self.value - vb).abs() > 0.0 => {
+                    f.lambda + (f.lambda - b) * ((value - self.value) / (self.value - vb))
+                }
+                _ => f.lambda,
+            };
+            // A pair that is still one to the accepted backward error (a rigid-body mode, whose
+            // zero eigenvalue is defective and where Newton's method converges only linearly)
+            // is kept as it is.
+            let kept = (pencil.backward_error(f.lambda, &f.u) <= ACCEPTED_BACKWARD_ERROR)
+                .then(|| (f.lambda, f.u.clone()));
+            let (l, mut u) = kept.or_else(|| pencil.newton(guess, &f.u))?;
+            if mac(&u, &f.u) < IDENTITY_MAC {
+                return None;
+            }
+            if self.real && (is_real(f.lambda) != is_real(l) || (!is_real(l) && l.im < 0.0)) {
+                return None;
+            }
+            let norm = u.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+            u.iter_mut().for_each(|z| *z /= norm);
+            largest_move = largest_move.max((l - f.lambda).norm());
+            next.push(Followed {
+                lambda: l,
+                before: Some(f.lambda),
+                u,
+            });
+        }
+        // Two followed pairs that converged to the same one.
+        for (i, a) in next.iter().enumerate() {
+            for b in &next[i + 1..] {
+                let close =
+                    (a.lambda - b.lambda).norm() <= 1e-6 * a.lambda.norm().max(b.lambda.norm());
+                if close && mac(&a.u, &b.u) >= 0.5 {
+                    return None;
+                }
+            }
+        }
+        let n = next.first().map_or(0, |f| f.u.len());
+        let mut all: Vec<(C64, Vec<C64>)> = Vec::with_capacity(2 * next.len());
+        for f in &next {
+            let x: Vec<C64> =
+                f.u.iter()
+                    .copied()
+                    .chain(f.u.iter().map(|z| f.lambda * z))
+                    .collect();
+            if self.real && !is_real(f.lambda) {
+                all.push((f.lambda.conj(), x.iter().map(|z| z.conj()).collect()));
+            }
+            all.push((f.lambda, x));
+        }
+        if all.len() < self.count {
+            return None;
+        }
+        all.sort_by(nearest_first(self.shift));
+        all.truncate(self.count);
+        let drift = self.drift + largest_move;
+        let reach = all.last().map_or(0.0, |(l, _)| (l - self.shift).norm());
+        if reach + DRIFT_SAFETY * drift >= self.radius {
+            return None;
+        }
+        self.followed = next;
+        self.before = Some(self.value);
+        self.value = value;
+        self.drift = drift;
+        let values = all.iter().map(|(l, _)| *l).collect();
+        let vectors = DMatrix::from_fn(2 * n, all.len(), |i, j| all[j].1[i]);
+        let mut vectors = vectors;
+        for mut column in vectors.column_iter_mut() {
+            let mut x: Vec<C64> = column.iter().copied().collect();
+            normalize(&mut x);
+            column.iter_mut().zip(x).for_each(|(c, v)| *c = v);
+        }
+        Some((values, vectors))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::numeric::nearest_modes::nearest_modes;
+
+    /// A chain of `stations` discs (x, y) with springs between neighbours and to ground at
+    /// both ends, light damping and a gyroscopic coupling `Ω` between x and y: banded.
+    fn rotor(stations: usize, spin: f64) -> LinearModel {
+        let n = 2 * stations;
+        let mut m = DMatrix::zeros(n, n);
+        let mut k = DMatrix::zeros(n, n);
+        let mut g = DMatrix::zeros(n, n);
+        for s in 0..stations {
+            let mass = 1.0 + 0.3 * (s as f64).sin();
+            for d in 0..2 {
+                m[(2 * s + d, 2 * s + d)] = mass;
+            }
+            let coupling = 0.2 * spin * (1.0 + 0.1 * s as f64);
+            g[(2 * s, 2 * s + 1)] = coupling;
+            g[(2 * s + 1, 2 * s)] = -coupling;
+        }
+        for s in 0..=stations {
+            // Slightly different stiffness in x and y, so that nothing is exactly repeated.
+            for d in 0..2 {
+                let kk = 100.0 * (1.0 + 0.2 * (s as f64).cos() + 0.05 * d as f64);
+                let ends: Vec<usize> = [s.checked_sub(1), (s < stations).then_some(s)]
+                    .into_iter()
+                    .flatten()
+                    .map(|e| 2 * e + d)
+                    .collect();
+                for &a in &ends {
+                    k[(a, a)] += kk;
+                }
+                if let [a, b] = ends[..] {
+                    k[(a, b)] -= kk;
+                    k[(b, a)] -= kk;
+                }
+            }
+        }
+        let c = &k * 1e-3;
+        LinearModel::builder(m, k)
+            .damping(c)
+            .gyroscopic(g)
+            .build()
+            .unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    fn dense_nearest(model: &LinearModel, shift: C64, count: usize) -> Vec<C64> {
+        let modes = model.complex_modes().unwrap_or_else(|e| panic!("{e}"));
+        let mut all: Vec<Pair> = modes
+            .eigenvalues()
+            .iter()
+            .map(|l| (*l, Vec::new()))
+            .collect();
+        all.sort_by(nearest_first(shift));
+        all.into_iter().take(count).map(|p| p.0).collect()
+    }
+
+    #[test]
+    fn newton_converges_to_the_dense_eigenpair() {
+        let model = rotor(40, 3.0);
+        let band = band(&model);
+        assert!(band.2, "{band:?}");
+        let pencil = QuadraticPencil::new(&model, band);
+        let modes = model.complex_modes().unwrap_or_else(|e| panic!("{e}"));
+        let n = model.dof();
+        let x = modes.right_eigenvectors();
+        for j in (0..2 * n).step_by(7) {
+            let exact = modes.eigenvalues()[j];
+            let u: Vec<C64> = x.column(j).rows(0, n).iter().copied().collect();
+            // A perturbed start: λ off by 1 % and a disturbed shape.
+            let start: Vec<C64> = u
+                .iter()
+                .enumerate()
+                .map(|(i, z)| z + C64::new(1e-3 * (i as f64).sin(), 0.0))
+                .collect();
+            let (l, v) = pencil
+                .newton(exact * 1.01, &start)
+                .unwrap_or_else(|| panic!("no convergence from {exact}"));
+            assert!((l - exact).norm() <= 1e-11 * exact.norm(), "{l} vs {exact}");
+            assert!(mac(&u, &v) > 1.0 - 1e-10);
+        }
+    }
+
+    /// Whatever a chain vouches for is the nearest set of the dense solve; a jump too large
+    /// for it to vouch for is refused.
+    #[test]
+    fn a_chain_returns_the_nearest_set_or_nothing() {
+        let shift = C64::new(0.0, 0.0);
+        let count = 10;
+        let total = count + guard(count);
+        let (mut vouched, mut refused) = (0, 0);
+        for jump in [0.05, 0.2, 1.0, 4.0, 15.0, 40.0] {
+            let model = rotor(30, 1.0);
+            let seed = nearest_modes(&model, shift, total, None).unwrap_or_else(|e| panic!("{e}"));
+            let mut chain = Chain::seed(
+                shift,
+                count,
+                1.0,
+                seed.eigenvalues().as_slice(),
+                seed.right_eigenvectors(),
+                false,
+            );
+            let next = rotor(30, 1.0 + jump);
+            let pencil = QuadraticPencil::new(&next, band(&next));
+            match chain.advance(&pencil, 1.0 + jump) {
+                Some((values, vectors)) => {
+                    vouched += 1;
+                    let expected = dense_nearest(&next, shift, count);
+                    assert_eq!(values.len(), count);
+                    for (l, e) in values.iter().zip(&expected) {
+                        assert!(
+                            (l - e).norm() <= 1e-10 * e.norm(),
+                            "jump {jump}: {l} vs {e}"
+                        );
+                    }
+                    for (j, l) in values.iter().enumerate() {
+                        let u: Vec<C64> = vectors
+                            .column(j)
+                            .rows(0, next.dof())
+                            .iter()
+                            .copied()
+                            .collect();
+                        assert!(pencil.backward_error(*l, &u) <= ACCEPTED_BACKWARD_ERROR);
+                    }
+                }
+                None => refused += 1,
+            }
+        }
+        assert!(
+            vouched >= 2 && refused >= 1,
+            "{vouched} vouched, {refused} refused"
+        );
+    }
+}
