@@ -59,10 +59,13 @@ fn dense(n: usize, entries: &[(usize, usize, f64)]) -> DMatrix<f64> {
     m
 }
 
-/// The symmetric and skew parts `((A + Aᵀ)/2, (A − Aᵀ)/2)`.
-fn split(a: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
-    let t = a.transpose();
-    ((a + &t) * 0.5, (a - &t) * 0.5)
+/// The symmetric and skew parts `((A + Aᵀ)/2, (A − Aᵀ)/2)` of the n × n matrix with entries
+/// `a(i, j)`.
+fn split(n: usize, a: impl Fn(usize, usize) -> f64) -> (DMatrix<f64>, DMatrix<f64>) {
+    let full = DMatrix::from_fn(n, n, a);
+    let symmetric = DMatrix::from_fn(n, n, |i, j| 0.5 * (full[(i, j)] + full[(j, i)]));
+    let skew = DMatrix::from_fn(n, n, |i, j| 0.5 * (full[(i, j)] - full[(j, i)]));
+    (symmetric, skew)
 }
 
 struct Problem {
@@ -75,25 +78,27 @@ struct Problem {
 
 impl Problem {
     /// The model at Ω: exact at the exported speeds, K and C interpolated linearly between
-    /// them (clamped outside).
+    /// them (clamped outside); `K(Ω)` and `C(Ω) + Ω G` are split into their symmetric and skew
+    /// parts in one pass each, and the four matrices replaced at once.
     fn model(&self, omega: f64) -> Result<LinearModel, Error> {
         let s = &self.speeds;
         let j = s.partition_point(|v| *v <= omega).clamp(1, s.len() - 1) - 1;
         let t = ((omega - s[j]) / (s[j + 1] - s[j])).clamp(0.0, 1.0);
-        let mix = |m: &[DMatrix<f64>]| {
-            if t == 0.0 {
-                m[j].clone()
-            } else {
-                &m[j] * (1.0 - t) + &m[j + 1] * t
-            }
-        };
-        let (k, h) = split(&mix(&self.stiffness));
-        let (c, g) = split(&(mix(&self.damping) + &self.gyroscopic * omega));
-        self.base
-            .with_matrix(MatrixKind::Stiffness, k)?
-            .with_matrix(MatrixKind::Circulatory, h)?
-            .with_matrix(MatrixKind::Damping, c)?
-            .with_matrix(MatrixKind::Gyroscopic, g)
+        let n = self.gyroscopic.nrows();
+        let (k, h) = split(n, |r, c| {
+            (1.0 - t) * self.stiffness[j][(r, c)] + t * self.stiffness[j + 1][(r, c)]
+        });
+        let (c, g) = split(n, |r, c| {
+            (1.0 - t) * self.damping[j][(r, c)]
+                + t * self.damping[j + 1][(r, c)]
+                + omega * self.gyroscopic[(r, c)]
+        });
+        self.base.with_matrices([
+            (MatrixKind::Stiffness, k),
+            (MatrixKind::Circulatory, h),
+            (MatrixKind::Damping, c),
+            (MatrixKind::Gyroscopic, g),
+        ])
     }
 }
 

@@ -36,6 +36,39 @@ impl LinearModel {
         model.matrices[kind] = matrix;
         Ok(model)
     }
+
+    /// The same model with several matrices replaced at once, each validated as
+    /// [`LinearModel::with_matrix`] validates it (in the order given; a kind given twice keeps
+    /// the last). The same as chaining `with_matrix`, with one copy of the model instead of one
+    /// per matrix (what a sweep over speed-dependent bearing coefficients needs at every speed).
+    ///
+    /// Errors: those of [`LinearModel::with_matrix`], for the first matrix that fails.
+    pub fn with_matrices(
+        &self,
+        replacements: impl IntoIterator<Item = (MatrixKind, DMatrix<f64>)>,
+    ) -> Result<Self, Error> {
+        let n = self.dof();
+        let mut model: Option<LinearModel> = None;
+        for (kind, matrix) in replacements {
+            let expected = kind.shape(n, self.inputs().len());
+            if matrix.shape() != expected {
+                return Err(Error::DimensionMismatch {
+                    matrix: kind.name(),
+                    expected,
+                    found: matrix.shape(),
+                });
+            }
+            check_finite(kind.name(), &matrix)?;
+            if kind != MatrixKind::Input {
+                check_symmetry(kind.name(), &matrix, f64::from(kind.symmetry()))?;
+            }
+            if kind == MatrixKind::Mass {
+                check_positive_definite(kind.name(), &matrix, self.coordinates())?;
+            }
+            model.get_or_insert_with(|| self.clone()).matrices[kind] = matrix;
+        }
+        Ok(model.unwrap_or_else(|| self.clone()))
+    }
 }
 
 #[cfg(test)]
@@ -65,5 +98,41 @@ mod tests {
         assert!(matches!(err, Err(Error::DimensionMismatch { .. })));
         let err = model.with_matrix(MatrixKind::Mass, dmatrix![1.0, 0.0; 0.0, -1.0]);
         assert!(matches!(err, Err(Error::NotPositiveDefinite { .. })));
+    }
+
+    #[test]
+    fn several_matrices_at_once_are_the_chained_replacements() {
+        let model = LinearModel::new(DMatrix::identity(2, 2), DMatrix::identity(2, 2))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let g = dmatrix![0.0, 3.0; -3.0, 0.0];
+        let k = dmatrix![2.0, -1.0; -1.0, 2.0];
+        let chained = model
+            .with_matrix(MatrixKind::Gyroscopic, g.clone())
+            .and_then(|m| m.with_matrix(MatrixKind::Stiffness, k.clone()))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let at_once = model
+            .with_matrices([
+                (MatrixKind::Gyroscopic, g.clone()),
+                (MatrixKind::Stiffness, k),
+            ])
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(at_once, chained);
+        assert_eq!(model.with_matrices([]), Ok(model.clone()));
+        // The first invalid matrix is named.
+        let err = model.with_matrices([
+            (MatrixKind::Gyroscopic, g),
+            (MatrixKind::Damping, dmatrix![1.0, 2.0; 0.0, 1.0]),
+            (MatrixKind::Stiffness, DMatrix::identity(3, 3)),
+        ]);
+        assert!(
+            matches!(
+                err,
+                Err(Error::NotSymmetric {
+                    matrix: "damping",
+                    ..
+                })
+            ),
+            "{err:?}"
+        );
     }
 }
