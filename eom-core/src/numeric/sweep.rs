@@ -27,8 +27,13 @@ pub const MAX_WARM_START_RUN: usize = 16;
 pub enum Eigensolver {
     /// All 2n eigenvalues of the state matrix, dense ([`LinearModel::complex_modes`]).
     Dense,
-    /// The `count` eigenvalues nearest `shift` ([`LinearModel::eigenvalues_near`]), each value
-    /// warm-started from the eigenvectors of its predecessor in the run.
+    /// The `count` eigenvalues nearest `shift` ([`LinearModel::eigenvalues_near`]). In a sweep,
+    /// where `P(λ) = λ²M + λ(C + G) + K + H` is banded or small, they are followed from the
+    /// predecessor in the run by Newton's method on `P(λ) u = 0` while the sweep can vouch that
+    /// they are still the `count` nearest (every pair converged to a backward error of at most
+    /// 10⁻¹², kept its shape, and no eigenvalue outside a guard of followed ones can have come
+    /// nearer), and solved by Krylov–Schur where it cannot; otherwise each value is solved by
+    /// Krylov–Schur warm-started from the eigenvectors of its predecessor.
     ShiftInvert {
         /// The shift σ (a real one keeps the arithmetic real and finds conjugate pairs
         /// together, so `count` should be twice the number of modes wanted).
