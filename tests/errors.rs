@@ -110,7 +110,7 @@ fn a_kinetic_energy_beyond_quadratic_in_the_velocities_is_an_error() {
         // Like every derivation error at run time, the sentence ends with the text it is about.
         Err(Error::Derivation { message }) => assert_eq!(
             message,
-            "the kinetic energy must be at most quadratic in the velocities (T = ½ q̇ᵀ M(q) q̇ + terms linear in q̇ + terms free of q̇), but its mass matrix M = ∂²T/∂q̇∂q̇ depends on `dot(x)` (at `m / 2.0 * dot (x) . powi (2) + a * dot (x) . powi (4)`)"
+            "the kinetic energy must be at most quadratic in the velocities (T = ½ q̇ᵀ M(q) q̇ + terms linear in q̇ + terms free of q̇), but its mass matrix M = ∂²T/∂q̇∂q̇ depends on `dot(x)` (at `m / 2.0 * dot (x) . powi (2) + a * dot (x) . powi (4)`, line 1, column 27)"
         ),
         other => panic!("expected an error naming `dot(x)`, got {other:?}"),
     }

@@ -228,6 +228,29 @@ pub trait Lagrangian {
     /// ```
     fn energy(&self, q: &[f64], dq: &[f64]) -> Result<f64, Error>;
 
+    /// Jacobi's integral (the energy function) `h = Σ q̇ᵢ ∂T/∂q̇ᵢ − T + V` at `(q, q̇)` with the
+    /// inputs at zero. Splitting `T = T₂ + T₁ + T₀` into the parts quadratic, linear and free of
+    /// q̇, `h = T₂ − T₀ + V`: it equals [`Lagrangian::energy`] when T is quadratic in q̇, and it
+    /// is what stays constant along a motion when T and V do not depend on time explicitly,
+    /// there is no dissipation and no generalized force (the inputs at zero, no
+    /// `generalized_force` free of them) — gyroscopic terms and rotating frames included,
+    /// where `T + V` changes. [`simulate`](crate::bridge::simulate) monitors it.
+    ///
+    /// # Errors
+    /// Wrong sizes or non-finite values of `q`, `dq` or the parameters (named).
+    ///
+    /// ```
+    /// # include!("doc_model.rs");
+    /// # fn main() -> Result<(), eom_core::Error> {
+    /// use eom_core::bridge::Lagrangian;
+    /// // T = m ẋ²/2 is quadratic: h = T + V.
+    /// let model = SpringMass { m: 2.0, c: 0.4, k: 8.0 };
+    /// assert_eq!(model.jacobi_integral(&[0.5], &[1.0])?, model.energy(&[0.5], &[1.0])?);
+    /// # Ok(())
+    /// # }
+    /// ```
+    fn jacobi_integral(&self, q: &[f64], dq: &[f64]) -> Result<f64, Error>;
+
     /// The derived equations and matrices as canonical text.
     ///
     /// ```

@@ -53,16 +53,20 @@ impl RuntimeModel {
     /// struct whose fields are `parameters`.
     ///
     /// # Errors
-    /// [`Error::Derivation`] with every problem of the text, each quoting its tokens, as the
-    /// macro reports them at compile time (unknown keys and names, unsupported syntax, a
-    /// kinetic energy beyond quadratic in the velocities, …).
+    /// [`Error::Derivation`] with every problem of the text, each quoting its tokens (at most 80
+    /// characters of them) and giving their line and column in `attribute`,
+    /// as the macro reports them at compile time (unknown keys and names, unsupported syntax, a
+    /// kinetic energy beyond quadratic in the velocities, a dissipation function without
+    /// velocities, …); a parameter name given twice in `parameters`.
     ///
     /// ```
     /// use eom_core::{Error, bridge::RuntimeModel};
     /// let err = RuntimeModel::new("coordinates(x), kinetic = m / 2.0 * dot(y).powi(2)", &["m"]);
-    /// assert!(matches!(err, Err(Error::Derivation { message }) if message.contains("`y`")));
+    /// assert!(matches!(err, Err(Error::Derivation { message })
+    ///     if message.contains("`y`") && message.contains("line 1, column 41")));
     /// ```
     pub fn new(attribute: &str, parameters: &[&str]) -> Result<RuntimeModel, Error> {
+        check_parameter_names(parameters)?;
         let parameters: Vec<String> = parameters.iter().map(|p| (*p).to_string()).collect();
         // The common case, read directly and derived on this thread (its nesting is bounded);
         // anything else — and every error — takes the general path.
@@ -261,6 +265,34 @@ impl NonlinearRuntime {
         Ok(self.program.energy.eval_vec(&symbols)[0])
     }
 
+    /// Jacobi's integral `h = Σ q̇ᵢ ∂T/∂q̇ᵢ − T + V = T₂ − T₀ + V` with the inputs at zero, as
+    /// [`Lagrangian::jacobi_integral`](crate::bridge::Lagrangian::jacobi_integral) computes it
+    /// (the same tape): conserved without explicit time, dissipation or generalized forces.
+    ///
+    /// # Errors
+    /// Wrong sizes or non-finite values of `q`, `dq` (named).
+    ///
+    /// ```
+    /// use eom_core::bridge::RuntimeModel;
+    /// // A mass in a frame turning at w: T₀ = m w² x² / 2 is not part of h.
+    /// let model = RuntimeModel::new(
+    ///     "coordinates(x), kinetic = m / 2.0 * (dot(x).powi(2) + w.powi(2) * x.powi(2)), \
+    ///      potential = k / 2.0 * x.powi(2)",
+    ///     &["m", "w", "k"],
+    /// )?;
+    /// let rotating = model.nonlinear(&[1.0, 2.0, 8.0])?;
+    /// assert_eq!(rotating.jacobi_integral(&[1.0], &[3.0])?, 4.5 - 2.0 + 4.0);
+    /// assert_eq!(rotating.energy(&[1.0], &[3.0])?, 4.5 + 2.0 + 4.0);
+    /// # Ok::<(), eom_core::Error>(())
+    /// ```
+    pub fn jacobi_integral(&self, q: &[f64], dq: &[f64]) -> Result<f64, Error> {
+        let (c, _) = self.names();
+        check_vector("coordinate", &c, q)?;
+        check_vector("velocity", &c, dq)?;
+        let symbols = symbol_values(&self.variables, &self.parameters, 0.0, q, dq, &[]);
+        Ok(self.program.jacobi_integral.eval_vec(&symbols)[0])
+    }
+
     /// The model linearized at `(q, 0, u)` with the residual force `f(q, 0, u, 0)` there (no
     /// equilibrium check).
     ///
@@ -304,7 +336,7 @@ pub fn derive_general(attribute: &str, parameters: &[String]) -> Result<Derivati
     let attribute = attribute.to_string();
     let parameters = parameters.to_vec();
     on_derivation_thread(attribute.len(), move || {
-        derive_from_text(&attribute, &parameters)
+        derive_and_forget_spans(&attribute, &parameters)
     })?
 }
 
@@ -326,7 +358,51 @@ fn derive_from_text(attribute: &str, parameters: &[String]) -> Result<Derivation
     let derivation = Derivation::new(&spec, &idents).map_err(|e| describe(&e));
     // Dropping deep syntax trees recurses too: do it here, on this thread.
     drop(spec);
+    drop(idents);
     derivation
+}
+
+/// [`derive_from_text`], then, on a derivation thread, the text's span locations are dropped
+/// (`proc-macro2` keeps the source of every parse on its thread, and no span outlives the
+/// call); on any other thread — the caller's, which may be a procedural macro's — they are left.
+fn derive_and_forget_spans(attribute: &str, parameters: &[String]) -> Result<Derivation, Error> {
+    let derivation = derive_from_text(attribute, parameters);
+    if super::worker::on_a_derivation_thread() {
+        proc_macro2::extra::invalidate_current_thread_spans();
+    }
+    derivation
+}
+
+/// The most characters of the offending text a runtime error message quotes; longer text is
+/// cut there, ending in `…` (an error inside a 60 000-deep expression quotes 80 characters, not
+/// the whole expression).
+const SNIPPET_CHARS: usize = 80;
+
+/// `text` if it has at most [`SNIPPET_CHARS`] characters, otherwise its first
+/// `SNIPPET_CHARS − 1` characters and `…`.
+fn bounded(text: &str) -> String {
+    match text.char_indices().nth(SNIPPET_CHARS) {
+        None => text.to_string(),
+        Some(_) => {
+            let cut = text
+                .char_indices()
+                .nth(SNIPPET_CHARS - 1)
+                .map_or(text.len(), |(i, _)| i);
+            format!("{}…", &text[..cut])
+        }
+    }
+}
+
+/// Where the first token of `tokens` is in the parsed text, as `line L, column C` (both
+/// counted from 1); `None` for tokens made by the front end (a spot without source text).
+fn location(tokens: &proc_macro2::TokenStream) -> Option<String> {
+    let span = tokens.clone().into_iter().next()?.span();
+    let range = span.byte_range();
+    if range.is_empty() {
+        return None;
+    }
+    let start = span.start();
+    Some(format!("line {}, column {}", start.line, start.column + 1))
 }
 
 fn describe(errors: &[crate::symbolic::LowerError]) -> Error {
@@ -334,14 +410,36 @@ fn describe(errors: &[crate::symbolic::LowerError]) -> Error {
         .iter()
         .map(|e| {
             let snippet = e.snippet();
-            if snippet.is_empty() || snippet == "x" {
-                e.message.clone()
-            } else {
-                format!("{} (at `{snippet}`)", e.message)
+            let place = location(&e.tokens);
+            match place {
+                _ if snippet.is_empty() => e.message.clone(),
+                None if snippet == "x" => e.message.clone(),
+                None => format!("{} (at `{}`)", e.message, bounded(&snippet)),
+                Some(place) => format!("{} (at `{}`, {place})", e.message, bounded(&snippet)),
             }
         })
         .collect();
     Error::Derivation {
         message: parts.join("; "),
     }
+}
+
+/// Each parameter name once: the values of [`RuntimeModel::linearize`] are matched to names by
+/// position, so a name given twice would make one of its values silently unused.
+fn check_parameter_names(parameters: &[&str]) -> Result<(), Error> {
+    for (k, name) in parameters.iter().enumerate() {
+        if parameters[..k].contains(name) {
+            return Err(Error::Derivation {
+                message: format!(
+                    "the parameter `{name}` is given twice in the parameter list (at positions {} and {}): each field of the struct is one parameter",
+                    parameters[..k]
+                        .iter()
+                        .position(|p| p == name)
+                        .map_or(0, |i| i + 1),
+                    k + 1
+                ),
+            });
+        }
+    }
+    Ok(())
 }

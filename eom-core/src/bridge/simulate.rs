@@ -1,6 +1,13 @@
 //! Nonlinear simulation: a [`Lagrangian`] model integrated by [`DormandPrince`] on the state
-//! `x = [q; q̇]`, `ẋ = [q̇; M(q)⁻¹ f(t, q, q̇, u(t))]`, with the energy `T + V` monitored at every
-//! output time.
+//! `x = [q; q̇]`, `ẋ = [q̇; M(q)⁻¹ f(t, q, q̇, u(t))]`, with the energy `T + V` and Jacobi's
+//! integral `h = Σ q̇ᵢ ∂T/∂q̇ᵢ − T + V = T₂ − T₀ + V` recorded at every output time.
+//!
+//! The monitored quantity is h, not T + V: h is what Lagrange's equations conserve when T and
+//! V do not depend on time explicitly and there is neither dissipation nor a generalized force
+//! (inputs at zero). The two are equal when T is quadratic in the velocities; with
+//! velocity-linear (gyroscopic) terms or velocity-free terms T₀ in T — a mass in a rotating
+//! frame — T + V changes along the exact motion while h stays constant, so only h's drift
+//! measures the integration error.
 
 use super::checks::check_vector;
 use crate::Error;
@@ -20,24 +27,32 @@ pub struct Simulation {
     pub velocities: Vec<DVector<f64>>,
     /// `T + V` (inputs at zero) at each output time.
     pub energy: Vec<f64>,
+    /// Jacobi's integral `h = T₂ − T₀ + V` (inputs at zero) at each output time: the
+    /// conserved quantity ([`Lagrangian::jacobi_integral`]).
+    pub jacobi_integral: Vec<f64>,
     /// The integrator's work.
     pub stats: OdeStats,
 }
 
 impl Simulation {
-    /// The largest `|E(t) − E(t₀)|` over the output times (meaningful for unforced,
-    /// undamped models, where it measures the integration error; see [`simulate`]'s example).
+    /// The largest `|h(t) − h(t₀)|` of Jacobi's integral over the output times: the drift of
+    /// the conserved energy, which measures the integration error of an unforced, undamped
+    /// model (see [`simulate`]'s example). h is `T + V` when T is quadratic in the velocities;
+    /// for gyroscopic or rotating-frame models it is `T₂ − T₀ + V`, because `T + V` is not
+    /// conserved there.
     pub fn energy_drift(&self) -> f64 {
-        let e0 = self.energy.first().copied().unwrap_or(0.0);
-        self.energy
+        let h0 = self.jacobi_integral.first().copied().unwrap_or(0.0);
+        self.jacobi_integral
             .iter()
-            .map(|e| (e - e0).abs())
+            .map(|h| (h - h0).abs())
             .fold(0.0, f64::max)
     }
 }
 
 /// Integrates `model` from `(q0, dq0)` at `t = times[0]` to the last of `times` (ascending),
-/// with the inputs `inputs(t, u)` writing `u(t)` (length `M::INPUTS.len()`).
+/// with the inputs `inputs(t, u)` writing `u(t)` (length `M::INPUTS.len()`), recording `T + V`
+/// and the monitored Jacobi integral h at each output time (see the module documentation for
+/// when h is conserved).
 ///
 /// # Errors
 /// Sizes and finiteness of `q0`, `dq0` (named); the first error the model returns during the run
@@ -103,11 +118,13 @@ pub fn simulate<M: Lagrangian>(
         coordinates: Vec::with_capacity(solution.states.len()),
         velocities: Vec::with_capacity(solution.states.len()),
         energy: Vec::with_capacity(solution.states.len()),
+        jacobi_integral: Vec::with_capacity(solution.states.len()),
         stats: solution.stats,
     };
     for y in &solution.states {
         let (q, dq) = y.split_at(n);
         sim.energy.push(model.energy(q, dq)?);
+        sim.jacobi_integral.push(model.jacobi_integral(q, dq)?);
         sim.coordinates.push(DVector::from_column_slice(q));
         sim.velocities.push(DVector::from_column_slice(dq));
     }

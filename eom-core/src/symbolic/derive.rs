@@ -334,6 +334,12 @@ impl Derivation {
                 }
             }
         };
+        errors.extend(dissipation_without_velocities(
+            &arena,
+            dissipation,
+            &dq,
+            keys.dissipation,
+        ));
         if !errors.is_empty() {
             return Err(errors);
         }
@@ -692,6 +698,32 @@ impl Derivation {
 }
 
 /// True when the symbol `s` occurs in `e`.
+/// A `dissipation = D` that depends on no velocity is meaningless: D enters Lagrange's
+/// equations only through ∂D/∂q̇, so it would add nothing (typically a D written in the
+/// displacements instead of the velocities). An error at the expression; none for an absent
+/// or zero D, or one already undefined (reported where it became so).
+fn dissipation_without_velocities(
+    a: &Arena,
+    dissipation: ExprId,
+    dq: &[ExprId],
+    at: Option<NodeId>,
+) -> Option<Diagnostic> {
+    let at = at?;
+    if a.is_zero(dissipation) || a.is_undefined(dissipation) {
+        return None;
+    }
+    let has_velocity = dq.iter().any(|&v| {
+        a.as_symbol(v)
+            .is_some_and(|s| contains_symbol(a, dissipation, s))
+    });
+    (!has_velocity).then(|| {
+        Diagnostic::new(
+            Spot::node(at),
+            "the dissipation function depends on no velocity `dot(q)`: Rayleigh's D enters the equations only through ∂D/∂q̇, so this one would add no force; write it in the velocities, as in `dissipation = c / 2.0 * dot(x).powi(2)`",
+        )
+    })
+}
+
 fn contains_symbol(a: &Arena, e: ExprId, s: SymbolId) -> bool {
     let mut seen = FxHashSet::default();
     let mut stack = vec![e];

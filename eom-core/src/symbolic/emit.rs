@@ -43,6 +43,7 @@ struct Bodies {
     generalized_forces: TokenStream,
     accelerations: TokenStream,
     energy: TokenStream,
+    jacobi_integral: TokenStream,
     symbolic: TokenStream,
 }
 
@@ -60,6 +61,7 @@ impl Bodies {
             generalized_forces: body.clone(),
             accelerations: body.clone(),
             energy: body.clone(),
+            jacobi_integral: body.clone(),
             symbolic: body,
         }
     }
@@ -84,6 +86,7 @@ fn impl_block(ty: &Ident, krate: &syn::Path, names: &Names, bodies: Bodies) -> T
         generalized_forces,
         accelerations,
         energy,
+        jacobi_integral,
         symbolic,
     } = bodies;
     // Errors about the impl itself (a second impl of the trait) point at the struct.
@@ -131,6 +134,10 @@ fn impl_block(ty: &Ident, krate: &syn::Path, names: &Names, bodies: Bodies) -> T
                 fn energy(&self, q: &[f64], dq: &[f64])
                     -> ::core::result::Result<f64, __eom::Error> {
                     #energy
+                }
+                fn jacobi_integral(&self, q: &[f64], dq: &[f64])
+                    -> ::core::result::Result<f64, __eom::Error> {
+                    #jacobi_integral
                 }
                 fn symbolic() -> __eom::SymbolicText {
                     #symbolic
@@ -335,14 +342,12 @@ impl Emitter<'_> {
     fn linearize(&self, program: Option<&LinearizationProgram>) -> syn::Result<TokenStream> {
         let Some(program) = program else {
             let r = index(self.d.inputs.len());
+            // Newton's method has checked its result (`NEWTON_TOLERANCE`: the residual, or
+            // the step where f and its scale vanish together, which the relative residual
+            // test of `check_equilibrium` would reject).
             return Ok(quote! {
                 let __q = self.equilibrium()?;
                 let __point = self.linearize_at(__q.as_slice(), &[0.0f64; #r])?;
-                __eom::check_equilibrium(
-                    Self::COORDINATES,
-                    __point.residual.as_slice(),
-                    __point.residual_scale.as_slice(),
-                )?;
                 ::core::result::Result::Ok(__point.model)
             });
         };
@@ -439,6 +444,7 @@ impl Emitter<'_> {
         })
     }
 
+    /// A body returning the one root of `tape` at `(q, q̇)`: T + V, or Jacobi's integral.
     fn energy(&self, tape: &Tape) -> syn::Result<TokenStream> {
         let read = self.read_inputs(Reads {
             q: true,
@@ -496,6 +502,7 @@ pub fn emit_impl(d: &mut Derivation, ty: &Ident, krate: &syn::Path) -> syn::Resu
         generalized_forces: e.vector_at_state(&nonlinear.generalized_forces)?,
         accelerations: e.accelerations(&nonlinear.accelerations)?,
         energy: e.energy(&nonlinear.energy)?,
+        jacobi_integral: e.energy(&nonlinear.jacobi_integral)?,
         symbolic: e.symbolic(),
     };
     let names = Names {

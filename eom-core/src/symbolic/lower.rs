@@ -197,6 +197,23 @@ impl Lowering<'_, '_, '_> {
         out
     }
 
+    /// Reports a power `out` of defined `inputs` that is undefined, with the arena's reason: a
+    /// negative power of zero, or an exact coefficient that overflowed (`(1e20 * x).powi(2)`),
+    /// which is not a division by zero.
+    fn check_power(&mut self, out: ExprId, inputs: &[ExprId], at: Spot) -> ExprId {
+        if self.arena.is_undefined(out) && !inputs.iter().any(|&x| self.arena.is_undefined(x)) {
+            let why = self.why_undefined();
+            let message = if why.starts_with("division by zero") {
+                "division by zero: a negative power of an expression that is identically 0"
+                    .to_string()
+            } else {
+                format!("this expression is undefined: {why}")
+            };
+            self.errors.push(Diagnostic::new(at, message));
+        }
+        out
+    }
+
     /// Lowers `id` at nesting `depth` (its parent's plus one).
     fn inner(&mut self, id: NodeId, depth: usize) -> ExprId {
         let depth = depth + 1;
@@ -563,10 +580,7 @@ impl Lowering<'_, '_, '_> {
                 match integer_literal(self.tree, *n) {
                     Some(k) => {
                         let out = self.arena.powi(x, k);
-                        if self.arena.is_undefined(out) && !self.arena.is_undefined(x) {
-                            self.errors.push(Diagnostic::new(whole_spot, "division by zero: a negative power of an expression that is identically 0"));
-                        }
-                        out
+                        self.check_power(out, &[x], whole_spot)
                     }
                     None => {
                         self.errors.push(Diagnostic::quoting(
@@ -588,16 +602,7 @@ impl Lowering<'_, '_, '_> {
                 };
                 let y = self.inner(*y, depth);
                 let out = self.arena.pow(x, y);
-                if self.arena.is_undefined(out)
-                    && !self.arena.is_undefined(x)
-                    && !self.arena.is_undefined(y)
-                {
-                    self.errors.push(Diagnostic::new(
-                        whole_spot,
-                        "division by zero: a negative power of an expression that is identically 0",
-                    ));
-                }
-                out
+                self.check_power(out, &[x, y], whole_spot)
             }
         }
     }

@@ -1,6 +1,6 @@
 //! The derivation compiled into [`Tape`]s with fixed layouts: the linearization (residual,
 //! residual scale and every nonzero matrix entry) and the nonlinear functions (M(q), f, the
-//! accelerations, T + V, Q). The runtime entry point evaluates them; the macro prints them as
+//! accelerations, T + V, Jacobi's integral, Q). The runtime entry point evaluates them; the macro prints them as
 //! Rust. Both read the same layouts and symbol assignments, so they compute the same numbers.
 
 use super::derive::{Derivation, LinearizedMatrices};
@@ -117,6 +117,9 @@ pub struct NonlinearProgram {
     pub accelerations: Tape,
     /// Root: T + V at u = 0.
     pub energy: Tape,
+    /// Root: Jacobi's integral `h = Σ q̇ᵢ ∂T/∂q̇ᵢ − T + V = T₂ − T₀ + V` at u = 0 (see
+    /// [`jacobi_integral`]).
+    pub jacobi_integral: Tape,
     /// Roots: Q(q, q̇, u, t).
     pub generalized_forces: Tape,
     /// The matrices at any operating point `(q, 0, u, 0)`, in q, u and the parameters.
@@ -157,12 +160,15 @@ impl NonlinearProgram {
         }
         let total = d.arena.add2(d.kinetic, d.potential);
         let total = d.arena.substitute(total, &no_inputs);
+        let jacobi = jacobi_integral(d);
+        let jacobi = d.arena.substitute(jacobi, &no_inputs);
         let op = d.linearize_at_operating_point();
         NonlinearProgram {
             mass: Tape::new(&d.arena, &upper),
             forcing: Tape::new(&d.arena, &forcing),
             accelerations: Tape::new(&d.arena, &both),
             energy: Tape::new(&d.arena, &[total]),
+            jacobi_integral: Tape::new(&d.arena, &[jacobi]),
             generalized_forces: Tape::new(&d.arena, &d.generalized_forces),
             operating_point: LinearizationProgram::compile(d, &op),
             equilibrium: match (&d.equilibrium, &d.equilibrium_guess) {
@@ -174,6 +180,25 @@ impl NonlinearProgram {
             },
         }
     }
+}
+
+/// Jacobi's integral (the energy function) `h = Σ q̇ᵢ ∂T/∂q̇ᵢ − T + V`. With
+/// `T = T₂ + T₁ + T₀` (quadratic, linear and free of q̇) it is `T₂ − T₀ + V`: equal to `T + V`
+/// when T is quadratic in q̇, and the quantity conserved along a motion with T and V free of
+/// explicit time, no dissipation and no generalized forces — also when T has velocity-linear
+/// (gyroscopic) terms or q̇-free terms (a rotating frame), where `T + V` is not conserved.
+pub fn jacobi_integral(d: &mut Derivation) -> ExprId {
+    let a = &mut d.arena;
+    let mut terms = Vec::with_capacity(d.dq.len() + 2);
+    for &v in &d.dq {
+        if let Some(s) = a.as_symbol(v) {
+            let momentum = a.diff(d.kinetic, s);
+            terms.push(a.mul2(v, momentum));
+        }
+    }
+    terms.push(a.neg(d.kinetic));
+    terms.push(d.potential);
+    a.add(&terms)
 }
 
 /// Values of every symbol, by index, for evaluating a tape. A symbol the slices do not cover

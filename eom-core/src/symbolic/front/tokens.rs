@@ -135,6 +135,10 @@ pub(crate) fn expression(expr: &Expr) -> (Tree<'static>, NodeId, TokenSource) {
 
 /// A syntax tree the model tree's nodes were read from.
 #[derive(Debug, Clone)]
+#[allow(
+    clippy::large_enum_variant,
+    reason = "one per item; the runtime's span locations (`span-locations`) make `Expr` larger"
+)]
 enum Root {
     /// An item (or a lone expression).
     Expr(Expr),

@@ -302,11 +302,13 @@ impl Arena {
             None => self.overflow(),
         }
     }
-    /// `num/den`; undefined for `den = 0`.
+    /// `num/den`; undefined for `den = 0` (a division by zero) or when the fraction in lowest
+    /// terms does not fit (an overflow, not a division by zero).
     pub fn fraction(&mut self, num: i128, den: i128) -> ExprId {
         match Rational::new(num, den) {
             Some(r) => self.number(r),
-            None => self.undefined_because("division by zero in a number"),
+            None if den == 0 => self.undefined_because("division by zero in a number"),
+            None => self.overflow(),
         }
     }
     /// The number behind `e`, if it is one.

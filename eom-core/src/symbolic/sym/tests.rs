@@ -209,3 +209,18 @@ fn trigonometric_identities() {
         "2*l1*l2*cos(x - y) + l1^2 + l2^2"
     );
 }
+
+#[test]
+fn an_overflowing_fraction_is_an_overflow_not_a_division_by_zero() {
+    let mut a = Arena::new();
+    // 3 / i128::MIN in lowest terms needs the negation of i128::MIN.
+    let e = a.fraction(3, i128::MIN);
+    assert!(a.is_undefined(e));
+    assert_eq!(a.problems(), ["an exact coefficient overflowed 128 bits"]);
+    let z = a.fraction(1, 0);
+    assert!(a.is_undefined(z));
+    assert_eq!(
+        a.problems().last().map(String::as_str),
+        Some("division by zero in a number")
+    );
+}
