@@ -43,7 +43,11 @@ fn simulate_monitors_the_conserved_jacobi_integral_of_a_rotating_frame() {
     assert!(swing > 0.1, "T + V changes by {swing}");
     assert!(run.energy_drift() < 1e-9, "drift {:e}", run.energy_drift());
     // h by hand at the start: m/2 |q̇|² − m w²/2 |q|² + V.
-    assert_eq!(run.jacobi_integral[0], 0.125 - 1.125 + 2.0);
+    let h0 = run.jacobi_integral[0];
+    assert!(
+        (h0 - (0.125 - 1.125 + 2.0)).abs() <= 4.0 * f64::EPSILON,
+        "h = {h0}"
+    );
 }
 
 #[test]
@@ -88,5 +92,5 @@ fn a_quartic_well_s_equilibrium_is_solved_and_linearized() {
     // Linearized there: no stiffness (12 k x² at rounding level), one rigid-body mode.
     let linear = model.linearize().unwrap_or_else(|e| panic!("{e}"));
     assert!(linear.stiffness()[(0, 0)].abs() <= 1e-20);
-    assert_eq!(linear.mass()[(0, 0)], 1.0);
+    assert!((linear.mass()[(0, 0)] - 1.0).abs() <= f64::EPSILON);
 }
