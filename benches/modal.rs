@@ -2,7 +2,7 @@
 //! (a spring chain and a dense SPD pair) and the state-space problem with left and right
 //! eigenvectors. The side-by-side comparison with SciPy is `scripts/bench_modal.py`.
 
-use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use criterion::{BatchSize, BenchmarkId, Criterion, criterion_group, criterion_main};
 use eom::LinearModel;
 use eom::nalgebra::DMatrix;
 use std::hint::black_box;
@@ -68,5 +68,66 @@ fn state_space(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, generalized, state_space);
+/// The matrices `linearize` hands to the builder for `chain_N` (N unit masses, unit springs and
+/// dashpots between neighbours and to the ground at one end): M diagonal, C and K tridiagonal,
+/// G and H zero, no inputs — all six dense, as the bridge fills them.
+fn chain_matrices(n: usize) -> [DMatrix<f64>; 6] {
+    let tridiagonal = |value: f64| {
+        DMatrix::from_fn(n, n, |i, j| match (i, j) {
+            _ if i == j && i + 1 < n => 2.0 * value,
+            _ if i == j => value,
+            _ if i.abs_diff(j) == 1 => -value,
+            _ => 0.0,
+        })
+    };
+    [
+        DMatrix::identity(n, n),
+        tridiagonal(0.1),
+        DMatrix::zeros(n, n),
+        tridiagonal(1.0),
+        DMatrix::zeros(n, n),
+        DMatrix::zeros(n, 0),
+    ]
+}
+
+/// `LinearModel` construction (shape, finiteness, symmetry and positive-definiteness checks) of
+/// a tridiagonal chain as the bridge builds it, and for comparison the allocation and zeroing of
+/// the six dense matrices alone.
+fn construction(c: &mut Criterion) {
+    let mut group = c.benchmark_group("linear_model");
+    group.sample_size(20);
+    for n in [800, 1600] {
+        group.bench_function(BenchmarkId::new("build_chain", n), |b| {
+            b.iter_batched(
+                || chain_matrices(n),
+                |[m, damping, g, k, h, input]| {
+                    black_box(
+                        LinearModel::builder(m, k)
+                            .damping(damping)
+                            .gyroscopic(g)
+                            .circulatory(h)
+                            .input_matrix(input)
+                            .build(),
+                    )
+                },
+                BatchSize::LargeInput,
+            )
+        });
+        group.bench_function(BenchmarkId::new("zeros_six", n), |b| {
+            b.iter(|| {
+                black_box([
+                    DMatrix::<f64>::zeros(n, n),
+                    DMatrix::zeros(n, n),
+                    DMatrix::zeros(n, n),
+                    DMatrix::zeros(n, n),
+                    DMatrix::zeros(n, n),
+                    DMatrix::zeros(n, 0),
+                ])
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, generalized, state_space, construction);
 criterion_main!(benches);

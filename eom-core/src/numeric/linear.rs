@@ -239,6 +239,11 @@ impl LinearModelBuilder {
     /// G, H skew-symmetric (relative tolerance [`SYMMETRY_TOLERANCE`]); M positive definite
     /// (the error names the coordinate whose Cholesky pivot fails); names of the right count.
     ///
+    /// Cost: one read of each matrix given (those left at their zero default are not read),
+    /// and a Cholesky factorization of M that follows its structure — inside M's envelope
+    /// (O(n w²) for a band of half-width w) when M is banded or sparse-profiled, dense
+    /// otherwise; the verdict and the errors are the same either way.
+    ///
     /// # Errors
     /// [`Error::NotSquare`] or [`Error::DimensionMismatch`] for a matrix or a name list of the
     /// wrong size, [`Error::InvalidArgument`] for an empty (0 × 0) model, [`Error::NonFinite`] for a NaN or infinite entry, [`Error::NotSymmetric`]
@@ -265,6 +270,8 @@ impl LinearModelBuilder {
         }
         let mut matrices = Matrices::default();
         matrices[MatrixKind::Mass] = mass;
+        // The matrices left at their zero default need no checks.
+        let mut defaulted = [false; 6];
         // Shapes, in the order K, C, G, H, then B.
         for kind in [
             MatrixKind::Stiffness,
@@ -272,7 +279,10 @@ impl LinearModelBuilder {
             MatrixKind::Gyroscopic,
             MatrixKind::Circulatory,
         ] {
-            let m = given[kind].take().unwrap_or_else(|| DMatrix::zeros(n, n));
+            let m = given[kind].take().unwrap_or_else(|| {
+                defaulted[kind.index()] = true;
+                DMatrix::zeros(n, n)
+            });
             if m.nrows() != m.ncols() {
                 return Err(Error::NotSquare {
                     matrix: kind.name(),
@@ -300,17 +310,22 @@ impl LinearModelBuilder {
             });
         }
         matrices[MatrixKind::Input] = input_matrix;
-        for (kind, m) in matrices.iter() {
-            check_finite(kind.name(), m)?;
+        // One pass over each given square matrix finds whether all is well; the checks that
+        // name the first bad entry run only when something is not.
+        let surveys = SQUARE_KINDS.map(|kind| {
+            (!defaulted[kind.index()])
+                .then(|| Survey::of(&matrices[kind], f64::from(kind.symmetry())))
+        });
+        if !surveys.iter().flatten().all(|s| s.finite) || !all_finite(&matrices[MatrixKind::Input])
+        {
+            for (kind, m) in matrices.iter() {
+                check_finite(kind.name(), m)?;
+            }
         }
-        for kind in [
-            MatrixKind::Mass,
-            MatrixKind::Damping,
-            MatrixKind::Stiffness,
-            MatrixKind::Gyroscopic,
-            MatrixKind::Circulatory,
-        ] {
-            check_symmetry(kind.name(), &matrices[kind], f64::from(kind.symmetry()))?;
+        if !surveys.iter().flatten().all(Survey::symmetric) {
+            for kind in SQUARE_KINDS {
+                check_symmetry(kind.name(), &matrices[kind], f64::from(kind.symmetry()))?;
+            }
         }
         let coordinates = self
             .coordinates
@@ -344,6 +359,121 @@ impl LinearModelBuilder {
             inputs,
         })
     }
+}
+
+/// The square matrices and the order of their symmetry checks.
+const SQUARE_KINDS: [MatrixKind; 5] = [
+    MatrixKind::Mass,
+    MatrixKind::Damping,
+    MatrixKind::Stiffness,
+    MatrixKind::Gyroscopic,
+    MatrixKind::Circulatory,
+];
+
+/// Side of the square tiles [`Survey::of`] compares with their mirror images.
+const SURVEY_TILE: usize = 32;
+
+/// What one read of a square matrix finds: whether every entry is finite, and the two numbers
+/// [`check_symmetry`] decides on, the largest `|a_ij|` and the largest gap
+/// `|a_ij − sign · a_ji|` over `i ≤ j` (computed from the same entries, so the verdict is the
+/// same; the error itself, naming the worst entry, comes from [`check_symmetry`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Survey {
+    finite: bool,
+    largest: f64,
+    worst_gap: f64,
+}
+
+impl Survey {
+    /// Reads `a` once, tile by tile: each tile above the diagonal with its mirror image below,
+    /// copied transposed into a buffer so that both are read along columns.
+    fn of(a: &DMatrix<f64>, sign: f64) -> Survey {
+        let n = a.nrows();
+        let data = a.as_slice();
+        let mut lanes = Lanes::default();
+        let mut mirror = [0.0_f64; SURVEY_TILE * SURVEY_TILE];
+        for jb in (0..n).step_by(SURVEY_TILE) {
+            let jw = SURVEY_TILE.min(n - jb);
+            for ib in (0..=jb).step_by(SURVEY_TILE) {
+                let iw = SURVEY_TILE.min(n - ib);
+                // mirror[(j − jb) · TILE + (i − ib)] = a_ji: rows jb.., columns ib.. of A.
+                for i in 0..iw {
+                    let column = &data[(ib + i) * n + jb..(ib + i) * n + jb + jw];
+                    for (j, &value) in column.iter().enumerate() {
+                        mirror[j * SURVEY_TILE + i] = value;
+                    }
+                }
+                for j in 0..jw {
+                    // Only i ≤ j in the diagonal tile; the whole tile above it.
+                    let rows = if ib == jb { j + 1 } else { iw };
+                    let upper = &data[(jb + j) * n + ib..(jb + j) * n + ib + rows];
+                    let lower = &mirror[j * SURVEY_TILE..j * SURVEY_TILE + rows];
+                    lanes.add(upper, lower, sign);
+                }
+            }
+        }
+        lanes.finish()
+    }
+
+    /// The verdict of [`check_symmetry`] (for a finite matrix).
+    fn symmetric(&self) -> bool {
+        self.worst_gap <= SYMMETRY_TOLERANCE * self.largest
+    }
+}
+
+/// Width of the accumulators of [`Lanes`].
+const LANES: usize = 8;
+
+/// The survey's running sums, kept in [`LANES`] independent lanes so that the loop vectorizes:
+/// `Σ 0 · a` (NaN exactly when some entry is not finite), the largest `|a|`, the largest gap.
+#[derive(Default)]
+struct Lanes {
+    poison: [f64; LANES],
+    largest: [f64; LANES],
+    worst_gap: [f64; LANES],
+}
+
+impl Lanes {
+    /// Takes in the pairs `(u_k, l_k)` of entries `a_ij`, `a_ji`.
+    fn add(&mut self, upper: &[f64], lower: &[f64], sign: f64) {
+        let mut one = |lane: usize, u: f64, l: f64| {
+            self.poison[lane] += 0.0 * u + 0.0 * l;
+            // Plain comparisons (not `f64::max`, whose NaN rule keeps the loop from
+            // vectorizing): a NaN is caught by `poison` instead.
+            let size = if u.abs() > l.abs() { u.abs() } else { l.abs() };
+            if size > self.largest[lane] {
+                self.largest[lane] = size;
+            }
+            let gap = (u - sign * l).abs();
+            if gap > self.worst_gap[lane] {
+                self.worst_gap[lane] = gap;
+            }
+        };
+        let (u_chunks, l_chunks) = (upper.chunks_exact(LANES), lower.chunks_exact(LANES));
+        let (u_rest, l_rest) = (u_chunks.remainder(), l_chunks.remainder());
+        for (u, l) in u_chunks.zip(l_chunks) {
+            for lane in 0..LANES {
+                one(lane, u[lane], l[lane]);
+            }
+        }
+        for (lane, (&u, &l)) in u_rest.iter().zip(l_rest).enumerate() {
+            one(lane, u, l);
+        }
+    }
+
+    fn finish(&self) -> Survey {
+        let fold = |v: &[f64; LANES]| v.iter().fold(0.0_f64, |m, &x| if x > m { x } else { m });
+        Survey {
+            finite: self.poison.iter().sum::<f64>() == 0.0,
+            largest: fold(&self.largest),
+            worst_gap: fold(&self.worst_gap),
+        }
+    }
+}
+
+/// Every entry of `m` finite.
+fn all_finite(m: &DMatrix<f64>) -> bool {
+    m.iter().fold(0.0_f64, |poison, v| poison + 0.0 * v) == 0.0
 }
 
 /// Every entry of `m` finite, or the first that is not.
@@ -394,14 +524,15 @@ pub(crate) fn check_symmetry(
     Ok(())
 }
 
-/// `A = L Lᵀ` (the linear-algebra layer's Cholesky); the first pivot `≤ n ε max|A_ii|` names its
+/// `A = L Lᵀ` (the linear-algebra layer's Cholesky, inside A's envelope when A is banded or
+/// sparse-profiled, see `Cholesky::check`); the first pivot `≤ n ε max|A_ii|` names its
 /// coordinate (`coordinates` holds one name per row of A).
 pub(crate) fn check_positive_definite(
     matrix: &'static str,
     a: &DMatrix<f64>,
     coordinates: &[String],
 ) -> Result<(), Error> {
-    match Cholesky::factor(a) {
+    match Cholesky::check(a) {
         Ok(_) => Ok(()),
         Err(failure) => Err(Error::NotPositiveDefinite {
             matrix,
@@ -511,5 +642,47 @@ mod tests {
             matches!(&err, Err(Error::NotPositiveDefinite { matrix: "mass", coordinate, .. }) if coordinate == "theta"),
             "{err:?}"
         );
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(128))]
+        /// The one-pass survey decides as `check_finite` and `check_symmetry` do: random
+        /// (skew-)symmetric matrices across tile boundaries, with a perturbation around the
+        /// tolerance and sometimes a NaN or an infinity.
+        #[test]
+        fn survey_decides_as_the_checks(
+            n in 1usize..80,
+            sign in proptest::prop_oneof![proptest::prelude::Just(1.0f64), proptest::prelude::Just(-1.0)],
+            values in proptest::collection::vec(-1e3f64..1e3, 1..64),
+            at in (0usize..80, 0usize..80),
+            perturbation in proptest::prop_oneof![
+                proptest::prelude::Just(0.0f64),
+                1e-12f64..1e-6,
+                proptest::prelude::Just(f64::NAN),
+                proptest::prelude::Just(f64::INFINITY),
+            ],
+        ) {
+            let mut next = values.iter().cycle();
+            let mut a = DMatrix::<f64>::zeros(n, n);
+            for j in 0..n {
+                for i in 0..=j {
+                    let v = *next.next().unwrap_or(&0.0);
+                    a[(i, j)] = v;
+                    a[(j, i)] = if i == j && sign < 0.0 { 0.0 } else { sign * v };
+                }
+            }
+            if sign < 0.0 {
+                for i in 0..n {
+                    a[(i, i)] = 0.0;
+                }
+            }
+            let (i, j) = (at.0 % n, at.1 % n);
+            a[(i, j)] += perturbation * a.amax().max(1.0);
+            let survey = Survey::of(&a, sign);
+            proptest::prop_assert_eq!(survey.finite, check_finite("m", &a).is_ok());
+            if survey.finite {
+                proptest::prop_assert_eq!(survey.symmetric(), check_symmetry("m", &a, sign).is_ok());
+            }
+        }
     }
 }

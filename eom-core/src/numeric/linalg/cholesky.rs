@@ -3,6 +3,7 @@
 //! symmetric-definite pencil `(K, A)` to the standard form `L⁻¹ K L⁻ᵀ`.
 
 use super::backend::{PAR, view, view_mut};
+use super::envelope_cholesky::{Envelope, envelope_pivots};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::{LltError, LltRegularization};
 use faer::reborrow::{Reborrow, ReborrowMut};
@@ -27,6 +28,15 @@ pub(crate) struct Cholesky {
 /// Block size of [`Cholesky::reduce_to_standard`].
 const REDUCTION_BLOCK: usize = 64;
 
+/// The smallest order at which [`Cholesky::check`] considers the envelope route (below it the
+/// dense factorization costs microseconds).
+const ENVELOPE_MIN_ORDER: usize = 64;
+
+/// How much cheaper (in multiply-adds) the envelope factorization must be than the dense
+/// `n³ / 6` for [`Cholesky::check`] to take it: the envelope loop is scalar, faer's dense
+/// kernels are blocked and vectorized.
+const ENVELOPE_ADVANTAGE: f64 = 16.0;
+
 impl Cholesky {
     /// Factors a symmetric `A` (only its lower triangle is read) by faer's blocked Cholesky.
     ///
@@ -49,6 +59,35 @@ impl Cholesky {
             });
         }
         Ok(Cholesky { lower })
+    }
+
+    /// Whether a symmetric `A` (lower triangle read) is positive definite, with exactly the
+    /// verdict and the failing pivot of [`Cholesky::factor`], at the cost of A's structure: a
+    /// banded or sparse-profiled A of order n ≥ 64 whose envelope work `Σ_i (i − f_i + 1)² / 2`
+    /// is at most `n³ / 96` is factored inside its envelope ([`envelope_pivots`]: O(n w²) for
+    /// half-bandwidth w), anything else densely.
+    ///
+    /// The envelope route decides only when every pivot clears the dense threshold
+    /// `n ε max_i |a_ii|` by more than `8 (w + 2) ε max_i |a_ii|`, a bound on how far the two
+    /// factorizations' rounding can move a pivot (each pivot is `a_ii` minus at most w + 1
+    /// products whose sum is at most `a_ii`); a failing or marginal pivot sends A to the dense
+    /// factorization, so the error (its index and pivot value) is the dense route's, bit for
+    /// bit. The envelope is found by one read of the lower triangle.
+    pub(crate) fn check(a: &DMatrix<f64>) -> Result<(), NonPositivePivot> {
+        let n = a.nrows();
+        if n >= ENVELOPE_MIN_ORDER {
+            let envelope = Envelope::of(a);
+            let dense_work = (n as f64).powi(3) / 6.0;
+            if ENVELOPE_ADVANTAGE * envelope.work() <= dense_work {
+                let scale = (0..n).map(|i| a[(i, i)].abs()).fold(0.0, f64::max);
+                let rounding = 8.0 * (envelope.bandwidth() + 2) as f64 * f64::EPSILON * scale;
+                let threshold = f64::EPSILON * n as f64 * scale + rounding;
+                if envelope_pivots(a, &envelope, threshold).is_ok() {
+                    return Ok(());
+                }
+            }
+        }
+        Self::factor(a).map(|_| ())
     }
 
     /// `L`.
@@ -345,5 +384,76 @@ mod tests {
             Cholesky::factor(&m),
             Err(NonPositivePivot { index: 0, .. })
         ));
+    }
+
+    /// A symmetric banded matrix of order n and half-bandwidth w, `L D Lᵀ` with L unit lower
+    /// banded from `entries`, D from `pivots` (any sign); when `scramble` is set, one entry far
+    /// outside the band is added to both triangles so that the envelope widens for one row.
+    fn banded(n: usize, w: usize, entries: &[f64], pivots: &[f64], scramble: bool) -> DMatrix<f64> {
+        let mut l = DMatrix::<f64>::identity(n, n);
+        let mut next = entries.iter().cycle();
+        for j in 0..n {
+            for i in j + 1..(j + w + 1).min(n) {
+                l[(i, j)] = *next.next().unwrap_or(&0.0);
+            }
+        }
+        let d = DMatrix::from_fn(n, n, |i, j| {
+            if i == j {
+                pivots[i % pivots.len()]
+            } else {
+                0.0
+            }
+        });
+        let mut a = &l * d * l.transpose();
+        if scramble {
+            let (i, j) = (n - 1, n / 3);
+            a[(i, j)] += 0.25;
+            a[(j, i)] += 0.25;
+        }
+        a
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(96))]
+        /// The envelope route gives the dense route's verdict and, on failure, its error bit
+        /// for bit: random banded matrices, positive definite or with zero, tiny and negative
+        /// pivots anywhere, some with an entry outside the band.
+        #[test]
+        fn envelope_route_agrees_with_the_dense_factorization(
+            n in 64usize..160,
+            w in 0usize..5,
+            entries in proptest::collection::vec(-1.5f64..1.5, 1..40),
+            pivots in proptest::collection::vec(
+                proptest::prop_oneof![
+                    8 => 0.01f64..10.0,
+                    1 => -10.0f64..0.0,
+                    1 => proptest::prelude::Just(0.0),
+                    1 => proptest::prelude::Just(1e-17),
+                ],
+                1..20,
+            ),
+            scramble in proptest::prelude::any::<bool>(),
+        ) {
+            let a = banded(n, w, &entries, &pivots, scramble);
+            let dense = Cholesky::factor(&a).map(|_| ());
+            let routed = Cholesky::check(&a);
+            proptest::prop_assert_eq!(
+                routed.map_err(|e| (e.index, e.pivot.to_bits())),
+                dense.map_err(|e| (e.index, e.pivot.to_bits()))
+            );
+        }
+    }
+
+    #[test]
+    fn a_banded_matrix_takes_the_envelope_route() {
+        // The route is chosen by the work inside the envelope: a band (w = 2, n = 200) is far
+        // below n³/96; a full matrix is not.
+        let a = banded(200, 2, &[0.3, -0.2], &[1.0, 2.0], false);
+        let envelope = Envelope::of(&a);
+        assert_eq!(envelope.bandwidth(), 2);
+        assert!(ENVELOPE_ADVANTAGE * envelope.work() <= 200f64.powi(3) / 6.0);
+        assert!(envelope_pivots(&a, &envelope, 0.0).is_ok());
+        let (m, _) = pencil(200);
+        assert!(ENVELOPE_ADVANTAGE * Envelope::of(&m).work() > 200f64.powi(3) / 6.0);
     }
 }

@@ -5,6 +5,7 @@
 //! | factorization | entry point | equation |
 //! |---|---|---|
 //! | Cholesky | [`Cholesky::factor`] | `A = L Lᵀ`, then `A X = B`, `L⁻¹ A L⁻ᵀ` |
+//! | Cholesky inside the envelope | [`Cholesky::check`] | `A = L Lᵀ` for a banded or sparse-profiled A (positive definiteness only) |
 //! | LU, partial pivoting (real or complex) | [`Lu::factor`] | `P A = L U`, then `A X = B`, `A⁻¹`, `‖A⁻¹‖₁` |
 //! | symmetric eigen | [`symmetric_eigen`] | `A V = V diag(λ)`, `Vᵀ V = I` |
 //! | general real eigen | [`general_eigen`] | `A X = X Λ`, `Uᴴ A = Λ Uᴴ` |
@@ -17,6 +18,7 @@
 pub(crate) mod backend;
 pub(crate) mod banded_lu;
 mod cholesky;
+mod envelope_cholesky;
 mod general_eigen;
 mod lu;
 pub(crate) mod scalar;
