@@ -8,7 +8,7 @@
 #![allow(clippy::expect_used)]
 
 use eom::nalgebra::{DMatrix, DVector};
-use eom::{DormandPrince, FrfKind, LinearModel, frf_direct, frf_modal};
+use eom::{DormandPrince, FrfKind, FrfRoute, LinearModel, frf_direct, frf_modal};
 use eom::{Hold, ModalStepper, simulate_exact};
 use std::time::Instant;
 
@@ -189,5 +189,41 @@ fn main() {
         std::hint::black_box(frf_modal(&model, &omegas, FrfKind::Receptance).expect("frf"));
     });
     out.push(format!("\"frf_chain200\": {{\"frequencies\": 1000, \"direct_s\": {direct:e}, \"modal_s\": {modal:e}}}"));
+
+    // 5. The same chain with a dashpot of 0.5 on the first mass (non-proportional damping):
+    // frf_direct's route, its time, and its agreement with the per-frequency LU (the route a
+    // one-frequency grid takes), max over the grid of ‖H − H_LU‖₁ / ‖H_LU‖₁.
+    let mut c = model.damping().clone();
+    c[(0, 0)] += 0.5;
+    let nonproportional = LinearModel::builder(model.mass().clone(), model.stiffness().clone())
+        .damping(c)
+        .input_matrix(model.input_matrix().clone())
+        .build()
+        .expect("valid model");
+    let direct_np = time(3, || {
+        std::hint::black_box(
+            frf_direct(&nonproportional, &omegas, FrfKind::Receptance).expect("frf"),
+        );
+    });
+    let frf = frf_direct(&nonproportional, &omegas, FrfKind::Receptance).expect("frf");
+    let lu_frequencies = match &frf.route {
+        FrfRoute::StateSpaceEigen { lu_frequencies } => lu_frequencies.len() as i64,
+        _ => -1,
+    };
+    let start = Instant::now();
+    let mut gap = 0.0_f64;
+    for (k, &w) in omegas.iter().enumerate() {
+        let lu = frf_direct(&nonproportional, &[w], FrfKind::Receptance).expect("frf");
+        let norm1 = |m: &DMatrix<eom::nalgebra::Complex<f64>>| {
+            m.column_iter()
+                .map(|c| c.iter().map(|z| z.norm()).sum::<f64>())
+                .fold(0.0, f64::max)
+        };
+        gap = gap.max(norm1(&(frf.matrix(k) - lu.matrix(0))) / norm1(&lu.matrix(0)));
+    }
+    let lu_s = start.elapsed().as_secs_f64();
+    out.push(format!(
+        "\"frf_chain200_nonproportional\": {{\"frequencies\": 1000, \"direct_s\": {direct_np:e}, \"lu_s\": {lu_s:e}, \"lu_frequencies\": {lu_frequencies}, \"max_relative_gap\": {gap:e}}}"
+    ));
     println!("{{{}}}", out.join(", "));
 }

@@ -9,7 +9,10 @@ the same problems:
   3. scipy.signal.lsim (ZOH) on the 200-DOF chain over 1e4 steps, tip displacement output,
      against eom's ModalStepper (setup included on both sides);
   4. the FRF of the 200-DOF chain at 1000 frequencies by numpy.linalg.solve, against eom's
-     direct (complex LU) and modal FRFs.
+     direct (frf_direct: eigen-reduction on a grid this long) and modal FRFs;
+  5. the same with a dashpot on the first mass (non-proportional damping): frf_direct against
+     numpy.linalg.solve, with the route taken and the largest relative gap to eom's
+     per-frequency LU.
 Needs numpy and scipy (`pip install scipy numpy`). `--quick` skips the 1000-DOF chain.
 eom runs on one thread (faer without rayon), so NumPy's BLAS is pinned to one thread too unless
 `--blas-threads` is given (on a small shared machine, threaded OpenBLAS was 4–7× slower here).
@@ -121,9 +124,24 @@ def main():
     t_np = median_time(numpy_frf, 3)
     fr = ours["frf_chain200"]
     rows.append(("FRF direct, 200-DOF, 1000 frequencies", f"{fr['direct_s'] * 1e3:.0f} ms",
-                 f"{t_np * 1e3:.0f} ms (numpy.linalg.solve)", t_np / fr["direct_s"], "complex LU per frequency"))
+                 f"{t_np * 1e3:.0f} ms (numpy.linalg.solve)", t_np / fr["direct_s"], "frf_direct's route choice"))
     rows.append(("FRF modal, 200-DOF, 1000 frequencies", f"{fr['modal_s'] * 1e3:.1f} ms",
                  f"{t_np * 1e3:.0f} ms (numpy.linalg.solve)", t_np / fr["modal_s"], "modes included"))
+    # 5. FRF with non-proportional damping: a dashpot of 0.5 on the first mass.
+    c_np = c.copy()
+    c_np[0, 0] += 0.5
+
+    def numpy_frf_np():
+        return [np.linalg.solve(k - w * w * m + 1j * w * c_np, bc) for w in omegas]
+
+    t_np2 = median_time(numpy_frf_np, 3)
+    fn = ours["frf_chain200_nonproportional"]
+    route = ("eigen-reduction" if fn["lu_frequencies"] >= 0 else "per-frequency LU")
+    rows.append(("FRF direct, 200-DOF, 1000 frequencies, non-proportional damping",
+                 f"{fn['direct_s'] * 1e3:.0f} ms ({route}, {max(fn['lu_frequencies'], 0)} frequencies by LU; "
+                 f"eom's per-frequency LU {fn['lu_s'] * 1e3:.0f} ms)",
+                 f"{t_np2 * 1e3:.0f} ms (numpy.linalg.solve)", t_np2 / fn["direct_s"],
+                 f"max ‖H − H_LU‖₁/‖H_LU‖₁ = {fn['max_relative_gap']:.1e}"))
 
     threads = os.environ.get("OPENBLAS_NUM_THREADS", "default")
     print(f"scipy {scipy.__version__}, numpy {np.__version__}, BLAS threads {threads}\n")

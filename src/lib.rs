@@ -45,6 +45,7 @@ pub use eom_core::numeric::{
     Extremum, FrequencyResponse, FrfKind, dynamic_stiffness, frf_complex_modes, frf_direct,
     frf_modal, harmonic_response,
 };
+pub use eom_core::numeric::{FRF_REDUCTION_MIN_FREQUENCIES, FRF_REDUCTION_TOLERANCE, FrfRoute};
 
 /// The matrix library of eom's API (`DMatrix<f64>`, `DVector<f64>`, `Complex<f64>`).
 pub use nalgebra;

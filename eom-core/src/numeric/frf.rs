@@ -3,6 +3,7 @@
 use crate::Error;
 use crate::numeric::LinearModel;
 use crate::numeric::linalg::{self, Lu};
+use crate::numeric::modal::MassFactor;
 use crate::numeric::response::ModalSuperposition;
 use crate::numeric::response::types::{csv_field, write_row};
 use nalgebra::{Complex, DMatrix, DVector};
@@ -110,6 +111,9 @@ pub struct FrequencyResponse {
     ///   condition numbers `κ_r` of [`ComplexModes::condition_numbers`](crate::numeric::ComplexModes::condition_numbers).
     #[serde(default)]
     pub conditions: Vec<f64>,
+    /// How the response was computed ([`frf_direct`] chooses between its two routes).
+    #[serde(default)]
+    pub route: FrfRoute,
 }
 
 impl FrequencyResponse {
@@ -290,16 +294,55 @@ struct DynamicStiffness {
     abs_velocity: DMatrix<f64>,
     abs_mass: DMatrix<f64>,
     mass: DMatrix<f64>,
+    /// The column sums of `|K + H|`, `|M|` and `|C + G|`.
+    column_sums: [Vec<f64>; 3],
+    /// `(i, j, (K + H)_ij, M_ij, (C + G)_ij)` over the union of their nonzeros, when it holds
+    /// at most [`SPARSE_RESIDUAL_DENSITY`] of the entries.
+    nonzeros: Option<Vec<Nonzero>>,
 }
+
+/// `(i, j, (K + H)_ij, M_ij, (C + G)_ij)`.
+type Nonzero = (usize, usize, f64, f64, f64);
+
+/// The largest fraction of nonzero entries at which the reduction route's residuals are
+/// computed entry by entry rather than by dense products.
+const SPARSE_RESIDUAL_DENSITY: f64 = 0.05;
 
 impl DynamicStiffness {
     fn new(model: &LinearModel) -> Self {
         let displacement = model.displacement_matrix();
         let velocity = model.velocity_matrix();
+        let (abs_displacement, abs_velocity) = (displacement.abs(), velocity.abs());
+        let abs_mass = model.mass().abs();
+        let sums = |m: &DMatrix<f64>| m.column_iter().map(|c| c.sum()).collect();
+        let n = model.dof();
+        let mass = model.mass();
+        let mut nonzeros = Vec::new();
+        let limit = (SPARSE_RESIDUAL_DENSITY * (n * n) as f64) as usize;
+        'scan: for j in 0..n {
+            for i in 0..n {
+                let (d, m, v) = (displacement[(i, j)], mass[(i, j)], velocity[(i, j)]);
+                if d != 0.0 || m != 0.0 || v != 0.0 {
+                    if nonzeros.len() == limit {
+                        nonzeros.clear();
+                        nonzeros.shrink_to_fit();
+                        break 'scan;
+                    }
+                    nonzeros.push((i, j, d, m, v));
+                }
+            }
+        }
+        let nonzeros = (!nonzeros.is_empty() || n == 0).then_some(nonzeros);
         DynamicStiffness {
-            abs_displacement: displacement.abs(),
-            abs_velocity: velocity.abs(),
-            abs_mass: model.mass().abs(),
+            nonzeros,
+            column_sums: [
+                sums(&abs_displacement),
+                sums(&abs_mass),
+                sums(&abs_velocity),
+            ],
+            abs_displacement,
+            abs_velocity,
+            abs_mass,
             mass: model.mass().clone(),
             displacement,
             velocity,
@@ -310,6 +353,91 @@ impl DynamicStiffness {
     fn matrix(&self, omega: f64) -> DMatrix<Complex<f64>> {
         (&self.displacement - &self.mass * (omega * omega))
             .zip_map(&(&self.velocity * omega), Complex::new)
+    }
+
+    /// `‖ |K + H| + ω² |M| + |ω| |C + G| ‖₁`, from the column sums of the three terms.
+    fn terms_norm1(&self, omega: f64) -> f64 {
+        let (w2, w) = (omega * omega, omega.abs());
+        let [displacement, mass, velocity] = &self.column_sums;
+        (0..self.mass.ncols())
+            .map(|j| displacement[j] + w2 * mass[j] + w * velocity[j])
+            .fold(0.0, f64::max)
+    }
+
+    /// `‖Z(ω_k) H_k − B‖₁` for each frequency of `omegas`, with `H_k` the k-th n × r block of
+    /// `h_re + i h_im` (three real products for the whole batch).
+    fn residual_norms(
+        &self,
+        h_re: &DMatrix<f64>,
+        h_im: &DMatrix<f64>,
+        input: &DMatrix<f64>,
+        omegas: &[f64],
+    ) -> Vec<f64> {
+        let (n, r) = input.shape();
+        let columns = h_re.ncols();
+        // Z H for every frequency: through the nonzeros when the matrices are sparse, else
+        // three dense products of the stacked [Re H, Im H].
+        let products = match &self.nonzeros {
+            Some(_) => None,
+            None => {
+                let mut h = DMatrix::<f64>::zeros(n, 2 * columns);
+                h.columns_mut(0, columns).copy_from(h_re);
+                h.columns_mut(columns, columns).copy_from(h_im);
+                Some([
+                    linalg::matmul(&self.displacement, &h),
+                    linalg::matmul(&self.mass, &h),
+                    linalg::matmul(&self.velocity, &h),
+                ])
+            }
+        };
+        let mut res_re = vec![0.0_f64; n];
+        let mut res_im = vec![0.0_f64; n];
+        omegas
+            .iter()
+            .enumerate()
+            .map(|(k, &w)| {
+                let w2 = w * w;
+                (0..r)
+                    .map(|j| {
+                        let c = k * r + j;
+                        let b = column_of(input, j);
+                        let (x_re, x_im) = (column_of(h_re, c), column_of(h_im, c));
+                        match (&self.nonzeros, &products) {
+                            (Some(nonzeros), _) => {
+                                res_re.iter_mut().zip(b).for_each(|(x, b)| *x = -b);
+                                res_im.fill(0.0);
+                                for &(i, l, d, m, v) in nonzeros {
+                                    let stiffness = d - w2 * m;
+                                    let damping = w * v;
+                                    res_re[i] += stiffness * x_re[l] - damping * x_im[l];
+                                    res_im[i] += stiffness * x_im[l] + damping * x_re[l];
+                                }
+                            }
+                            (None, Some([dh, mh, vh])) => {
+                                let (re, im) = (c, columns + c);
+                                let (d_re, d_im) = (column_of(dh, re), column_of(dh, im));
+                                let (m_re, m_im) = (column_of(mh, re), column_of(mh, im));
+                                let (v_re, v_im) = (column_of(vh, re), column_of(vh, im));
+                                for i in 0..n {
+                                    res_re[i] = d_re[i] - w2 * m_re[i] - w * v_im[i] - b[i];
+                                    res_im[i] = d_im[i] - w2 * m_im[i] + w * v_re[i];
+                                }
+                            }
+                            (None, None) => unreachable!(
+                                "dense products are formed when there are no nonzero lists"
+                            ),
+                        }
+                        // |z| without hypot's care: an overflow makes the bound infinite, and
+                        // the frequency goes to the LU.
+                        res_re
+                            .iter()
+                            .zip(&res_im)
+                            .map(|(a, b)| (a * a + b * b).sqrt())
+                            .sum::<f64>()
+                    })
+                    .fold(0.0, f64::max)
+            })
+            .collect()
     }
 
     /// `Z(ω)` factored, and the condition number `κ = ‖Z⁻¹‖₁ ‖terms‖₁` of solving with it; an
@@ -328,9 +456,31 @@ impl DynamicStiffness {
     }
 }
 
-/// The frequency response by a complex LU solve of `Z(ω) H = B` at each ω: any damping,
-/// gyroscopic and circulatory terms included, with the condition of each solve in
-/// [`FrequencyResponse::conditions`]. See [`FrequencyResponse`] for an example.
+/// The frequency response `H(ω) = Z(ω)⁻¹ B` for any damping, gyroscopic and circulatory terms,
+/// with the condition of each frequency's solve in [`FrequencyResponse::conditions`] and the
+/// route taken in [`FrequencyResponse::route`]. See [`FrequencyResponse`] for an example.
+///
+/// Two routes, chosen here:
+/// - **Per-frequency LU** ([`FrfRoute::DynamicStiffnessLu`]): a complex LU of `Z(ω)` at each ω,
+///   O(n³) each. Taken for grids of fewer than [`FRF_REDUCTION_MIN_FREQUENCIES`] frequencies,
+///   for a model without inputs, and when the reduction below is not to be trusted.
+/// - **Eigen-reduction** ([`FrfRoute::StateSpaceEigen`]): the real eigendecomposition of the
+///   scaled state matrix once, `A = P D P⁻¹` (x = [q; q̇/σ], σ = √‖M⁻¹(K + H)‖₁), then
+///   `H(ω) = P_q (iω − D)⁻¹ P⁻¹ [0; M⁻¹B/σ]`, O(n² r) per frequency (two real matrix
+///   products per batch of frequencies). It is refused as a whole when `κ₁(P) > 10¹⁰` (a
+///   defective or nearly defective state matrix). Each frequency's result is then checked a
+///   posteriori: with the residual `R = Z(ω) Ĥ − B` and the bound
+///   `‖Z⁻¹‖₁ ≤ β(ω) = Σ_b ‖P_q[:, b]‖₁ ‖(iω − D_b)⁻¹‖₁ ‖W[b, :]‖₁` (`W = P⁻¹[:, n..] M⁻¹/σ`, blocks
+///   b of D), the relative error `‖Ĥ − H‖₁ / ‖Ĥ‖₁ ≤ β ‖R‖₁ / ‖Ĥ‖₁` must be at most
+///   [`FRF_REDUCTION_TOLERANCE`] and `κ` (below) at most [`FRF_CONDITION_LIMIT`]; a frequency
+///   that fails is solved by the LU (and listed in the route), so the result agrees with the
+///   LU route to about `FRF_REDUCTION_TOLERANCE` plus the LU's own error `κ ε`, and the
+///   resonance error is raised exactly where the LU route raises it.
+///
+/// `conditions[k]`: on the LU route (and for the frequencies solved by LU) the estimate
+/// `‖Z⁻¹‖₁ ‖terms‖₁` of [`FrequencyResponse::conditions`]; on the reduction route the upper
+/// bound `β(ω) ‖terms‖₁` of the same number (larger than the LU's lower-bound estimate by up to
+/// about `κ₁(P)` for strongly coupled modes).
 ///
 /// # Errors
 /// [`Error::NonFiniteValue`] for a non-finite frequency, [`Error::InvalidArgument`] (naming ω)
@@ -344,14 +494,59 @@ pub fn frf_direct(
     check_frequencies(omegas)?;
     let b = model.input_matrix().map(|v| Complex::new(v, 0.0));
     let z = DynamicStiffness::new(model);
+    let reduction = (omegas.len() >= FRF_REDUCTION_MIN_FREQUENCIES && b.ncols() > 0)
+        .then(|| Reduction::new(model))
+        .flatten();
     let mut values = Vec::with_capacity(omegas.len());
     let mut conditions = Vec::with_capacity(omegas.len());
-    for &w in omegas {
+    let by_lu = |w: f64| -> Result<(Vec<[f64; 2]>, f64), Error> {
         let (lu, condition) = z.factor(w)?;
         let h = finite(lu.solve(&b)).ok_or_else(|| singular_at(w))?;
-        values.push(flatten(&h, kind.factor(w), w)?);
-        conditions.push(condition);
-    }
+        Ok((flatten(&h, kind.factor(w), w)?, condition))
+    };
+    let route = match reduction {
+        None => {
+            for &w in omegas {
+                let (row, condition) = by_lu(w)?;
+                values.push(row);
+                conditions.push(condition);
+            }
+            FrfRoute::DynamicStiffnessLu
+        }
+        Some(reduction) => {
+            let (n, r) = (model.dof(), b.ncols());
+            let mut lu_frequencies = Vec::new();
+            for (batch_number, batch) in omegas.chunks(REDUCTION_BATCH).enumerate() {
+                let (h_re, h_im, bounds) = reduction.responses(batch);
+                let residuals = z.residual_norms(&h_re, &h_im, model.input_matrix(), batch);
+                for (k, &w) in batch.iter().enumerate() {
+                    let h = DMatrix::from_fn(n, r, |i, j| {
+                        Complex::new(h_re[(i, k * r + j)], h_im[(i, k * r + j)])
+                    });
+                    let condition = z.terms_norm1(w) * bounds[k];
+                    let error = if residuals[k] == 0.0 {
+                        0.0
+                    } else {
+                        bounds[k] * residuals[k] / linalg::norm1(&h)
+                    };
+                    let kept = error <= FRF_REDUCTION_TOLERANCE && acceptable(condition);
+                    match kept.then(|| finite(h)).flatten() {
+                        Some(h) => {
+                            values.push(flatten(&h, kind.factor(w), w)?);
+                            conditions.push(condition);
+                        }
+                        None => {
+                            lu_frequencies.push(batch_number * REDUCTION_BATCH + k);
+                            let (row, condition) = by_lu(w)?;
+                            values.push(row);
+                            conditions.push(condition);
+                        }
+                    }
+                }
+            }
+            FrfRoute::StateSpaceEigen { lu_frequencies }
+        }
+    };
     Ok(FrequencyResponse {
         kind,
         coordinates: model.coordinates().to_vec(),
@@ -359,7 +554,238 @@ pub fn frf_direct(
         frequencies: omegas.to_vec(),
         values,
         conditions,
+        route,
     })
+}
+
+/// The smallest grid on which [`frf_direct`] tries the eigen-reduction route: below it the
+/// per-frequency LU costs less than the one-time eigendecomposition.
+pub const FRF_REDUCTION_MIN_FREQUENCIES: usize = 64;
+
+/// The a-posteriori bound on the relative error of the reduction route's `H(ω)` (in the 1-norm)
+/// under which [`frf_direct`] keeps it; above it that frequency is solved by LU.
+pub const FRF_REDUCTION_TOLERANCE: f64 = 1e-9;
+
+/// The largest condition number `κ₁(P)` of the (column-equilibrated) eigenvector matrix that the
+/// reduction route accepts; above it the state matrix is too close to defective for the route to
+/// pay (nearly every frequency would fail [`FRF_REDUCTION_TOLERANCE`]) and every frequency is
+/// solved by LU.
+const REDUCTION_CONDITION_LIMIT: f64 = 1e10;
+
+/// Frequencies per batch of the reduction route (bounds its work space to about
+/// `(2n + 4n) · REDUCTION_BATCH · r` numbers).
+const REDUCTION_BATCH: usize = 256;
+
+/// How [`frf_direct`] (and the other FRF functions) computed a [`FrequencyResponse`].
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum FrfRoute {
+    /// One complex LU of `Z(ω)` per frequency.
+    #[default]
+    DynamicStiffnessLu,
+    /// The real eigendecomposition of the (scaled) state matrix once, then O(n² r) per
+    /// frequency, each frequency kept only when its a-posteriori error bound is below
+    /// [`FRF_REDUCTION_TOLERANCE`]; the frequencies (indices into the grid) that failed it were
+    /// solved by LU instead.
+    StateSpaceEigen {
+        /// Indices of the frequencies solved by LU.
+        lu_frequencies: Vec<usize>,
+    },
+    /// Modal superposition of a proportionally damped model ([`frf_modal`]).
+    Modal,
+    /// Complex modes ([`frf_complex_modes`]).
+    ComplexModes,
+}
+
+/// One eigenvalue of the state matrix in real form: a real λ (one column of `P`) or a
+/// conjugate pair `a ± ib` (two columns `p, q` with `A [p q] = [p q] [[a, b], [−b, a]]`).
+#[derive(Debug, Clone, Copy)]
+enum Block {
+    Real { column: usize, lambda: f64 },
+    Pair { column: usize, re: f64, im: f64 },
+}
+
+/// `(sI − D_b)⁻¹` of one block at `s = iω` applied to `g`: one value, or two for a pair; and
+/// the block inverse's 1-norm.
+impl Block {
+    fn columns(self) -> std::ops::Range<usize> {
+        match self {
+            Block::Real { column, .. } => column..column + 1,
+            Block::Pair { column, .. } => column..column + 2,
+        }
+    }
+}
+
+/// The eigen-reduction of `Z(ω)⁻¹ B`: with the scaled state `x = [q; q̇/σ]`,
+///
+/// ```text
+/// A = [[0, σI], [−M⁻¹(K + H)/σ, −M⁻¹(C + G)]] = P D P⁻¹        (D real block diagonal)
+/// Z(ω)⁻¹ = P_q (iω − D)⁻¹ W,   W = P⁻¹[:, n..] M⁻¹ / σ,   H(ω) = P_q (iω − D)⁻¹ (W B)
+/// ```
+///
+/// with `P_q` the displacement rows of `P`. Each frequency then costs the 1 × 1 and 2 × 2 block
+/// solves and one product with `P_q`, done for a batch of frequencies as two real products.
+struct Reduction {
+    /// `P_q` (n × 2n).
+    displacement_rows: DMatrix<f64>,
+    blocks: Vec<Block>,
+    /// `W B` (2n × r).
+    modal_input: DMatrix<f64>,
+    /// Per block, `‖P_q[:, b]‖₁ ‖W[b, :]‖₁`: `‖Z⁻¹‖₁ ≤ Σ_b this · ‖(iω − D_b)⁻¹‖₁`.
+    block_bounds: Vec<f64>,
+}
+
+impl Reduction {
+    /// The reduction of the model, or `None` when it is not to be trusted (the eigensolver
+    /// failed, a non-finite value, or `κ₁(P)` above [`REDUCTION_CONDITION_LIMIT`]).
+    fn new(model: &LinearModel) -> Option<Self> {
+        let n = model.dof();
+        let mass = MassFactor::new(model).ok()?;
+        let stiffness = mass.solve(&model.displacement_matrix());
+        let velocity = mass.solve(&model.velocity_matrix());
+        let sigma = match linalg::norm1(&stiffness).sqrt() {
+            s if s > 0.0 && s.is_finite() => s,
+            _ => 1.0,
+        };
+        let size = 2 * n;
+        let mut a = DMatrix::<f64>::zeros(size, size);
+        for i in 0..n {
+            a[(i, n + i)] = sigma;
+        }
+        a.view_mut((n, 0), (n, n)).copy_from(&(stiffness / -sigma));
+        a.view_mut((n, n), (n, n)).copy_from(&(-velocity));
+        let eigen = linalg::general_eigen_right(&a).ok()?;
+        if !(eigen.right.iter().chain(&eigen.re).chain(&eigen.im)).all(|v| v.is_finite()) {
+            return None;
+        }
+        let blocks: Vec<Block> = eigen
+            .units()
+            .into_iter()
+            .map(|(column, pair)| {
+                if pair {
+                    Block::Pair {
+                        column,
+                        re: eigen.re[column],
+                        im: eigen.im[column],
+                    }
+                } else {
+                    Block::Real {
+                        column,
+                        lambda: eigen.re[column],
+                    }
+                }
+            })
+            .collect();
+        let mut p = eigen.right;
+        // Equilibrate: unit 2-norm per block (one real scale keeps a pair's 2 × 2 form).
+        for block in &blocks {
+            let columns = block.columns();
+            let norm = columns
+                .clone()
+                .map(|j| p.column(j).norm_squared())
+                .sum::<f64>()
+                .sqrt();
+            // Also catches a NaN norm.
+            if norm.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+                return None;
+            }
+            for j in columns {
+                p.column_mut(j).scale_mut(1.0 / norm);
+            }
+        }
+        let inverse = Lu::factor(&p).inverse();
+        let condition = linalg::norm1(&p) * linalg::norm1(&inverse);
+        // NaN (a singular P) fails too.
+        if condition.is_nan() || condition > REDUCTION_CONDITION_LIMIT {
+            return None;
+        }
+        // W = P⁻¹[:, n..] M⁻¹ / σ = (M⁻¹ P⁻¹[:, n..]ᵀ)ᵀ / σ (M symmetric).
+        let w = mass
+            .solve(&inverse.view((0, n), (size, n)).transpose())
+            .transpose()
+            / sigma;
+        let modal_input = &w * model.input_matrix();
+        let displacement_rows = p.rows(0, n).into_owned();
+        let block_bounds = blocks
+            .iter()
+            .map(|block| {
+                let columns = block.columns();
+                let left = columns
+                    .clone()
+                    .map(|j| {
+                        displacement_rows
+                            .column(j)
+                            .iter()
+                            .map(|v| v.abs())
+                            .sum::<f64>()
+                    })
+                    .fold(0.0, f64::max);
+                let right = (0..n)
+                    .map(|k| columns.clone().map(|j| w[(j, k)].abs()).sum::<f64>())
+                    .fold(0.0, f64::max);
+                left * right
+            })
+            .collect();
+        Some(Reduction {
+            displacement_rows,
+            blocks,
+            modal_input,
+            block_bounds,
+        })
+    }
+
+    /// `H(ω_k)` for each ω_k of `omegas`, as the real and imaginary parts of the n × (F r)
+    /// matrix `[H(ω_1) … H(ω_F)]`, and the bound `‖Z(ω_k)⁻¹‖₁ ≤ Σ_b ‖P_q[:, b]‖₁
+    /// ‖(iω_k − D_b)⁻¹‖₁ ‖W[b, :]‖₁` for each.
+    fn responses(&self, omegas: &[f64]) -> (DMatrix<f64>, DMatrix<f64>, Vec<f64>) {
+        let size = self.displacement_rows.ncols();
+        let r = self.modal_input.ncols();
+        let g = &self.modal_input;
+        let mut v_re = DMatrix::<f64>::zeros(size, omegas.len() * r);
+        let mut v_im = DMatrix::<f64>::zeros(size, omegas.len() * r);
+        let mut bounds = Vec::with_capacity(omegas.len());
+        for (k, &w) in omegas.iter().enumerate() {
+            let s = Complex::new(0.0, w);
+            let mut bound = 0.0_f64;
+            for (block, weight) in self.blocks.iter().zip(&self.block_bounds) {
+                match *block {
+                    Block::Real { column, lambda } => {
+                        let inv = (s - lambda).inv();
+                        bound += weight * inv.norm();
+                        for j in 0..r {
+                            let v = inv * g[(column, j)];
+                            v_re[(column, k * r + j)] = v.re;
+                            v_im[(column, k * r + j)] = v.im;
+                        }
+                    }
+                    Block::Pair { column, re, im } => {
+                        // (sI − [[a, b], [−b, a]])⁻¹ = [[s − a, b], [−b, s − a]] / ((s − a)² + b²)
+                        let shifted = s - re;
+                        let inv_det = (shifted * shifted + im * im).inv();
+                        bound += weight * (shifted.norm() + im.abs()) * inv_det.norm();
+                        for j in 0..r {
+                            let (g1, g2) = (g[(column, j)], g[(column + 1, j)]);
+                            let v1 = (shifted * g1 + im * g2) * inv_det;
+                            let v2 = (shifted * g2 - im * g1) * inv_det;
+                            v_re[(column, k * r + j)] = v1.re;
+                            v_im[(column, k * r + j)] = v1.im;
+                            v_re[(column + 1, k * r + j)] = v2.re;
+                            v_im[(column + 1, k * r + j)] = v2.im;
+                        }
+                    }
+                }
+            }
+            bounds.push(bound);
+        }
+        let h_re = linalg::matmul(&self.displacement_rows, &v_re);
+        let h_im = linalg::matmul(&self.displacement_rows, &v_im);
+        (h_re, h_im, bounds)
+    }
+}
+
+/// Column `c` of a matrix, as a slice.
+fn column_of(m: &DMatrix<f64>, c: usize) -> &[f64] {
+    let n = m.nrows();
+    &m.as_slice()[c * n..(c + 1) * n]
 }
 
 /// The entries of `factor · H`, row by row; an error if one is not finite (ω so large that ω²
@@ -477,6 +903,7 @@ impl ModalSuperposition {
             frequencies: omegas.to_vec(),
             values,
             conditions,
+            route: FrfRoute::Modal,
         })
     }
 }
@@ -593,5 +1020,6 @@ pub fn frf_complex_modes(
         frequencies: omegas.to_vec(),
         values,
         conditions,
+        route: FrfRoute::ComplexModes,
     })
 }

@@ -50,8 +50,9 @@ pub use campbell::{
 pub use complex_modes::{CLUSTER_TOLERANCE, CONDITION_LIMIT, ComplexModes};
 pub use damping::{ModalDamping, PROPORTIONAL_DAMPING_TOLERANCE, RayleighDamping};
 pub use frf::{
-    Extremum, FRF_CONDITION_LIMIT, FrequencyResponse, FrfKind, dynamic_stiffness,
-    frf_complex_modes, frf_direct, frf_modal, harmonic_response,
+    Extremum, FRF_CONDITION_LIMIT, FRF_REDUCTION_MIN_FREQUENCIES, FRF_REDUCTION_TOLERANCE,
+    FrequencyResponse, FrfKind, FrfRoute, dynamic_stiffness, frf_complex_modes, frf_direct,
+    frf_modal, harmonic_response,
 };
 pub use linear::{LinearModel, LinearModelBuilder, SYMMETRY_TOLERANCE};
 pub use modal::{

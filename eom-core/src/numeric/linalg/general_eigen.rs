@@ -77,16 +77,32 @@ impl RealEigen {
 /// `A X = X Λ` (right) and `Uᴴ A = Λ Uᴴ` (left, LAPACK's convention), in LAPACK's packed real
 /// layout ([`RealEigen`]). The vectors are not normalized against each other.
 pub(crate) fn general_eigen(a: &DMatrix<f64>) -> Result<RealEigen, Error> {
+    eigen(a, true)
+}
+
+/// [`general_eigen`] without the left eigenvectors (`left` is 0 × 0): `A X = X Λ` only, which
+/// saves the left vectors' triangular solves and back-transformation.
+pub(crate) fn general_eigen_right(a: &DMatrix<f64>) -> Result<RealEigen, Error> {
+    eigen(a, false)
+}
+
+fn eigen(a: &DMatrix<f64>, with_left: bool) -> Result<RealEigen, Error> {
     let n = a.nrows();
     let mut re = vec![0.0; n];
     let mut im = vec![0.0; n];
-    let mut left = DMatrix::<f64>::zeros(n, n);
+    let left_size = if with_left { n } else { 0 };
+    let mut left = DMatrix::<f64>::zeros(left_size, left_size);
     let mut right = DMatrix::<f64>::zeros(n, n);
     if n > 0 {
         let params = Default::default();
+        let compute_left = if with_left {
+            ComputeEigenvectors::Yes
+        } else {
+            ComputeEigenvectors::No
+        };
         let mut buf = MemBuffer::new(evd::evd_scratch::<f64>(
             n,
-            ComputeEigenvectors::Yes,
+            compute_left,
             ComputeEigenvectors::Yes,
             PAR,
             params,
@@ -96,7 +112,7 @@ pub(crate) fn general_eigen(a: &DMatrix<f64>) -> Result<RealEigen, Error> {
             view(a),
             faer::ColMut::from_slice_mut(&mut re).as_diagonal_mut(),
             faer::ColMut::from_slice_mut(&mut im).as_diagonal_mut(),
-            Some(view_mut(&mut left)),
+            with_left.then(|| view_mut(&mut left)),
             Some(view_mut(&mut right)),
             PAR,
             stack,

@@ -29,7 +29,7 @@ mod tridiagonal_eigen;
 
 pub(crate) use backend::{matmul, matmul_tn};
 pub(crate) use cholesky::Cholesky;
-pub(crate) use general_eigen::general_eigen;
+pub(crate) use general_eigen::{general_eigen, general_eigen_right};
 pub(crate) use lu::{Lu, norm1};
 pub(crate) use singular_values::singular_values;
 pub(crate) use symmetric_eigen::symmetric_eigen;
