@@ -105,6 +105,9 @@ pub struct FrequencyResponse {
     /// - [`frf_direct`]: `κ = ‖Z(ω)⁻¹‖₁ ‖ |K + H| + ω² |M| + |ω| |C + G| ‖₁`, the inverse's norm
     ///   estimated from the LU factors (Hager–Higham), against the size of the terms that make
     ///   up `Z(ω)` (so that the cancellation of `K − ω² M` near a resonance counts).
+    ///   On its eigen-reduction route ([`FrfRoute::StateSpaceEigen`]) the frequencies it keeps
+    ///   report an upper bound of the same number instead, `β(ω) ‖terms‖₁` with
+    ///   `β ≥ ‖Z(ω)⁻¹‖₁` from the eigen-decomposition (see [`frf_direct`]).
     /// - [`frf_modal`]: `κ = max_r (|ω_r²| + ω² + |ω c_r|) / |ω_r² − ω² + iω c_r|`, the same for
     ///   the diagonal modal dynamic stiffness.
     /// - [`frf_complex_modes`]: `κ = max_r κ_r (|ω| + |λ_r|) / |iω − λ_r|`, with the eigenvalue
