@@ -5,6 +5,7 @@
 //! | factorization | entry point | equation |
 //! |---|---|---|
 //! | Cholesky | [`Cholesky::factor`] | `A = L Lᵀ`, then `A X = B`, `L⁻¹ A L⁻ᵀ` |
+//! | Cholesky inside the envelope | [`Cholesky::check`] | `A = L Lᵀ` for a banded or sparse-profiled A (positive definiteness only) |
 //! | LU, partial pivoting (real or complex) | [`Lu::factor`] | `P A = L U`, then `A X = B`, `A⁻¹`, `‖A⁻¹‖₁` |
 //! | symmetric eigen | [`symmetric_eigen`] | `A V = V diag(λ)`, `Vᵀ V = I` |
 //! | general real eigen | [`general_eigen`] | `A X = X Λ`, `Uᴴ A = Λ Uᴴ` |
@@ -17,6 +18,7 @@
 pub(crate) mod backend;
 pub(crate) mod banded_lu;
 mod cholesky;
+mod envelope_cholesky;
 mod general_eigen;
 mod lu;
 pub(crate) mod scalar;
@@ -27,7 +29,7 @@ mod tridiagonal_eigen;
 
 pub(crate) use backend::{matmul, matmul_tn};
 pub(crate) use cholesky::Cholesky;
-pub(crate) use general_eigen::general_eigen;
+pub(crate) use general_eigen::{general_eigen, general_eigen_right};
 pub(crate) use lu::{Lu, norm1};
 pub(crate) use singular_values::singular_values;
 pub(crate) use symmetric_eigen::symmetric_eigen;
