@@ -166,6 +166,22 @@ pub enum Error {
         /// The configuration q where it happened.
         configuration: Vec<f64>,
     },
+    /// A derived function (an entry of M(q), a force f, an acceleration) evaluated to NaN or
+    /// infinity at a state where every input is finite: the model's expressions are singular
+    /// there (`ln` of zero, a division by zero) or overflow.
+    NonFiniteResult {
+        /// What was evaluated: `"mass matrix entry (`x`, `y`)"`, `"force f of `x`"`,
+        /// `"acceleration of `x`"`.
+        quantity: String,
+        /// The value it came out as.
+        value: f64,
+        /// The time t of the state.
+        time: f64,
+        /// The configuration q of the state.
+        configuration: Vec<f64>,
+        /// The velocities q̇ of the state (empty where the function does not read them).
+        velocities: Vec<f64>,
+    },
     /// A sweep or a Campbell diagram was given no parameter values.
     EmptyParameterList,
     /// The speeds of a Campbell diagram are not strictly increasing (critical speeds and the
@@ -333,6 +349,16 @@ impl fmt::Display for Error {
             } => write!(
                 f,
                 "the mass matrix is singular at q = {configuration:?}: no acceleration can be found for `{coordinate}` (does the kinetic energy lose that velocity there?)"
+            ),
+            Error::NonFiniteResult {
+                quantity,
+                value,
+                time,
+                configuration,
+                velocities,
+            } => write!(
+                f,
+                "the {quantity} is {value} at t = {time}, q = {configuration:?}, q̇ = {velocities:?}, where every input is finite: the model's expressions are singular there (a logarithm or a division at zero) or overflow"
             ),
             Error::EmptyParameterList => write!(
                 f,

@@ -6,6 +6,7 @@
 mod assemble;
 mod checks;
 mod equilibrium;
+mod finite_outputs;
 mod lagrangian;
 mod mass_solve;
 mod operating_point;
@@ -31,8 +32,9 @@ pub mod __private {
         all_finite, check_equilibrium, check_parameters, check_time, check_vector,
     };
     pub use super::equilibrium::newton_equilibrium;
+    pub use super::finite_outputs::{check_accelerations, check_mass_and_forcing};
     pub use super::lagrangian::Lagrangian;
-    pub use super::mass_solve::solve_mass_array;
+    pub use super::mass_solve::{solve_mass, solve_mass_array};
     pub use super::operating_point::{OperatingPoint, assemble_operating_point};
     pub use super::runtime::derive_general;
     pub use crate::numeric::LinearModel;

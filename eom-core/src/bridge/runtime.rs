@@ -13,7 +13,8 @@
 //! ```
 
 use super::assemble::linearize_at_equilibrium;
-use super::checks::{check_parameters, check_time, check_vector};
+use super::checks::{all_finite, check_parameters, check_time, check_vector};
+use super::finite_outputs::{check_accelerations, check_mass_and_forcing};
 use super::mass_solve::solve_mass;
 use super::operating_point::{OperatingPoint, assemble_operating_point};
 use super::worker::on_derivation_thread;
@@ -205,7 +206,8 @@ impl NonlinearRuntime {
     ///
     /// # Errors
     /// Wrong sizes or non-finite values of `t`, `q`, `dq`, `u` (named); a singular M(q)
-    /// ([`Error::SingularMassMatrix`], naming the coordinate).
+    /// ([`Error::SingularMassMatrix`], naming the coordinate); an entry of M(q) or f, or an
+    /// acceleration, that is not finite at this state ([`Error::NonFiniteResult`], naming it).
     ///
     /// ```
     /// use eom_core::bridge::RuntimeModel;
@@ -245,7 +247,14 @@ impl NonlinearRuntime {
             }
         }
         let mut rhs = values[upper..].to_vec();
+        // As the generated code: a non-finite M(q), f or q̈ is an error naming the entry.
+        if !(all_finite(&mass) && all_finite(&rhs)) {
+            check_mass_and_forcing(Some(&mass), &rhs, &c, t, q, dq)?;
+        }
         solve_mass(&mut mass, &mut rhs, &mut vec![0.0; n], &c, q)?;
+        if !all_finite(&rhs) {
+            check_accelerations(&rhs, &c, t, q, dq)?;
+        }
         Ok(DVector::from_vec(rhs))
     }
 

@@ -80,6 +80,25 @@ pub struct Derivation {
     pub(crate) equilibrium_guess: Option<Vec<ExprId>>,
     /// The linearized matrices at q_e (None when q_e is to be solved for).
     pub(crate) linearized: Option<LinearizedMatrices>,
+    /// The forms that are evaluated (see [`Evaluated`]).
+    pub(crate) evaluated: Evaluated,
+}
+
+/// What the tapes evaluate: M(q), f and the linearization at q_e as the derivation produced them
+/// (differentiated, summed, never expanded). The expanded, trigonometrically simplified form of
+/// [`Derivation`]'s `mass_matrix`, `forcing` and `linearized` is for printing and comparison:
+/// expanding `k/4·(x − a)⁴` into monomials makes the forcing at `x = a + 0.01` the difference of
+/// terms of size `k·a³`, so that its rounding error grows with `a³` instead of with the size of
+/// the factored terms `k·(x − a)³`. Entries that the printed form shows to be exactly zero are
+/// skipped in the evaluated form too, so both have the same structure.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Evaluated {
+    /// M(q) as differentiated from the compact T.
+    pub(crate) mass_matrix: ExprMatrix,
+    /// f(q, q̇, u, t) as the sum of its parts `Q − ∂V/∂q − ∂D/∂q̇ + ∂T/∂q − (∂²T/∂q̇∂q) q̇`.
+    pub(crate) forcing: Vec<ExprId>,
+    /// The linearized matrices at q_e, from the forms above, not expanded.
+    pub(crate) linearized: Option<LinearizedMatrices>,
 }
 
 fn velocity_name(q: &str) -> String {
@@ -364,6 +383,7 @@ impl Derivation {
             equilibrium: equilibrium_given,
             equilibrium_guess,
             linearized: None,
+            evaluated: Evaluated::default(),
         };
         d.p = d.parameters.iter().map(|p| d.arena.symbol(p)).collect();
         d.derive_equations();
@@ -374,6 +394,7 @@ impl Derivation {
         }
         if let Some(qe) = d.equilibrium.clone() {
             d.linearized = Some(d.linearize_at_symbolic(&qe));
+            d.evaluated.linearized = Some(d.linearize_with(&qe, false, Form::Evaluated));
         }
         if let Some(problem) = d.arena.problems().first() {
             return Err(vec![Diagnostic::new(
@@ -453,14 +474,26 @@ impl Derivation {
         }
         // The compact trigonometric form (cos² + sin² = 1, angle sums) before anything else is
         // derived from them: smaller Jacobians, smaller generated code.
+        // That form is printed; the unexpanded one is evaluated (see `Evaluated`), with the
+        // entries the printed form shows to be zero set to zero.
         let mut flat: Vec<ExprId> = mass.iter().flatten().copied().collect();
         flat.extend(&forcing);
-        let flat: Vec<ExprId> = flat.into_iter().map(|e| a.expand(e)).collect();
-        let simplified = a.simplify_trig(&flat);
+        let expanded: Vec<ExprId> = flat.iter().map(|&e| a.expand(e)).collect();
+        let simplified = a.simplify_trig(&expanded);
+        let zero = a.zero();
+        let evaluated: Vec<ExprId> = flat
+            .iter()
+            .zip(&simplified)
+            .map(|(&raw, &printed)| if printed == zero { zero } else { raw })
+            .collect();
         let (m, f) = simplified.split_at(n * n);
         self.mass_matrix = m.chunks(n.max(1)).map(<[ExprId]>::to_vec).collect();
         self.mass_matrix.truncate(n);
         self.forcing = f.to_vec();
+        let (m, f) = evaluated.split_at(n * n);
+        self.evaluated.mass_matrix = m.chunks(n.max(1)).map(<[ExprId]>::to_vec).collect();
+        self.evaluated.mass_matrix.truncate(n);
+        self.evaluated.forcing = f.to_vec();
     }
 
     /// The substitution `q → q_e, q̇ → 0, t → 0`, and `u → 0` unless `keep_inputs`.
@@ -490,22 +523,26 @@ impl Derivation {
 
     /// The linearized matrices at `q_e` (expressions in the parameters), expanded.
     pub fn linearize_at_symbolic(&mut self, qe: &[ExprId]) -> LinearizedMatrices {
-        self.linearize_with(qe, false, true)
+        self.linearize_with(qe, false, Form::Printed)
     }
 
     /// The matrices at any operating point `(q, q̇ = 0, u, t = 0)`: expressions in q, u and the
-    /// parameters (not expanded: they are evaluated, not read). The residual is `f(q, 0, u, 0)`.
+    /// parameters, from the evaluated forms (not expanded: they are evaluated, not read). The
+    /// residual is `f(q, 0, u, 0)`.
     pub fn linearize_at_operating_point(&mut self) -> LinearizedMatrices {
         let q = self.q.clone();
-        self.linearize_with(&q, true, false)
+        self.linearize_with(&q, true, Form::Evaluated)
     }
 
+    /// The linearized matrices at `(q_e, q̇ = 0, u, t = 0)` (u = 0 unless `keep_inputs`), of
+    /// the printed forms (expanded) or of the evaluated ones (as derived).
     fn linearize_with(
         &mut self,
         qe: &[ExprId],
         keep_inputs: bool,
-        expand: bool,
+        form: Form,
     ) -> LinearizedMatrices {
+        let expand = form == Form::Printed;
         let n = self.q.len();
         let r = self.u.len();
         let at = self.operating_point_with(qe, keep_inputs);
@@ -528,7 +565,10 @@ impl Derivation {
         let qs: Vec<_> = self.q.iter().map(|&e| self.sym(e)).collect();
         let vs: Vec<_> = self.dq.iter().map(|&e| self.sym(e)).collect();
         let us: Vec<_> = self.u.iter().map(|&e| self.sym(e)).collect();
-        let forcing = self.forcing.clone();
+        let (forcing, mass_matrix) = match form {
+            Form::Printed => (self.forcing.clone(), &self.mass_matrix),
+            Form::Evaluated => (self.evaluated.forcing.clone(), &self.evaluated.mass_matrix),
+        };
         let a = &mut self.arena;
         let f_still = a.substitute_all(&forcing, &at_rest_velocity);
         let f_rest = a.substitute_all(&f_still, &rest);
@@ -598,7 +638,7 @@ impl Derivation {
             };
         }
         // M and the residual at the operating point, in one substitution (one memo).
-        let mut flat: Vec<ExprId> = self.mass_matrix.iter().flatten().copied().collect();
+        let mut flat: Vec<ExprId> = mass_matrix.iter().flatten().copied().collect();
         flat.extend(&f_rest);
         let flat: Vec<ExprId> = a
             .substitute_all(&flat, &at)
@@ -689,6 +729,15 @@ impl Derivation {
         }
         (k, c, g)
     }
+}
+
+/// Which forms of M and f an operation reads.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+enum Form {
+    /// Expanded and simplified: printed and compared.
+    Printed,
+    /// As derived (see [`Evaluated`]).
+    Evaluated,
 }
 
 /// True when the symbol `s` occurs in `e`.

@@ -24,6 +24,10 @@ use crate::symbolic::sym::Tape;
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{ToTokens, format_ident, quote, quote_spanned};
 
+/// Up to this many coordinates, `accelerations` keeps M(q) and its factors in stack arrays
+/// (3 n² values: 24 KiB at 32); above, in one heap allocation per call.
+pub const STACK_DOF: usize = 32;
+
 /// The trait's constants: coordinate, input and parameter names (`DOF` is the number of
 /// coordinates).
 struct Names<'a> {
@@ -391,12 +395,19 @@ impl Emitter<'_> {
             #code
             let mut __m: __eom::DMatrix<f64> = __eom::DMatrix::zeros(#n, #n);
             #fill
+            if !__eom::all_finite(__m.as_slice()) {
+                // Column-major storage of a symmetric matrix reads as row-major.
+                __eom::check_mass_and_forcing(
+                    ::core::option::Option::Some(__m.as_slice()), &[], Self::COORDINATES, 0.0, q, &[],
+                )?;
+            }
             ::core::result::Result::Ok(__m)
         })
     }
 
-    /// A body returning the roots of `tape` as a vector, at `(t, q, q̇, u)`.
-    fn vector_at_state(&self, tape: &Tape) -> syn::Result<TokenStream> {
+    /// A body returning the roots of `tape` as a vector, at `(t, q, q̇, u)`; when `forcing`,
+    /// a non-finite entry is an error naming its coordinate.
+    fn vector_at_state(&self, tape: &Tape, forcing: bool) -> syn::Result<TokenStream> {
         let read = self.read_inputs(Reads {
             q: true,
             dq: true,
@@ -404,14 +415,28 @@ impl Emitter<'_> {
             t: true,
         });
         let (code, roots) = self.tape(tape, "__t")?;
+        let check = forcing.then(|| {
+            quote! {
+                if !__eom::all_finite(__f.as_slice()) {
+                    __eom::check_mass_and_forcing(
+                        ::core::option::Option::None, __f.as_slice(), Self::COORDINATES, t, q, dq,
+                    )?;
+                }
+            }
+        });
         Ok(quote! {
             #read
             #code
-            ::core::result::Result::Ok(__eom::DVector::from_vec(::std::vec![#(#roots),*]))
+            let __f = __eom::DVector::from_vec(::std::vec![#(#roots),*]);
+            #check
+            ::core::result::Result::Ok(__f)
         })
     }
 
-    /// The hot path: M(q) and f on stack arrays, one solve, no allocation but the result.
+    /// The hot path: M(q) and f, one solve, no allocation but the result — on stack arrays up
+    /// to [`STACK_DOF`] coordinates, above in one heap buffer (three n × n stack arrays of a
+    /// 300-coordinate chain overflow a thread's default 2 MiB stack). M(q), f and q̈ are tested
+    /// with one branch-free sum each; only a non-finite value takes the branch naming it.
     fn accelerations(&self, tape: &Tape) -> syn::Result<TokenStream> {
         let read = self.read_inputs(Reads {
             q: true,
@@ -422,20 +447,62 @@ impl Emitter<'_> {
         let (code, roots) = self.tape(tape, "__t")?;
         let n = self.d.coordinates.len();
         let upper = n * (n + 1) / 2;
-        let fill = self.symmetric_fill(tape, &roots[..upper], &|i, j| {
-            let (i, j) = (index(i), index(j));
-            quote!(__mass[#i][#j])
-        });
         let rhs = &roots[upper..];
+        let check = |mass: TokenStream| {
+            quote! {
+                if !(__eom::all_finite(#mass) && __eom::all_finite(&__rhs[..])) {
+                    __eom::check_mass_and_forcing(
+                        ::core::option::Option::Some(#mass), &__rhs[..], Self::COORDINATES, t, q, dq,
+                    )?;
+                }
+            }
+        };
+        let finish = quote! {
+            if !__eom::all_finite(&__rhs[..]) {
+                __eom::check_accelerations(&__rhs[..], Self::COORDINATES, t, q, dq)?;
+            }
+            ::core::result::Result::Ok(__eom::DVector::from_column_slice(&__rhs[..]))
+        };
+        if n <= STACK_DOF {
+            let fill = self.symmetric_fill(tape, &roots[..upper], &|i, j| {
+                let (i, j) = (index(i), index(j));
+                quote!(__mass[#i][#j])
+            });
+            let check = check(quote!(__mass.as_flattened()));
+            let n = index(n);
+            return Ok(quote! {
+                #read
+                #code
+                let mut __mass = [[0.0f64; #n]; #n];
+                #fill
+                let mut __rhs: [f64; #n] = [#(#rhs),*];
+                #check
+                __eom::solve_mass_array(&__mass, &mut __rhs, Self::COORDINATES, q)?;
+                #finish
+            });
+        }
+        let fill = self.symmetric_fill(tape, &roots[..upper], &|i, j| {
+            let k = index(i * n + j);
+            quote!(__mass[#k])
+        });
+        let rhs_fill = rhs.iter().enumerate().map(|(i, v)| {
+            let i = index(i);
+            quote!(__rhs[#i] = #v;)
+        });
+        let check = check(quote!(&__mass[..]));
+        let (squares, size) = (index(n * n), index(n * n + 2 * n));
         let n = index(n);
         Ok(quote! {
             #read
             #code
-            let mut __mass = [[0.0f64; #n]; #n];
+            let mut __buffer: ::std::vec::Vec<f64> = ::std::vec![0.0f64; #size];
+            let (__mass, __rest) = __buffer.split_at_mut(#squares);
+            let (__rhs, __diagonal) = __rest.split_at_mut(#n);
             #fill
-            let mut __rhs: [f64; #n] = [#(#rhs),*];
-            __eom::solve_mass_array(&__mass, &mut __rhs, Self::COORDINATES, q)?;
-            ::core::result::Result::Ok(__eom::DVector::from_column_slice(&__rhs))
+            #(#rhs_fill)*
+            #check
+            __eom::solve_mass(__mass, __rhs, __diagonal, Self::COORDINATES, q)?;
+            #finish
         })
     }
 
@@ -492,8 +559,8 @@ pub fn emit_impl(d: &mut Derivation, ty: &Ident, krate: &syn::Path) -> syn::Resu
         linearize: e.linearize(linear.as_ref())?,
         linearize_at: e.linearize_at(&nonlinear.operating_point)?,
         mass_matrix_at: e.mass_matrix_at(&nonlinear.mass)?,
-        forcing_at: e.vector_at_state(&nonlinear.forcing)?,
-        generalized_forces: e.vector_at_state(&nonlinear.generalized_forces)?,
+        forcing_at: e.vector_at_state(&nonlinear.forcing, true)?,
+        generalized_forces: e.vector_at_state(&nonlinear.generalized_forces, false)?,
         accelerations: e.accelerations(&nonlinear.accelerations)?,
         energy: e.energy(&nonlinear.energy)?,
         symbolic: e.symbolic(),

@@ -75,22 +75,35 @@ pub struct LinearizationProgram {
 }
 
 impl LinearizationProgram {
-    /// Compiles the linearized matrices of `d` at its declared equilibrium; `None` when the
+    /// Compiles the linearized matrices of `d` at its declared equilibrium, in the evaluated
+    /// form, with the entries of the printed form that are not zero; `None` when the
     /// equilibrium is solved for at run time.
     pub fn new(d: &Derivation) -> Option<LinearizationProgram> {
-        d.linearized.as_ref().map(|l| Self::compile(d, l))
+        match (&d.linearized, &d.evaluated.linearized) {
+            (Some(printed), Some(evaluated)) => Some(Self::compile_masked(d, evaluated, printed)),
+            _ => None,
+        }
     }
 
     /// Compiles any set of linearized matrices of `d`.
     pub fn compile(d: &Derivation, l: &LinearizedMatrices) -> LinearizationProgram {
+        Self::compile_masked(d, l, l)
+    }
+
+    /// Compiles the entries of `l` where `structure` is not zero.
+    fn compile_masked(
+        d: &Derivation,
+        l: &LinearizedMatrices,
+        structure: &LinearizedMatrices,
+    ) -> LinearizationProgram {
         let mut roots: Vec<ExprId> = Vec::new();
         roots.extend(&l.residual);
         roots.extend(&l.residual_scale);
         let mut entries = Vec::new();
-        for (kind, m) in l.matrices.iter() {
-            for (i, row) in m.iter().enumerate() {
-                for (j, &e) in row.iter().enumerate() {
-                    if !d.arena.is_zero(e) {
+        for ((kind, m), (_, s)) in l.matrices.iter().zip(structure.matrices.iter()) {
+            for (i, (row, structure_row)) in m.iter().zip(s).enumerate() {
+                for (j, (&e, &z)) in row.iter().zip(structure_row).enumerate() {
+                    if !d.arena.is_zero(e) && !d.arena.is_zero(z) {
                         entries.push((kind, i, j));
                         roots.push(e);
                     }
@@ -140,12 +153,13 @@ impl NonlinearProgram {
         let n = d.coordinates.len();
         let upper: Vec<ExprId> = (0..n)
             .flat_map(|i| (i..n).map(move |j| (i, j)))
-            .map(|(i, j)| d.mass_matrix[i][j])
+            .map(|(i, j)| d.evaluated.mass_matrix[i][j])
             .collect();
         // Evaluated, not read: sines and cosines of angle sums become products of each angle's
-        // sine and cosine, computed once.
+        // sine and cosine, computed once (a rounding error bounded by the products' size, ≤ 1
+        // times the coefficient, as for the sine of the sum).
         let upper = d.arena.expand_trig_arguments(&upper);
-        let forcing = d.arena.expand_trig_arguments(&d.forcing);
+        let forcing = d.arena.expand_trig_arguments(&d.evaluated.forcing);
         let mut both = upper.clone();
         both.extend(&forcing);
         let zero = d.arena.zero();
