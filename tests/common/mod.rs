@@ -6,3 +6,6 @@
 mod close;
 
 pub use close::*;
+
+#[path = "../../eom-core/tests/common/shifted.rs"]
+pub mod shifted;

@@ -46,6 +46,34 @@ pub enum Op {
     Func(Func, Operand),
 }
 
+impl Op {
+    /// The operands it reads.
+    fn operands(&self) -> Vec<Operand> {
+        match self {
+            Op::Add(_, terms) => terms.iter().map(|&(_, x)| x).collect(),
+            Op::Mul(_, factors) => factors.clone(),
+            Op::Powi(x, _) | Op::Recip(x) | Op::Sqrt(x) | Op::RecipSqrt(x) | Op::Func(_, x) => {
+                vec![*x]
+            }
+            Op::Powf(x, y) => vec![*x, *y],
+        }
+    }
+
+    /// The same operation on operands mapped by `f`.
+    fn map_operands(self, f: impl Fn(Operand) -> Operand) -> Op {
+        match self {
+            Op::Add(c, terms) => Op::Add(c, terms.into_iter().map(|(k, x)| (k, f(x))).collect()),
+            Op::Mul(c, factors) => Op::Mul(c, factors.into_iter().map(f).collect()),
+            Op::Powi(x, n) => Op::Powi(f(x), n),
+            Op::Recip(x) => Op::Recip(f(x)),
+            Op::Sqrt(x) => Op::Sqrt(f(x)),
+            Op::RecipSqrt(x) => Op::RecipSqrt(f(x)),
+            Op::Powf(x, y) => Op::Powf(f(x), f(y)),
+            Op::Func(g, x) => Op::Func(g, f(x)),
+        }
+    }
+}
+
 /// The compiled form of a set of expressions.
 #[derive(Clone, Debug)]
 pub struct Tape {
@@ -98,13 +126,18 @@ impl Tape {
                     slot_of.insert(e, Operand::Symbol(s.index()));
                     continue;
                 }
-                Node::Add { constant, terms } => Op::Add(
-                    constant.to_f64(),
-                    terms
-                        .iter()
-                        .map(|(t, c)| (c.to_f64(), operand(t, &slot_of)))
-                        .collect(),
-                ),
+                Node::Add { constant, terms } => {
+                    match factored_sum(arena, terms, &slot_of, &mut ops) {
+                        Some(op) if constant.is_zero() => op,
+                        _ => Op::Add(
+                            constant.to_f64(),
+                            terms
+                                .iter()
+                                .map(|(t, c)| (c.to_f64(), operand(t, &slot_of)))
+                                .collect(),
+                        ),
+                    }
+                }
                 Node::Mul { coeff, factors } => Op::Mul(
                     coeff.to_f64(),
                     factors.iter().map(|f| operand(f, &slot_of)).collect(),
@@ -134,7 +167,45 @@ impl Tape {
             .iter()
             .map(|r| *slot_of.get(r).expect("every root is compiled"))
             .collect();
-        Tape { ops, roots }
+        Tape { ops, roots }.without_dead_operations()
+    }
+
+    /// The tape without the operations no root needs (the products a factored sum replaced).
+    fn without_dead_operations(self) -> Tape {
+        let Tape { ops, roots } = self;
+        let mut live = vec![false; ops.len()];
+        let mark = |o: &Operand, live: &mut Vec<bool>| {
+            if let Operand::Slot(k) = o {
+                live[*k] = true;
+            }
+        };
+        for r in &roots {
+            mark(r, &mut live);
+        }
+        for k in (0..ops.len()).rev() {
+            if live[k] {
+                for o in ops[k].operands() {
+                    mark(&o, &mut live);
+                }
+            }
+        }
+        if live.iter().all(|&l| l) {
+            return Tape { ops, roots };
+        }
+        let mut new_slot = vec![usize::MAX; ops.len()];
+        let mut kept = Vec::with_capacity(ops.len());
+        let remap = |o: Operand, new_slot: &[usize]| match o {
+            Operand::Slot(k) => Operand::Slot(new_slot[k]),
+            other => other,
+        };
+        for (k, op) in ops.into_iter().enumerate() {
+            if live[k] {
+                new_slot[k] = kept.len();
+                kept.push(op.map_operands(|o| remap(o, &new_slot)));
+            }
+        }
+        let roots = roots.into_iter().map(|o| remap(o, &new_slot)).collect();
+        Tape { ops: kept, roots }
     }
 
     /// Number of operations (shared subexpressions count once).
@@ -289,6 +360,74 @@ impl Tape {
         let roots = self.roots.iter().map(|&r| name(r)).collect();
         (code, roots)
     }
+}
+
+/// The factors of a term of a sum (a product's, or the term itself).
+fn term_factors(arena: &Arena, t: ExprId) -> Vec<ExprId> {
+    match arena.node(t) {
+        Node::Mul { coeff, factors } if coeff.is_one() => factors.to_vec(),
+        _ => vec![t],
+    }
+}
+
+/// `Σ c_k t_k` with the factors common to every term and a common coefficient magnitude taken
+/// out, `g · Π f · Σ ±(c_k/g) (t_k / Π f)`, as the derivation produced it before the canonical
+/// construction distributed it: `k (x − a)` is built as `k x − k a`, whose rounding error is that
+/// of `k x` (the size of x), not of `x − a`; the factored form subtracts first. Pushes the
+/// operations of the reduced terms and the inner sum, and returns the outer product; `None` when
+/// the sum has a single term or its terms share nothing (it is then evaluated as it stands).
+fn factored_sum(
+    arena: &Arena,
+    terms: &[(ExprId, super::Rational)],
+    slot_of: &FxHashMap<ExprId, Operand>,
+    ops: &mut Vec<Op>,
+) -> Option<Op> {
+    if terms.len() < 2 {
+        return None;
+    }
+    let factors: Vec<Vec<ExprId>> = terms.iter().map(|&(t, _)| term_factors(arena, t)).collect();
+    let common: Vec<ExprId> = factors[0]
+        .iter()
+        .copied()
+        .filter(|f| factors[1..].iter().all(|g| g.contains(f)))
+        .collect();
+    let magnitude = terms[0].1.abs();
+    let same_magnitude = terms.iter().all(|(_, c)| c.abs() == magnitude);
+    if common.is_empty() && (!same_magnitude || magnitude.is_one()) {
+        return None;
+    }
+    let g = if same_magnitude {
+        magnitude
+    } else {
+        super::Rational::ONE
+    };
+    let get = |x: &ExprId| slot_of.get(x).copied();
+    let mut inner = Vec::with_capacity(terms.len());
+    for ((_, c), fs) in terms.iter().zip(&factors) {
+        let rest: Vec<Operand> = fs
+            .iter()
+            .filter(|f| !common.contains(f))
+            .map(get)
+            .collect::<Option<_>>()?;
+        let operand = match rest.len() {
+            0 => Operand::Const(1.0),
+            1 => rest[0],
+            _ => {
+                ops.push(Op::Mul(1.0, rest));
+                Operand::Slot(ops.len() - 1)
+            }
+        };
+        let c = if same_magnitude {
+            if c.is_negative() { -1.0 } else { 1.0 }
+        } else {
+            c.to_f64()
+        };
+        inner.push((c, operand));
+    }
+    ops.push(Op::Add(0.0, inner));
+    let mut outer: Vec<Operand> = common.iter().map(get).collect::<Option<_>>()?;
+    outer.push(Operand::Slot(ops.len() - 1));
+    Some(Op::Mul(g.to_f64(), outer))
 }
 
 impl Tape {
