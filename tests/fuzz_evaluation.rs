@@ -69,11 +69,12 @@ fn generated_accelerations_match_a_double_double_reference() {
         .unwrap_or(256);
     let runtime = RuntimeModel::new(SHIFTED, &["a", "b", "k1", "k2", "k3", "k4", "k5"])
         .unwrap_or_else(|e| panic!("{e}"));
-    let mut runner = TestRunner::new(Config {
+    let config = Config {
         cases,
         failure_persistence: None,
         ..Config::default()
-    });
+    };
+    let mut runner = TestRunner::new(config.clone());
     let strategy = (
         prop::array::uniform5(magnitude(-2, 3)),
         magnitude(0, 8),
@@ -131,6 +132,8 @@ fn generated_accelerations_match_a_double_double_reference() {
         if start.elapsed().as_secs() >= seconds {
             break;
         }
+        // A runner stops at `cases` successes: each pass takes a new one (a new random seed).
+        runner = TestRunner::new(config.clone());
     }
     println!(
         "fuzz_evaluation (generated): {} states checked",

@@ -104,11 +104,12 @@ fn runtime_accelerations_match_a_double_double_reference() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(128);
-    let mut runner = TestRunner::new(Config {
+    let config = Config {
         cases,
         failure_persistence: None,
         ..Config::default()
-    });
+    };
+    let mut runner = TestRunner::new(config.clone());
     let strategy = (
         prop::collection::vec(term(), 1..5),
         prop::collection::vec((shift(), shift(), offset(), offset()), 1..6),
@@ -124,6 +125,8 @@ fn runtime_accelerations_match_a_double_double_reference() {
         if result.is_err() || start.elapsed().as_secs() >= seconds {
             break result;
         }
+        // A runner stops at `cases` successes: each pass takes a new one (a new random seed).
+        runner = TestRunner::new(config.clone());
     };
     println!(
         "fuzz_evaluation: {} models, {} states checked",

@@ -252,9 +252,7 @@ impl NonlinearRuntime {
             check_mass_and_forcing(Some(&mass), &rhs, &c, t, q, dq)?;
         }
         solve_mass(&mut mass, &mut rhs, &mut vec![0.0; n], &c, q)?;
-        if !all_finite(&rhs) {
-            check_accelerations(&rhs, &c, t, q, dq)?;
-        }
+        check_accelerations(&rhs, &c, t, q, dq)?;
         Ok(DVector::from_vec(rhs))
     }
 

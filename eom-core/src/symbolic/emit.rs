@@ -435,8 +435,7 @@ impl Emitter<'_> {
 
     /// The hot path: M(q) and f, one solve, no allocation but the result — on stack arrays up
     /// to [`STACK_DOF`] coordinates, above in one heap buffer (three n × n stack arrays of a
-    /// 300-coordinate chain overflow a thread's default 2 MiB stack). M(q), f and q̈ are tested
-    /// with one branch-free sum each; only a non-finite value takes the branch naming it.
+    /// 300-coordinate chain overflow a thread's default 2 MiB stack).
     fn accelerations(&self, tape: &Tape) -> syn::Result<TokenStream> {
         let read = self.read_inputs(Reads {
             q: true,
@@ -448,27 +447,36 @@ impl Emitter<'_> {
         let n = self.d.coordinates.len();
         let upper = n * (n + 1) / 2;
         let rhs = &roots[upper..];
-        let check = |mass: TokenStream| {
+        // The hot path tests q̈ only (one branch-free sum): a non-finite M(q) or f makes the
+        // solve fail or q̈ non-finite, and only then are M(q) and f (kept in `__f`) examined,
+        // so that the error names the entry at fault rather than a singular mass matrix.
+        let finish = |mass: TokenStream, solve: TokenStream| {
             quote! {
-                if !(__eom::all_finite(#mass) && __eom::all_finite(&__rhs[..])) {
+                let __solved = #solve;
+                if __solved.is_err() || !__eom::all_finite(&__rhs[..]) {
                     __eom::check_mass_and_forcing(
-                        ::core::option::Option::Some(#mass), &__rhs[..], Self::COORDINATES, t, q, dq,
+                        ::core::option::Option::Some(#mass), &__f[..], Self::COORDINATES, t, q, dq,
                     )?;
+                    __solved?;
+                    __eom::check_accelerations(&__rhs[..], Self::COORDINATES, t, q, dq)?;
                 }
+                ::core::result::Result::Ok(__eom::DVector::from_column_slice(&__rhs[..]))
             }
-        };
-        let finish = quote! {
-            if !__eom::all_finite(&__rhs[..]) {
-                __eom::check_accelerations(&__rhs[..], Self::COORDINATES, t, q, dq)?;
-            }
-            ::core::result::Result::Ok(__eom::DVector::from_column_slice(&__rhs[..]))
         };
         if n <= STACK_DOF {
             let fill = self.symmetric_fill(tape, &roots[..upper], &|i, j| {
                 let (i, j) = (index(i), index(j));
                 quote!(__mass[#i][#j])
             });
-            let check = check(quote!(__mass.as_flattened()));
+            let finish = finish(
+                quote!(__mass.as_flattened()),
+                quote!(__eom::solve_mass_array(
+                    &__mass,
+                    &mut __rhs,
+                    Self::COORDINATES,
+                    q
+                )),
+            );
             let n = index(n);
             return Ok(quote! {
                 #read
@@ -476,8 +484,7 @@ impl Emitter<'_> {
                 let mut __mass = [[0.0f64; #n]; #n];
                 #fill
                 let mut __rhs: [f64; #n] = [#(#rhs),*];
-                #check
-                __eom::solve_mass_array(&__mass, &mut __rhs, Self::COORDINATES, q)?;
+                let __f = __rhs;
                 #finish
             });
         }
@@ -489,7 +496,18 @@ impl Emitter<'_> {
             let i = index(i);
             quote!(__rhs[#i] = #v;)
         });
-        let check = check(quote!(&__mass[..]));
+        // M(q) is factored in place, so it is tested before (n² additions beside the n³/6 of
+        // the factorization); q̈ after.
+        let finish = finish(
+            quote!(&[][..]),
+            quote!(__eom::solve_mass(
+                __mass,
+                __rhs,
+                __diagonal,
+                Self::COORDINATES,
+                q
+            )),
+        );
         let (squares, size) = (index(n * n), index(n * n + 2 * n));
         let n = index(n);
         Ok(quote! {
@@ -500,8 +518,12 @@ impl Emitter<'_> {
             let (__rhs, __diagonal) = __rest.split_at_mut(#n);
             #fill
             #(#rhs_fill)*
-            #check
-            __eom::solve_mass(__mass, __rhs, __diagonal, Self::COORDINATES, q)?;
+            if !(__eom::all_finite(__mass) && __eom::all_finite(__rhs)) {
+                __eom::check_mass_and_forcing(
+                    ::core::option::Option::Some(__mass), __rhs, Self::COORDINATES, t, q, dq,
+                )?;
+            }
+            let __f: &[f64] = &[];
             #finish
         })
     }
