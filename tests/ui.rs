@@ -9,5 +9,6 @@ fn ui() {
     t.compile_fail("tests/ui/names/*.rs");
     t.compile_fail("tests/ui/shape/*.rs");
     t.compile_fail("tests/ui/energy/*.rs");
+    t.compile_fail("tests/ui/bodies/*.rs");
     t.pass("tests/ui/pass/*.rs");
 }

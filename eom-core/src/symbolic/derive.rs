@@ -18,7 +18,8 @@
 use super::front::keys::{Assignment, Equilibrium, Keys, NameRef};
 use super::front::keyword as kw;
 use super::front::{Diagnostic, LowerError, ModelSpec, NodeId, Spot, Tree};
-use crate::symbolic::lower::{Name, NameKind, Scope, lower_node};
+use crate::symbolic::kinematics::{self, Contributions};
+use crate::symbolic::lower::{Name, NameKind, Scope, lower_scalar};
 use crate::symbolic::sym::{Arena, ExprId, Func, Node, Rational, Substitution, SymbolId};
 use crate::{Matrices, MatrixKind};
 use proc_macro2::Ident;
@@ -80,6 +81,8 @@ pub struct Derivation {
     pub(crate) equilibrium_guess: Option<Vec<ExprId>>,
     /// The linearized matrices at q_e (None when q_e is to be solved for).
     pub(crate) linearized: Option<LinearizedMatrices>,
+    /// Whether T, V, D or Q came (partly) from the mechanism's keys (bodies, gravity, …).
+    pub(crate) mechanism: bool,
 }
 
 fn velocity_name(q: &str) -> String {
@@ -134,7 +137,7 @@ impl Derivation {
                 &[]
             }
         };
-        if keys.kinetic.is_none() {
+        if keys.kinetic.is_none() && !Contributions::has_inertia(keys) {
             names.errors.push(Diagnostic::new(Spot::Attribute, "missing `kinetic = ...`: give the kinetic energy T in the coordinates and their velocities `dot(q)`"));
         }
         for (k, p) in parameters.iter().enumerate() {
@@ -216,6 +219,9 @@ impl Derivation {
             mut errors,
             ..
         } = scope_names;
+        // The mechanism first (its definitions are in scope for everything below).
+        let (defines, mechanism) =
+            kinematics::mechanism(tree, keys, &mut arena, &names, &mut errors);
         let scope = |what, velocities, inputs, time, coordinates| Scope {
             names: &names,
             what,
@@ -226,7 +232,7 @@ impl Derivation {
         };
         let zero = arena.zero();
         let mut lower = |e: Option<NodeId>, scope: &Scope, errors: &mut Vec<Diagnostic>| match e {
-            Some(e) => lower_node(tree, e, &mut arena, scope, errors),
+            Some(e) => lower_scalar(tree, e, &mut arena, scope, &defines, errors),
             None => zero,
         };
         let kinetic = lower(
@@ -251,17 +257,18 @@ impl Derivation {
             let text = tree.str(name.text);
             coordinates.iter().position(|c| tree.str(c.text) == text)
         };
-        for f in &keys.forces {
-            let force = lower_node(
+        for f in keys.forces.iter().filter(|f| !f.at) {
+            let force = lower_scalar(
                 tree,
                 f.force,
                 &mut arena,
                 &scope("a force", true, true, true, true),
+                &defines,
                 &mut errors,
             );
-            let along = lower_node(
+            let along = lower_scalar(
                 tree,
-                f.along,
+                f.point,
                 &mut arena,
                 &scope(
                     "the `along` displacement of a force (it depends on the coordinates and parameters only)",
@@ -270,6 +277,7 @@ impl Derivation {
                     false,
                     true,
                 ),
+                &defines,
                 &mut errors,
             );
             for (i, qi) in q.iter().enumerate() {
@@ -282,11 +290,12 @@ impl Derivation {
             }
         }
         for g in &keys.generalized_forces {
-            let value = lower_node(
+            let value = lower_scalar(
                 tree,
                 g.value,
                 &mut arena,
                 &scope("a generalized force", true, true, true, true),
+                &defines,
                 &mut errors,
             );
             let name = tree.str(g.name.text);
@@ -295,6 +304,21 @@ impl Derivation {
                 _ => errors.push(Diagnostic::new(Spot::node(g.name.node), format!("`generalized_force({name} = ...)`: `{name}` is not a coordinate; name one of `coordinates(...)`"))),
             }
         }
+        let has_mechanism = mechanism.is_some(keys);
+        let (kinetic, potential, dissipation) = mechanism.add_to(
+            &mut arena,
+            kinetic,
+            potential,
+            dissipation,
+            &mut generalized_forces,
+        );
+        kinematics::equations::prescribed_motion(
+            &mut arena,
+            kinetic,
+            &dq,
+            t,
+            &mut generalized_forces,
+        );
         let (equilibrium_given, equilibrium_guess) = {
             let mut read = |list: &[Assignment],
                             what: &'static str,
@@ -302,11 +326,12 @@ impl Derivation {
                 let mut values = vec![zero; n];
                 let mut set = vec![false; n];
                 for a in list {
-                    let value = lower_node(
+                    let value = lower_scalar(
                         tree,
                         a.value,
                         &mut arena,
                         &scope(what, false, false, false, false),
+                        &defines,
                         errors,
                     );
                     let name = tree.str(a.name.text);
@@ -364,9 +389,14 @@ impl Derivation {
             equilibrium: equilibrium_given,
             equilibrium_guess,
             linearized: None,
+            mechanism: has_mechanism,
         };
         d.p = d.parameters.iter().map(|p| d.arena.symbol(p)).collect();
-        d.derive_equations();
+        if Contributions::has_inertia(keys) && d.q.len() > kinematics::equations::EXPANDED_UP_TO {
+            d.derive_structured();
+        } else {
+            d.derive_equations();
+        }
         // M = ∂²T/∂q̇∂q̇ must not depend on the velocities; the error points at the kinetic energy.
         if let Err(message) = d.check_mass_matrix() {
             let spot = keys.kinetic.map_or(Spot::Attribute, Spot::node);
@@ -461,6 +491,24 @@ impl Derivation {
         self.mass_matrix = m.chunks(n.max(1)).map(<[ExprId]>::to_vec).collect();
         self.mass_matrix.truncate(n);
         self.forcing = f.to_vec();
+    }
+
+    /// `M(q)` and `f` of a mechanism kept in its structure (see
+    /// [`kinematics::equations`](crate::symbolic::kinematics::equations)).
+    fn derive_structured(&mut self) {
+        let qs: Vec<_> = self.q.iter().map(|&e| self.sym(e)).collect();
+        let vs: Vec<_> = self.dq.iter().map(|&e| (self.sym(e), e)).collect();
+        let (mass, forcing) = kinematics::equations::structured(
+            &mut self.arena,
+            &qs,
+            &vs,
+            self.kinetic,
+            self.potential,
+            self.dissipation,
+            &self.generalized_forces,
+        );
+        self.mass_matrix = mass;
+        self.forcing = forcing;
     }
 
     /// The substitution `q → q_e, q̇ → 0, t → 0`, and `u → 0` unless `keep_inputs`.

@@ -2,12 +2,18 @@
 //! into the symbolic engine — one code path for the `#[lagrangian]` macro and the runtime entry
 //! point, whichever reader built the tree. Every unsupported construct is an error at its own
 //! spot that says what is supported.
+//!
+//! Values are typed (see [`Value`]): scalars, vectors of 2 or 3 components, rotations and
+//! 3 × 3 matrices. Each operation checks its operands' types; a mismatch is an error at the
+//! operator or the call that names both types ("`*` of a 3-vector and a 3-vector: use `inner`
+//! or `cross`"), and a value already in error makes no further error.
 
 use crate::symbolic::front::keyword as kw;
 use crate::symbolic::front::{Diagnostic, LowerError, Node, NodeId, NumberKind, Operator, Part};
 use crate::symbolic::front::{Spot, Tree, tokens};
-use crate::symbolic::sym::{Arena, ExprId, Func};
-use rustc_hash::FxHashMap;
+use crate::symbolic::kinematics::value::{self as algebra, Value};
+use crate::symbolic::sym::{Arena, ExprId, Func, SymbolId};
+use rustc_hash::{FxHashMap, FxHashSet};
 use std::sync::LazyLock;
 
 /// A function of the language.
@@ -112,6 +118,16 @@ pub struct Scope<'a> {
 /// entry point runs on a thread with a stack large enough for it.
 pub const MAX_NESTING: usize = 50_000;
 
+/// The names of `define(...)` in scope: the values of those before the one being lowered, and
+/// the names of those after it (a use of which is an error).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Defines {
+    /// The values, by name.
+    pub values: FxHashMap<String, Value>,
+    /// The names defined later.
+    pub later: FxHashSet<String>,
+}
+
 /// Lowers one expression written in Rust syntax (as `syn` reads it), pushing every error found
 /// at its tokens (the result is then undefined, but lowering goes on to report the others).
 pub fn lower(
@@ -127,8 +143,8 @@ pub fn lower(
     e
 }
 
-/// Lowers node `root` of `tree`, pushing every problem found (the result is then undefined,
-/// but lowering goes on to report the others).
+/// Lowers node `root` of `tree`, a scalar, pushing every problem found (the result is then
+/// undefined, but lowering goes on to report the others).
 pub(crate) fn lower_node(
     tree: &Tree,
     root: NodeId,
@@ -136,23 +152,149 @@ pub(crate) fn lower_node(
     scope: &Scope,
     errors: &mut Vec<Diagnostic>,
 ) -> ExprId {
+    lower_scalar(tree, root, arena, scope, &Defines::default(), errors)
+}
+
+/// Lowers node `root`, which must be a scalar, with the names of `defines` in scope.
+pub(crate) fn lower_scalar(
+    tree: &Tree,
+    root: NodeId,
+    arena: &mut Arena,
+    scope: &Scope,
+    defines: &Defines,
+    errors: &mut Vec<Diagnostic>,
+) -> ExprId {
+    match lower_value(tree, root, arena, scope, defines, errors) {
+        Value::Scalar(e) => e,
+        Value::Invalid => arena.undefined(),
+        other => {
+            errors.push(Diagnostic::new(
+                Spot::node(root),
+                format!(
+                    "{} is a scalar, but this is {}",
+                    capitalized(scope.what),
+                    other.type_name()
+                ),
+            ));
+            arena.undefined()
+        }
+    }
+}
+
+/// Lowers node `root` to a value of any type, with the names of `defines` in scope.
+pub(crate) fn lower_value(
+    tree: &Tree,
+    root: NodeId,
+    arena: &mut Arena,
+    scope: &Scope,
+    defines: &Defines,
+    errors: &mut Vec<Diagnostic>,
+) -> Value {
     let before = errors.len();
     let mut lowering = Lowering {
         tree,
         arena,
         scope,
+        defines,
         errors,
         too_deep_reported: false,
+        inside_dot: 0,
+        motion: None,
     };
-    let e = lowering.inner(root, 0);
-    if lowering.arena.is_undefined(e) && lowering.errors.len() == before {
+    let v = lowering.inner(root, 0);
+    let undefined = v.entries().iter().any(|&e| lowering.arena.is_undefined(e));
+    if undefined && lowering.errors.len() == before {
         let why = lowering.why_undefined();
         lowering.errors.push(Diagnostic::new(
             Spot::node(root),
             format!("this expression is undefined: {why}"),
         ));
     }
-    e
+    if lowering.errors.len() > before {
+        // A value in error is invalid as a whole, so that its uses add no further errors.
+        if let Value::Scalar(_) = v {
+            return Value::Scalar(lowering.arena.undefined());
+        }
+        return Value::Invalid;
+    }
+    v
+}
+
+/// "the kinetic energy" → "The kinetic energy".
+fn capitalized(text: &str) -> String {
+    let mut chars = text.chars();
+    match chars.next() {
+        Some(c) => c.to_uppercase().chain(chars).collect(),
+        None => String::new(),
+    }
+}
+
+/// The coordinates (symbol, velocity) in declaration order and time, for total derivatives.
+#[derive(Clone, Debug)]
+pub(crate) struct Motion {
+    /// Each coordinate's symbol with its velocity's expression.
+    pub coordinates: Vec<(SymbolId, ExprId)>,
+    /// Time's symbol, when it is a name.
+    pub time: Option<SymbolId>,
+}
+
+impl Motion {
+    /// The coordinates and time of the names in `scope`.
+    pub fn of(arena: &Arena, names: &FxHashMap<String, Name>) -> Motion {
+        let mut coordinates: Vec<(ExprId, ExprId)> = names
+            .values()
+            .filter_map(|n| match n.kind {
+                NameKind::Coordinate { velocity } => Some((n.expr, velocity)),
+                _ => None,
+            })
+            .collect();
+        // Declaration order (the arena numbers symbols as they are made), not the map's order.
+        coordinates.sort();
+        Motion {
+            coordinates: coordinates
+                .into_iter()
+                .filter_map(|(q, v)| arena.as_symbol(q).map(|s| (s, v)))
+                .collect(),
+            time: names
+                .get(kw::TIME)
+                .filter(|n| n.kind == NameKind::Time)
+                .and_then(|n| arena.as_symbol(n.expr)),
+        }
+    }
+
+    /// The total time derivative `Σ ∂e/∂qᵢ q̇ᵢ + ∂e/∂t` of `e`, a function of q, t and the
+    /// parameters.
+    pub fn derivative(&self, arena: &mut Arena, e: ExprId) -> ExprId {
+        let mut terms = Vec::with_capacity(self.coordinates.len() + 1);
+        for &(q, v) in &self.coordinates {
+            if !arena.may_contain(e, q) {
+                continue;
+            }
+            let d = arena.diff(e, q);
+            terms.push(arena.mul2(d, v));
+        }
+        if let Some(t) = self.time
+            && arena.may_contain(e, t)
+        {
+            terms.push(arena.diff(e, t));
+        }
+        arena.add(&terms)
+    }
+
+    /// The total time derivative of every scalar of a value (a rotation's matrix becomes a
+    /// matrix).
+    pub fn derivative_of(&self, arena: &mut Arena, v: &Value) -> Value {
+        let mut each = |xs: &[ExprId]| -> Vec<ExprId> {
+            xs.iter().map(|&x| self.derivative(arena, x)).collect()
+        };
+        match v {
+            Value::Scalar(e) => Value::Scalar(each(&[*e])[0]),
+            Value::Vector(xs) => Value::Vector(each(xs)),
+            Value::Matrix(xs) => Value::Matrix(each(xs)),
+            Value::Rotation(r) => Value::Matrix(each(&r.matrix)),
+            Value::Invalid => Value::Invalid,
+        }
+    }
 }
 
 /// One expression being lowered.
@@ -160,15 +302,26 @@ struct Lowering<'t, 'a, 's> {
     tree: &'t Tree<'t>,
     arena: &'a mut Arena,
     scope: &'s Scope<'s>,
+    defines: &'s Defines,
     errors: &'a mut Vec<Diagnostic>,
     /// Only the first node too deep is reported.
     too_deep_reported: bool,
+    /// How many `dot(...)` of expressions enclose the node being lowered.
+    inside_dot: usize,
+    /// The coordinates and time, made when a total derivative first needs them.
+    motion: Option<Motion>,
 }
 
 impl Lowering<'_, '_, '_> {
     fn error(&mut self, at: Spot, message: impl Into<String>) -> ExprId {
         self.errors.push(Diagnostic::new(at, message));
         self.arena.undefined()
+    }
+
+    /// Reports `message` at `at` and returns an invalid value.
+    fn invalid(&mut self, at: Spot, message: impl Into<String>) -> Value {
+        self.errors.push(Diagnostic::new(at, message));
+        Value::Invalid
     }
 
     /// Why the arena made a value undefined: an operation on defined values that is undefined
@@ -197,8 +350,31 @@ impl Lowering<'_, '_, '_> {
         out
     }
 
+    /// The coordinates and time.
+    fn motion(&mut self) -> Motion {
+        if self.motion.is_none() {
+            self.motion = Some(Motion::of(self.arena, self.scope.names));
+        }
+        self.motion.clone().unwrap_or(Motion {
+            coordinates: Vec::new(),
+            time: None,
+        })
+    }
+
+    /// The scalar `v`, or an error at `at` saying that `what` takes a scalar.
+    fn scalar(&mut self, v: Value, at: Spot, what: &str) -> ExprId {
+        match v {
+            Value::Scalar(e) => e,
+            Value::Invalid => self.arena.undefined(),
+            other => {
+                let message = format!("{what} takes a scalar, not {}", other.type_name());
+                self.error(at, message)
+            }
+        }
+    }
+
     /// Lowers `id` at nesting `depth` (its parent's plus one).
-    fn inner(&mut self, id: NodeId, depth: usize) -> ExprId {
+    fn inner(&mut self, id: NodeId, depth: usize) -> Value {
         let depth = depth + 1;
         if depth > MAX_NESTING {
             if !std::mem::replace(&mut self.too_deep_reported, true) {
@@ -207,42 +383,61 @@ impl Lowering<'_, '_, '_> {
                     format!("this expression is nested deeper than {MAX_NESTING} levels"),
                 ));
             }
-            return self.arena.undefined();
+            return Value::Scalar(self.arena.undefined());
         }
         self.node(id, depth)
     }
 
-    fn node(&mut self, id: NodeId, depth: usize) -> ExprId {
+    fn node(&mut self, id: NodeId, depth: usize) -> Value {
         let tree = self.tree;
+        let scalar = Value::Scalar;
         match tree.node(id) {
-            Node::Number { .. } | Node::Literal { .. } => self.literal(id, false),
+            Node::Number { .. } | Node::Literal { .. } => scalar(self.literal(id, false)),
             Node::Paren(inner) => self.inner(inner, depth),
             Node::Name(name) => self.name(tree.str(name), id),
             Node::Path(p) if !p.qualified => {
                 if p.generic_arguments {
-                    return self.error(
+                    return scalar(self.error(
                         Spot::node(id),
                         format!("generic arguments are not supported here; {}", supported()),
-                    );
+                    ));
                 }
                 let joined = tree.str(p.joined);
                 if p.segments > 1 {
                     if kw::PI_PATHS.contains(&joined) {
-                        return self.arena.pi();
+                        return scalar(self.arena.pi());
                     }
-                    return self.error(
+                    return scalar(self.error(
                         Spot::node(id),
                         format!("unknown path `{joined}`; {}", supported()),
-                    );
+                    ));
                 }
                 self.name(joined, id)
             }
             Node::Neg(operand) => {
                 if let Node::Number { .. } | Node::Literal { .. } = tree.node(operand) {
-                    return self.literal(operand, true);
+                    return scalar(self.literal(operand, true));
                 }
                 let x = self.inner(operand, depth);
-                self.arena.neg(x)
+                match x {
+                    Value::Scalar(e) => scalar(self.arena.neg(e)),
+                    Value::Vector(v) => {
+                        Value::Vector(v.iter().map(|&e| self.arena.neg(e)).collect())
+                    }
+                    Value::Invalid => Value::Invalid,
+                    other => {
+                        let message = format!(
+                            "unary `-` of {}: only scalars and vectors can be negated{}",
+                            other.type_name(),
+                            if let Value::Rotation(_) = other {
+                                " (the inverse of a rotation is `R.transpose()`)"
+                            } else {
+                                ""
+                            }
+                        );
+                        self.invalid(Spot::node(id), message)
+                    }
+                }
             }
             Node::Unary { operator, operand } => {
                 let message = format!(
@@ -253,7 +448,7 @@ impl Lowering<'_, '_, '_> {
                 self.errors
                     .push(Diagnostic::new(Spot::Node(id, Part::Operator), message));
                 self.inner(operand, depth);
-                self.arena.undefined()
+                scalar(self.arena.undefined())
             }
             Node::Binary {
                 operator: Operator::Add | Operator::Sub,
@@ -270,29 +465,20 @@ impl Lowering<'_, '_, '_> {
             } => {
                 let l = self.inner(left, depth);
                 let r = self.inner(right, depth);
-                let out = match operator {
-                    Operator::Div => {
-                        if self.arena.is_zero(r) {
-                            return self.error(
-                                Spot::node(right),
-                                "division by zero: this divisor is identically 0",
-                            );
-                        }
-                        self.arena.div(l, r)
-                    }
+                match operator {
+                    Operator::Div => self.quotient(id, l, r, right),
                     Operator::Other(text) => {
                         let message = format!(
                             "the operator `{}` is not supported (powers are `x.powi(n)` or `x.powf(y)`); {}",
                             tree.str(text),
                             supported()
                         );
-                        return self.error(Spot::Node(id, Part::Operator), message);
+                        scalar(self.error(Spot::Node(id, Part::Operator), message))
                     }
                     Operator::Add | Operator::Sub | Operator::Mul => {
                         unreachable!("sums and products are lowered as chains above")
                     }
-                };
-                self.check_defined(out, &[l, r], Spot::node(id))
+                }
             }
             Node::Method {
                 receiver,
@@ -301,21 +487,23 @@ impl Lowering<'_, '_, '_> {
                 turbofish,
             } => {
                 if turbofish {
-                    return self.error(
+                    return scalar(self.error(
                         Spot::node(id),
                         format!("turbofish `::<…>` is not supported; {}", supported()),
-                    );
+                    ));
                 }
                 let x = self.inner(receiver, depth);
                 let rest = tree.nodes(arguments);
-                self.apply(
-                    tree.str(method),
-                    Spot::Node(id, Part::Method),
-                    x,
-                    rest,
-                    id,
-                    depth,
-                )
+                let name = tree.str(method);
+                let at = Spot::Node(id, Part::Method);
+                if is_kinematic(name) {
+                    let mut values = vec![x];
+                    for &r in rest {
+                        values.push(self.inner(r, depth));
+                    }
+                    return self.kinematic(name, at, values, id);
+                }
+                self.apply(name, at, x, rest, id, depth)
             }
             Node::Call {
                 callee, arguments, ..
@@ -329,36 +517,44 @@ impl Lowering<'_, '_, '_> {
                                 tree.str(p.display),
                                 supported()
                             );
-                            return self.error(Spot::node(callee), message);
+                            return scalar(self.error(Spot::node(callee), message));
                         }
                         tree.str(p.joined)
                     }
                     _ => {
-                        return self.error(
+                        return scalar(self.error(
                             Spot::node(callee),
                             format!("only named functions can be called; {}", supported()),
-                        );
+                        ));
                     }
                 };
                 let arguments = tree.nodes(arguments);
                 if name == kw::DOT {
-                    return self.dot(arguments, id);
+                    return self.dot(arguments, id, depth);
+                }
+                if is_kinematic(name) {
+                    let values = arguments.iter().map(|&a| self.inner(a, depth)).collect();
+                    return self.kinematic(name, Spot::Node(callee, Part::Ident), values, id);
                 }
                 let Some((&first, rest)) = arguments.split_first() else {
-                    return self.error(
+                    return scalar(self.error(
                         Spot::node(id),
                         format!("`{name}` needs an argument, as in `{name}(x)`"),
-                    );
+                    ));
                 };
                 let x = self.inner(first, depth);
                 self.apply(name, Spot::Node(callee, Part::Ident), x, rest, id, depth)
+            }
+            Node::Array(list) => {
+                let elements: Vec<NodeId> = tree.nodes(list).to_vec();
+                let values: Vec<Value> = elements.iter().map(|&e| self.inner(e, depth)).collect();
+                self.array(id, values)
             }
             other => {
                 let what = match other {
                     Node::Unsupported { construct, .. } => construct.description(),
                     Node::Assign { .. } => "an assignment",
                     Node::Tuple(_) => "a tuple",
-                    Node::Array(_) => "an array",
                     _ => "this syntax",
                 };
                 let message = format!(
@@ -366,61 +562,246 @@ impl Lowering<'_, '_, '_> {
                     self.scope.what,
                     supported()
                 );
-                self.error(Spot::node(id), message)
+                scalar(self.error(Spot::node(id), message))
             }
+        }
+    }
+
+    /// `[a, b]`, `[a, b, c]` (vectors) or `[[…], […], […]]` (a 3 × 3 matrix), node `id`.
+    fn array(&mut self, id: NodeId, values: Vec<Value>) -> Value {
+        if values.contains(&Value::Invalid) {
+            return Value::Invalid;
+        }
+        let scalars: Option<Vec<ExprId>> = values
+            .iter()
+            .map(|v| match v {
+                Value::Scalar(e) if !self.arena.is_undefined(*e) => Some(*e),
+                _ => None,
+            })
+            .collect();
+        if let Some(components) = scalars
+            && (components.len() == 2 || components.len() == 3)
+        {
+            return Value::Vector(components);
+        }
+        if values.len() == 3
+            && values
+                .iter()
+                .all(|v| matches!(v, Value::Vector(r) if r.len() == 3))
+        {
+            return Value::Matrix(values.iter().flat_map(Value::entries).collect());
+        }
+        if values
+            .iter()
+            .any(|v| matches!(v, Value::Scalar(e) if self.arena.is_undefined(*e)))
+        {
+            return Value::Invalid;
+        }
+        let found: Vec<&str> = values.iter().map(Value::type_name).collect();
+        self.invalid(
+            Spot::node(id),
+            format!(
+                "a vector has 2 or 3 scalar components (`[x, y]`, `[x, y, z]`) and a matrix three rows of three (`[[a, b, c], [d, e, f], [g, h, i]]`); this array holds {} element(s): {}",
+                values.len(),
+                found.join(", ")
+            ),
+        )
+    }
+
+    /// `left / right` (node `id`).
+    fn quotient(&mut self, id: NodeId, l: Value, r: Value, right: NodeId) -> Value {
+        let divisor = match (&l, &r) {
+            (Value::Invalid, _) | (_, Value::Invalid) => return Value::Invalid,
+            (Value::Scalar(_) | Value::Vector(_), Value::Scalar(d)) => *d,
+            _ => {
+                let message = format!(
+                    "`/` of {} and {}: only scalars and vectors can be divided, by a scalar",
+                    l.type_name(),
+                    r.type_name()
+                );
+                return self.invalid(Spot::Node(id, Part::Operator), message);
+            }
+        };
+        if self.arena.is_zero(divisor) {
+            return Value::Scalar(self.error(
+                Spot::node(right),
+                "division by zero: this divisor is identically 0",
+            ));
+        }
+        match l {
+            Value::Scalar(x) => {
+                let out = self.arena.div(x, divisor);
+                Value::Scalar(self.check_defined(out, &[x, divisor], Spot::node(id)))
+            }
+            Value::Vector(v) => {
+                Value::Vector(v.iter().map(|&x| self.arena.div(x, divisor)).collect())
+            }
+            _ => unreachable!("checked above"),
         }
     }
 
     /// `id`'s operands of a chain of `+` and `-` (nested to the left, through parentheses),
     /// flattened iteratively: a sum of 100 000 terms is one canonical construction, not 100 000
     /// nested ones.
-    fn sum(&mut self, id: NodeId, depth: usize) -> ExprId {
+    fn sum(&mut self, id: NodeId, depth: usize) -> Value {
         let tree = self.tree;
         let mut terms = Vec::new();
         let mut current = id;
-        while let Node::Binary {
-            operator,
-            left,
-            right,
-        } = tree.node(strip_parens(tree, current))
-        {
+        loop {
+            let at = strip_parens(tree, current);
+            let Node::Binary {
+                operator,
+                left,
+                right,
+            } = tree.node(at)
+            else {
+                break;
+            };
             let negate = match operator {
                 Operator::Add => false,
                 Operator::Sub => true,
                 _ => break,
             };
-            terms.push((negate, right));
+            terms.push((Some((negate, at)), right));
             current = left;
         }
-        terms.push((false, current));
+        terms.push((None, current));
         let mut lowered = Vec::with_capacity(terms.len());
-        for (negate, t) in terms.into_iter().rev() {
-            let x = self.inner(t, depth);
-            lowered.push(if negate { self.arena.neg(x) } else { x });
+        let mut values: Vec<(Option<(bool, NodeId)>, Value)> = Vec::new();
+        for (operator, t) in terms.into_iter().rev() {
+            let negate = operator.is_some_and(|(n, _)| n);
+            match self.inner(t, depth) {
+                Value::Scalar(x) if values.is_empty() => {
+                    lowered.push(if negate { self.arena.neg(x) } else { x });
+                }
+                other => {
+                    if values.is_empty() {
+                        // The scalars so far become the chain's first value.
+                        let first = match lowered.len() {
+                            0 => None,
+                            _ => Some(Value::Scalar(self.arena.add(&lowered))),
+                        };
+                        values.extend(first.map(|v| (None, v)));
+                    }
+                    values.push((operator, other));
+                }
+            }
         }
-        self.arena.add(&lowered)
+        if values.is_empty() {
+            return Value::Scalar(self.arena.add(&lowered));
+        }
+        let mut values = values.into_iter();
+        let Some((_, mut acc)) = values.next() else {
+            unreachable!("a chain has a first value")
+        };
+        for (operator, v) in values {
+            let (negate, at) = operator.unwrap_or((false, id));
+            acc = self.add_values(acc, v, negate, at);
+        }
+        acc
+    }
+
+    /// `acc ± v` at the operator of node `at`.
+    fn add_values(&mut self, acc: Value, v: Value, negate: bool, at: NodeId) -> Value {
+        match (acc, v) {
+            (Value::Invalid, _) | (_, Value::Invalid) => Value::Invalid,
+            (Value::Scalar(x), Value::Scalar(y)) => {
+                let y = if negate { self.arena.neg(y) } else { y };
+                Value::Scalar(self.arena.add2(x, y))
+            }
+            (Value::Vector(x), Value::Vector(y)) if x.len() == y.len() => Value::Vector(
+                x.iter()
+                    .zip(&y)
+                    .map(|(&p, &q)| {
+                        let q = if negate { self.arena.neg(q) } else { q };
+                        self.arena.add2(p, q)
+                    })
+                    .collect(),
+            ),
+            (x, y) => {
+                let message = format!(
+                    "`{}` of {} and {}: only scalars, or vectors of the same dimension, add",
+                    if negate { '-' } else { '+' },
+                    x.type_name(),
+                    y.type_name()
+                );
+                self.invalid(Spot::Node(at, Part::Operator), message)
+            }
+        }
     }
 
     /// The factors of a chain of `*`, flattened like [`Lowering::sum`].
-    fn product(&mut self, id: NodeId, depth: usize) -> ExprId {
+    fn product(&mut self, id: NodeId, depth: usize) -> Value {
         let tree = self.tree;
         let mut factors = Vec::new();
         let mut current = id;
-        while let Node::Binary {
-            operator: Operator::Mul,
-            left,
-            right,
-        } = tree.node(strip_parens(tree, current))
-        {
-            factors.push(right);
+        loop {
+            let at = strip_parens(tree, current);
+            let Node::Binary {
+                operator: Operator::Mul,
+                left,
+                right,
+            } = tree.node(at)
+            else {
+                break;
+            };
+            factors.push((at, right));
             current = left;
         }
-        factors.push(current);
-        let mut lowered = Vec::with_capacity(factors.len());
-        for f in factors.into_iter().rev() {
-            lowered.push(self.inner(f, depth));
+        factors.push((id, current));
+        let mut values = Vec::with_capacity(factors.len());
+        for (operator, f) in factors.into_iter().rev() {
+            values.push((operator, self.inner(f, depth)));
         }
-        self.arena.mul(&lowered)
+        if values.iter().all(|(_, v)| matches!(v, Value::Scalar(_))) {
+            let lowered: Vec<ExprId> = values.iter().flat_map(|(_, v)| v.entries()).collect();
+            return Value::Scalar(self.arena.mul(&lowered));
+        }
+        let mut values = values.into_iter();
+        let Some((_, mut acc)) = values.next() else {
+            unreachable!("a chain has a first factor")
+        };
+        for (operator, v) in values {
+            acc = self.multiply(acc, v, operator);
+        }
+        acc
+    }
+
+    /// `x * y` at the operator of node `at`.
+    fn multiply(&mut self, x: Value, y: Value, at: NodeId) -> Value {
+        let a = &mut *self.arena;
+        match (x, y) {
+            (Value::Invalid, _) | (_, Value::Invalid) => Value::Invalid,
+            (Value::Scalar(s), Value::Scalar(t)) => Value::Scalar(a.mul2(s, t)),
+            (Value::Scalar(s), Value::Vector(v)) | (Value::Vector(v), Value::Scalar(s)) => {
+                Value::Vector(v.iter().map(|&e| a.mul2(s, e)).collect())
+            }
+            (Value::Scalar(s), Value::Matrix(m)) | (Value::Matrix(m), Value::Scalar(s)) => {
+                Value::Matrix(m.iter().map(|&e| a.mul2(s, e)).collect())
+            }
+            (Value::Rotation(r), Value::Vector(v)) if r.dimension() == v.len() => {
+                Value::Vector(algebra::apply(a, &r.matrix, &v))
+            }
+            (Value::Matrix(m), Value::Vector(v)) if v.len() * v.len() == m.len() => {
+                Value::Vector(algebra::apply(a, &m, &v))
+            }
+            (Value::Rotation(r1), Value::Rotation(r2)) if r1.dimension() == r2.dimension() => {
+                Value::Rotation(algebra::compose(a, &r1, &r2))
+            }
+            (x, y) => {
+                let hint = match (&x, &y) {
+                    (Value::Vector(_), Value::Vector(_)) => ": use `inner` or `cross`",
+                    (Value::Vector(_), Value::Rotation(_)) => {
+                        ": a rotation turns a vector written after it, `R * v`"
+                    }
+                    (Value::Scalar(_), Value::Rotation(_))
+                    | (Value::Rotation(_), Value::Scalar(_)) => ": a rotation cannot be scaled",
+                    _ => ": their dimensions differ",
+                };
+                let message = format!("`*` of {} and {}{hint}", x.type_name(), y.type_name());
+                self.invalid(Spot::Node(at, Part::Operator), message)
+            }
+        }
     }
 
     /// A literal, negated when written `-literal`.
@@ -444,25 +825,39 @@ impl Lowering<'_, '_, '_> {
     }
 
     /// A name (node `id`, a name or a one-segment path).
-    fn name(&mut self, text: &str, id: NodeId) -> ExprId {
+    fn name(&mut self, text: &str, id: NodeId) -> Value {
         let at = Spot::Node(id, Part::Ident);
         if text == kw::PI {
-            return self.arena.pi();
+            return Value::Scalar(self.arena.pi());
+        }
+        if let Some(value) = self.defines.values.get(text) {
+            return self.defined(text, value.clone(), at);
+        }
+        if self.defines.later.contains(text) {
+            return self.invalid(
+                at,
+                format!("`{text}` is defined later in `define(...)`: a definition may use only the names defined before it"),
+            );
         }
         let scope = self.scope;
         let Some(name) = scope.names.get(text) else {
-            let mut known: Vec<&String> = scope.names.keys().collect();
+            let mut known: Vec<&String> = scope
+                .names
+                .keys()
+                .chain(self.defines.values.keys())
+                .collect();
             known.sort();
             let known: Vec<String> = known.iter().map(|k| format!("`{k}`")).collect();
-            return self.error(
+            return Value::Scalar(self.error(
                 at,
                 format!(
                     "unknown name `{text}`: the names in scope are {}, and `PI`",
                     known.join(", ")
                 ),
-            );
+            ));
         };
-        match name.kind {
+        Value::Scalar(match name.kind {
+            NameKind::Input if self.inside_dot > 0 => self.error(at, format!("the input `{text}` cannot appear inside `dot(...)`: `dot` differentiates expressions of the coordinates, `t` and the parameters")),
             NameKind::Input if !scope.inputs => self.error(at, format!("the input `{text}` cannot appear in {}: inputs may appear in the potential energy, the dissipation and the forces", scope.what)),
             NameKind::Time if !scope.time => self.error(
                 at,
@@ -479,17 +874,48 @@ impl Lowering<'_, '_, '_> {
                 ),
             ),
             _ => name.expr,
-        }
+        })
     }
 
-    /// `dot(q)`, call node `call`.
-    fn dot(&mut self, arguments: &[NodeId], call: NodeId) -> ExprId {
+    /// The use of the defined name `text` (value `value`) at `at`: what it depends on must be
+    /// allowed where it is used.
+    fn defined(&mut self, text: &str, value: Value, at: Spot) -> Value {
+        let scope = self.scope;
+        let entries = value.entries();
+        let depends = |arena: &Arena, kind: fn(&NameKind) -> bool| {
+            scope.names.values().any(|n| {
+                kind(&n.kind)
+                    && arena.as_symbol(n.expr).is_some_and(|s| {
+                        entries
+                            .iter()
+                            .any(|&e| crate::symbolic::kinematics::contains_symbol(arena, e, s))
+                    })
+            })
+        };
+        if !scope.time && depends(self.arena, |k| *k == NameKind::Time) {
+            return self.invalid(
+                at,
+                format!(
+                    "`{text}` depends on time `t`, which cannot appear in {}",
+                    scope.what
+                ),
+            );
+        }
+        if !scope.coordinates && depends(self.arena, |k| matches!(k, NameKind::Coordinate { .. })) {
+            return self.invalid(at, format!("`{text}` depends on the coordinates, which cannot appear in {}: it may use parameters only", scope.what));
+        }
+        value
+    }
+
+    /// `dot(e)`, call node `call`: a coordinate's velocity, or the total time derivative of an
+    /// expression of the coordinates, `t` and the parameters.
+    fn dot(&mut self, arguments: &[NodeId], call: NodeId, depth: usize) -> Value {
         let tree = self.tree;
         let [argument] = arguments else {
-            return self.error(
+            return Value::Scalar(self.error(
                 Spot::node(call),
                 "`dot` takes exactly one coordinate, as in `dot(theta1)`",
-            );
+            ));
         };
         let text = match tree.node(*argument) {
             Node::Name(name) => Some(tree.str(name)),
@@ -498,21 +924,131 @@ impl Lowering<'_, '_, '_> {
             }
             _ => None,
         };
-        let Some(text) = text else {
-            return self.error(
-                Spot::node(*argument),
-                "`dot` takes a coordinate's name, as in `dot(theta1)`",
-            );
-        };
         let scope = self.scope;
-        match scope.names.get(text).map(|n| n.kind) {
-            Some(NameKind::Coordinate { velocity }) => {
-                if !scope.velocities || !scope.coordinates {
-                    return self.error(Spot::node(call), format!("`dot({text})` cannot appear in {}: velocities may appear in the kinetic energy, the dissipation and the forces", scope.what));
+        if let Some(text) = text
+            && !self.defines.values.contains_key(text)
+            && !self.defines.later.contains(text)
+        {
+            return Value::Scalar(match scope.names.get(text).map(|n| n.kind) {
+                Some(NameKind::Coordinate { velocity }) => {
+                    if self.inside_dot > 0 {
+                        return self.invalid(Spot::node(call), format!("`dot(dot({text}))`: accelerations are not part of the expression language; `dot` differentiates expressions of the coordinates, `t` and the parameters"));
+                    }
+                    if !scope.velocities || !scope.coordinates {
+                        return Value::Scalar(self.error(Spot::node(call), format!("`dot({text})` cannot appear in {}: velocities may appear in the kinetic energy, the dissipation and the forces", scope.what)));
+                    }
+                    velocity
                 }
-                velocity
+                Some(NameKind::Input) => self.error(Spot::Node(*argument, Part::Ident), format!("`dot({text})`: `{text}` is an input, which has no derivative in the model; `dot` differentiates expressions of the coordinates, `t` and the parameters")),
+                _ => self.error(Spot::Node(*argument, Part::Ident), format!("`dot({text})`: `{text}` is not a coordinate; `dot` takes one of the names in `coordinates(...)`")),
+            });
+        }
+        self.inside_dot += 1;
+        let inner = self.inner(*argument, depth);
+        self.inside_dot -= 1;
+        let motion = self.motion();
+        let derivative = motion.derivative_of(self.arena, &inner);
+        if !scope.velocities && derivative != Value::Invalid {
+            let moves = derivative.entries().iter().any(|&e| {
+                motion.coordinates.iter().any(|&(_, v)| {
+                    self.arena.as_symbol(v).is_some_and(|s| {
+                        crate::symbolic::kinematics::contains_symbol(self.arena, e, s)
+                    })
+                })
+            });
+            if moves {
+                return self.invalid(Spot::node(call), format!("`dot(...)` of an expression of the coordinates cannot appear in {}: velocities may appear in the kinetic energy, the dissipation and the forces", scope.what));
             }
-            _ => self.error(Spot::Node(*argument, Part::Ident), format!("`dot({text})`: `{text}` is not a coordinate; `dot` takes one of the names in `coordinates(...)`")),
+        }
+        derivative
+    }
+
+    /// The vector and rotation functions (`rot`, `rot_x`, …, `inner`, `cross`, `norm`,
+    /// `transpose`, the components), written at `at` in the call or method call `whole`, of the
+    /// lowered arguments `values` (the receiver first).
+    fn kinematic(&mut self, name: &str, at: Spot, values: Vec<Value>, whole: NodeId) -> Value {
+        if values.contains(&Value::Invalid)
+            || values
+                .iter()
+                .any(|v| matches!(v, Value::Scalar(e) if self.arena.is_undefined(*e)))
+        {
+            return Value::Invalid;
+        }
+        let found = || -> String {
+            values
+                .iter()
+                .map(Value::type_name)
+                .collect::<Vec<_>>()
+                .join(" and ")
+        };
+        let a = &mut *self.arena;
+        match (name, values.as_slice()) {
+            (kw::ROT | kw::ROT_X | kw::ROT_Y | kw::ROT_Z, [Value::Scalar(angle)]) => {
+                let angle = *angle;
+                let motion = self.motion();
+                let a = &mut *self.arena;
+                let rate = motion.derivative(a, angle);
+                Value::Rotation(match name {
+                    kw::ROT => algebra::planar(a, angle, rate),
+                    kw::ROT_X => algebra::elementary(a, 0, angle, rate),
+                    kw::ROT_Y => algebra::elementary(a, 1, angle, rate),
+                    _ => algebra::elementary(a, 2, angle, rate),
+                })
+            }
+            (kw::INNER, [Value::Vector(x), Value::Vector(y)]) if x.len() == y.len() => {
+                Value::Scalar(algebra::inner(a, x, y))
+            }
+            (kw::CROSS, [Value::Vector(x), Value::Vector(y)]) if x.len() == 3 && y.len() == 3 => {
+                Value::Vector(algebra::cross(a, x, y))
+            }
+            (kw::CROSS, [Value::Vector(x), Value::Vector(y)]) if x.len() == 2 && y.len() == 2 => {
+                let p = a.mul2(x[0], y[1]);
+                let q = a.mul2(x[1], y[0]);
+                Value::Scalar(a.sub(p, q))
+            }
+            (kw::NORM, [Value::Vector(x)]) => {
+                let square = algebra::inner(a, x, x);
+                Value::Scalar(a.sqrt(square))
+            }
+            (kw::TRANSPOSE, [Value::Rotation(r)]) => Value::Rotation(algebra::inverse(a, r)),
+            (kw::TRANSPOSE, [Value::Matrix(m)]) => Value::Matrix(algebra::transpose(m, 3)),
+            ("x" | "y" | "z", [Value::Vector(x)]) => {
+                let k = usize::from(name.as_bytes()[0] - b'x');
+                match x.get(k) {
+                    Some(&e) => Value::Scalar(e),
+                    None => self.invalid(
+                        at,
+                        format!("`{name}()` of a 2-vector: it has components `x()` and `y()` only"),
+                    ),
+                }
+            }
+            _ => {
+                let usage = match name {
+                    kw::ROT => "`rot(θ)` takes one scalar angle",
+                    kw::ROT_X | kw::ROT_Y | kw::ROT_Z => "takes one scalar angle",
+                    kw::INNER => "`inner(v, w)` takes two vectors of the same dimension",
+                    kw::CROSS => "`cross(v, w)` takes two 3-vectors (or two 2-vectors)",
+                    kw::NORM => "`norm(v)` takes one vector",
+                    kw::TRANSPOSE => "`R.transpose()` takes a rotation (or a 3 × 3 matrix)",
+                    _ => "a component `v.x()`, `v.y()`, `v.z()` is taken of a vector",
+                };
+                let usage = if usage.starts_with("takes") {
+                    format!("`{name}(θ)` {usage}")
+                } else {
+                    usage.to_string()
+                };
+                let spot = if values.is_empty() {
+                    Spot::node(whole)
+                } else {
+                    at
+                };
+                let message = if values.is_empty() {
+                    usage.clone()
+                } else {
+                    format!("{usage}, not {}", found())
+                };
+                self.invalid(spot, message)
+            }
         }
     }
 
@@ -522,43 +1058,46 @@ impl Lowering<'_, '_, '_> {
         &mut self,
         name: &str,
         at: Spot,
-        x: ExprId,
+        x: Value,
         rest: &[NodeId],
         whole: NodeId,
         depth: usize,
-    ) -> ExprId {
+    ) -> Value {
         let whole_spot = Spot::node(whole);
         let Some(function) = Function::named(name) else {
-            return self.error(at, format!("unknown function `{name}`; {}", supported()));
+            return Value::Scalar(
+                self.error(at, format!("unknown function `{name}`; {}", supported())),
+            );
         };
-        match function {
+        let x = self.scalar(x, at, &format!("`{name}`"));
+        Value::Scalar(match function {
             Function::Elementary(f) => {
                 if !rest.is_empty() {
-                    return self.error(
+                    return Value::Scalar(self.error(
                         whole_spot,
                         format!(
                             "`{name}` takes no further argument: write `x.{name}()` or `{name}(x)`"
                         ),
-                    );
+                    ));
                 }
                 let out = self.arena.func(f, x);
                 self.check_defined(out, &[x], whole_spot)
             }
             Function::Sqrt => {
                 if !rest.is_empty() {
-                    return self.error(
+                    return Value::Scalar(self.error(
                         whole_spot,
                         "`sqrt` takes no further argument: write `x.sqrt()` or `sqrt(x)`",
-                    );
+                    ));
                 }
                 self.arena.sqrt(x)
             }
             Function::Powi => {
                 let [n] = rest else {
-                    return self.error(
+                    return Value::Scalar(self.error(
                         whole_spot,
                         "`powi` takes one integer exponent: write `x.powi(2)` or `powi(x, 2)`",
-                    );
+                    ));
                 };
                 match integer_literal(self.tree, *n) {
                     Some(k) => {
@@ -581,12 +1120,13 @@ impl Lowering<'_, '_, '_> {
             }
             Function::Powf => {
                 let [y] = rest else {
-                    return self.error(
+                    return Value::Scalar(self.error(
                         whole_spot,
                         "`powf` takes one exponent: write `x.powf(y)` or `powf(x, y)`",
-                    );
+                    ));
                 };
                 let y = self.inner(*y, depth);
+                let y = self.scalar(y, Spot::node(whole), "the exponent of `powf`");
                 let out = self.arena.pow(x, y);
                 if self.arena.is_undefined(out)
                     && !self.arena.is_undefined(x)
@@ -599,8 +1139,13 @@ impl Lowering<'_, '_, '_> {
                 }
                 out
             }
-        }
+        })
     }
+}
+
+/// True for the vector and rotation functions (and components) of the language.
+fn is_kinematic(name: &str) -> bool {
+    kw::KINEMATIC_FUNCTIONS.contains(&name) || kw::COMPONENTS.contains(&name)
 }
 
 /// `id` without the parentheses around it.

@@ -8,6 +8,7 @@
 mod derive;
 pub mod emit;
 mod front;
+pub(crate) mod kinematics;
 pub mod lower;
 pub mod program;
 pub mod sym;

@@ -1,7 +1,7 @@
 //! The derived equations and matrices as canonical text, for people and snapshots.
 
 use super::derive::{Derivation, ExprMatrix};
-use crate::symbolic::sym::ExprId;
+use crate::symbolic::sym::{Arena, ExprId};
 use crate::{Matrices, MatrixKind};
 use std::fmt;
 
@@ -33,6 +33,47 @@ pub struct SymbolicText {
     equilibrium: Vec<String>,
     /// Empty matrices when the equilibrium is solved for at run time.
     linearized: Matrices<TextMatrix>,
+    /// The kinetic energy T, as derived (the hand-written one plus the bodies').
+    kinetic: String,
+    /// The potential energy V, as derived.
+    potential: String,
+    /// Whether the display shows T and V (when the mechanism's keys contributed to them).
+    show_energies: bool,
+}
+
+/// The most nodes an expression may have, counted as a tree (each use of a shared
+/// subexpression again), to be printed in full: beyond it, the text would grow with the number
+/// of paths through the graph (exponentially for long rotation chains), not with its size.
+pub const PRINTED_NODES: u64 = 20_000;
+
+/// The text of `e`, or, when it is too large to print (see [`PRINTED_NODES`]), a
+/// deterministic placeholder naming its size as a graph.
+fn printed(a: &Arena, e: ExprId) -> String {
+    let mut tree_size: rustc_hash::FxHashMap<ExprId, u64> = rustc_hash::FxHashMap::default();
+    let mut stack = vec![(e, false)];
+    while let Some((x, done)) = stack.pop() {
+        if tree_size.contains_key(&x) {
+            continue;
+        }
+        let children = a.children(x);
+        if done {
+            let size = children.iter().fold(1u64, |s, c| {
+                s.saturating_add(tree_size.get(c).copied().unwrap_or(0))
+            });
+            tree_size.insert(x, size);
+        } else {
+            stack.push((x, true));
+            stack.extend(children.into_iter().map(|c| (c, false)));
+        }
+    }
+    let size = tree_size.get(&e).copied().unwrap_or(0);
+    if size <= PRINTED_NODES {
+        return a.to_text(e);
+    }
+    format!(
+        "<an expression graph of {} distinct nodes, too large to print>",
+        tree_size.len()
+    )
 }
 
 impl SymbolicText {
@@ -41,10 +82,10 @@ impl SymbolicText {
         let a = &d.arena;
         let matrix = |m: &ExprMatrix| -> TextMatrix {
             m.iter()
-                .map(|row| row.iter().map(|&e| a.to_text(e)).collect())
+                .map(|row| row.iter().map(|&e| printed(a, e)).collect())
                 .collect()
         };
-        let vector = |v: &[ExprId]| -> Vec<String> { v.iter().map(|&e| a.to_text(e)).collect() };
+        let vector = |v: &[ExprId]| -> Vec<String> { v.iter().map(|&e| printed(a, e)).collect() };
         SymbolicText {
             coordinates: d.coordinates.clone(),
             inputs: d.inputs.clone(),
@@ -56,7 +97,21 @@ impl SymbolicText {
                 .as_ref()
                 .map(|l| Matrices::from_fn(|kind| matrix(&l.matrices[kind])))
                 .unwrap_or_default(),
+            kinetic: printed(a, d.kinetic),
+            potential: printed(a, d.potential),
+            show_energies: d.mechanism,
         }
+    }
+
+    /// The kinetic energy T as derived: the `kinetic` key's expression plus what the particles
+    /// and bodies contribute.
+    pub fn kinetic_energy(&self) -> &str {
+        &self.kinetic
+    }
+    /// The potential energy V as derived: the `potential` key's expression plus gravity's and
+    /// the springs' contributions.
+    pub fn potential_energy(&self) -> &str {
+        &self.potential
     }
 
     /// The coordinate names, in order.
@@ -115,8 +170,8 @@ impl SymbolicText {
     }
 
     /// Every string of the text in one fixed order (coordinates, inputs, M(q), f, equilibrium,
-    /// then the linearized matrices in the order of [`MatrixKind::ALL`]), the form the
-    /// generated code stores as one constant.
+    /// the linearized matrices in the order of [`MatrixKind::ALL`], then T, V and whether the
+    /// display shows them), the form the generated code stores as one constant.
     pub fn to_flat(&self) -> Vec<String> {
         let mut out = Vec::new();
         out.extend(self.coordinates.iter().cloned());
@@ -127,6 +182,9 @@ impl SymbolicText {
         for (_, m) in self.linearized.iter() {
             out.extend(m.iter().flatten().cloned());
         }
+        out.push(self.kinetic.clone());
+        out.push(self.potential.clone());
+        out.push(if self.show_energies { "show" } else { "" }.to_string());
         out
     }
 
@@ -157,7 +215,14 @@ impl SymbolicText {
         } else {
             Matrices::default()
         };
+        let mut energies = take(3).into_iter();
+        let kinetic = energies.next().unwrap_or_default();
+        let potential = energies.next().unwrap_or_default();
+        let show_energies = energies.next().is_some_and(|s| !s.is_empty());
         SymbolicText {
+            kinetic,
+            potential,
+            show_energies,
             coordinates,
             inputs,
             mass_matrix,
@@ -195,6 +260,10 @@ impl fmt::Display for SymbolicText {
         writeln!(f, "coordinates: {}", self.coordinates.join(", "))?;
         if !self.inputs.is_empty() {
             writeln!(f, "inputs: {}", self.inputs.join(", "))?;
+        }
+        if self.show_energies {
+            writeln!(f, "T = {}", self.kinetic)?;
+            writeln!(f, "V = {}", self.potential)?;
         }
         let mut s = String::new();
         write_matrix(&mut s, "M(q)", &self.mass_matrix);

@@ -20,13 +20,70 @@ pub(crate) struct NameRef {
     pub text: Str,
 }
 
-/// `force(F, along = x)`.
+/// `force(F, along = x)` or `force(F, at = p)`.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 pub(crate) struct Force {
-    /// The force F.
+    /// The force F (a scalar with `along`, a vector with `at`).
     pub force: NodeId,
-    /// The displacement x(q) of its point of application along its direction.
-    pub along: NodeId,
+    /// The displacement x(q) of its point of application along its direction (`along`), or
+    /// the point p(q) itself (`at`).
+    pub point: NodeId,
+    /// Written `at = p` (a vector force at a point) rather than `along = x`.
+    pub at: bool,
+}
+
+/// `particle(mass = m, at = p)`.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub(crate) struct Particle {
+    /// The key's spot (for errors about the whole particle).
+    pub key: NodeId,
+    /// m.
+    pub mass: NodeId,
+    /// p.
+    pub at: NodeId,
+}
+
+/// `body(mass = m, at = c, rotation = R | angle = θ, inertia = I)`.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub(crate) struct RigidBody {
+    /// The key (for errors about the whole body).
+    pub key: NodeId,
+    /// m.
+    pub mass: NodeId,
+    /// c, the centre of mass in the world frame.
+    pub at: NodeId,
+    /// R (or, planar, `angle = θ`: then `angle` is true).
+    pub rotation: NodeId,
+    /// Written `angle = θ`.
+    pub angle: bool,
+    /// I, the central inertia in body axes.
+    pub inertia: NodeId,
+}
+
+/// `spring(k, between = (p1, p2), rest = l0)` or `damper(c, between = (p1, p2))`.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub(crate) struct Spring {
+    /// The key.
+    pub key: NodeId,
+    /// k (or c).
+    pub coefficient: NodeId,
+    /// p1, p2.
+    pub between: (NodeId, NodeId),
+    /// l0 (springs only).
+    pub rest: Option<NodeId>,
+}
+
+/// `torque(τ, on = R, axis = a)` or `torque(τ_vector, on = R)`.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub(crate) struct Torque {
+    /// The key.
+    pub key: NodeId,
+    /// τ.
+    pub torque: NodeId,
+    /// R.
+    pub on: NodeId,
+    /// a, the body-frame axis.
+    pub axis: Option<NodeId>,
 }
 
 /// `name = value`.
@@ -62,6 +119,23 @@ pub(crate) struct Keys {
     pub dissipation: Option<NodeId>,
     /// Every `force(...)`.
     pub forces: Vec<Force>,
+    /// `define(...)`, in order.
+    pub defines: Vec<Assignment>,
+    /// Every `particle(...)`.
+    pub particles: Vec<Particle>,
+    /// Every `body(...)`.
+    pub bodies: Vec<RigidBody>,
+    /// `gravity = …`.
+    pub gravity: Option<NodeId>,
+    /// Every `spring(...)`.
+    pub springs: Vec<Spring>,
+    /// Every `damper(...)`.
+    pub dampers: Vec<Spring>,
+    /// Every `torque(...)`.
+    pub torques: Vec<Torque>,
+    /// A `particle(...)` or `body(...)` was written (even one in error: then `kinetic` is not
+    /// reported missing).
+    pub inertia_written: bool,
     /// Every `generalized_force(...)` entry.
     pub generalized_forces: Vec<Assignment>,
     /// `equilibrium(...)`.
@@ -283,7 +357,10 @@ impl<'t> Reader<'t, '_> {
         if !kw::REPEATABLE.contains(&key) && self.seen.contains(&key) {
             self.errors.push(Diagnostic::new(
                 at,
-                format!("duplicate key `{key}`: each key may appear once (only `force` and `generalized_force` may repeat)"),
+                format!(
+                    "duplicate key `{key}`: each key may appear once (only {} may repeat)",
+                    repeatable()
+                ),
             ));
         }
         self.seen.push(key);
@@ -342,7 +419,7 @@ impl<'t> Reader<'t, '_> {
                     self.keys.inputs.extend(names);
                 }
             }
-            kw::KINETIC | kw::POTENTIAL | kw::DISSIPATION => {
+            kw::KINETIC | kw::POTENTIAL | kw::DISSIPATION | kw::GRAVITY => {
                 let expected = || format!("expected `{} = <expression>`", entry.key);
                 let value = match entry.body {
                     Body::Value { value, .. } => value,
@@ -357,6 +434,7 @@ impl<'t> Reader<'t, '_> {
                 let slot = match entry.key {
                     kw::KINETIC => &mut self.keys.kinetic,
                     kw::POTENTIAL => &mut self.keys.potential,
+                    kw::GRAVITY => &mut self.keys.gravity,
                     _ => &mut self.keys.dissipation,
                 };
                 slot.get_or_insert(value);
@@ -365,6 +443,17 @@ impl<'t> Reader<'t, '_> {
                 let (call, _) = self.arguments(entry.body)?;
                 let force = force(tree, call)?;
                 self.keys.forces.push(force);
+            }
+            kw::DEFINE => {
+                let (call, arguments) = self.arguments(entry.body)?;
+                let list = assignments(tree, call, arguments)?;
+                self.keys.defines.extend(list);
+            }
+            kw::PARTICLE | kw::BODY | kw::SPRING | kw::DAMPER | kw::TORQUE => {
+                self.keys.inertia_written |= [kw::PARTICLE, kw::BODY].contains(&entry.key);
+                let (call, _) = self.arguments(entry.body)?;
+                let key = tree.first_leaf(call);
+                self.element(entry.key, key, call)?;
             }
             kw::GENERALIZED_FORCE => {
                 let (call, arguments) = self.arguments(entry.body)?;
@@ -468,6 +557,235 @@ impl<'t> Reader<'t, '_> {
     }
 }
 
+impl Reader<'_, '_> {
+    /// `particle(...)`, `body(...)`, `spring(...)`, `damper(...)` or `torque(...)` (key node
+    /// `key`, call node `call`).
+    fn element(&mut self, name: &str, key: NodeId, call: NodeId) -> Result<(), Diagnostic> {
+        let tree = self.tree;
+        let (positional, allowed, usage): (usize, &[&str], &str) = match name {
+            kw::PARTICLE => (0, &[kw::MASS, kw::AT], "particle(mass = m, at = p)"),
+            kw::BODY => (
+                0,
+                &[kw::MASS, kw::AT, kw::ROTATION, kw::ANGLE, kw::INERTIA],
+                "body(mass = m, at = c, rotation = R, inertia = I)",
+            ),
+            kw::SPRING => (
+                1,
+                &[kw::BETWEEN, kw::REST],
+                "spring(k, between = (p1, p2), rest = l0)",
+            ),
+            kw::DAMPER => (1, &[kw::BETWEEN], "damper(c, between = (p1, p2))"),
+            _ => (1, &[kw::ON, kw::AXIS], "torque(tau, on = R, axis = a)"),
+        };
+        let arguments = keyword_arguments(tree, call, positional, allowed, name, usage)?;
+        let missing = |what: &str, meaning: &str| {
+            Diagnostic::new(
+                Spot::Node(key, Part::Ident),
+                format!("`{name}` needs `{what}`, {meaning}: write `{usage}`"),
+            )
+        };
+        match name {
+            kw::PARTICLE => {
+                let mass = arguments
+                    .get(kw::MASS)
+                    .ok_or_else(|| missing("mass = m", "its mass"))?;
+                let at = arguments
+                    .get(kw::AT)
+                    .ok_or_else(|| missing("at = p", "its position"))?;
+                self.keys.particles.push(Particle { key, mass, at });
+            }
+            kw::BODY => {
+                let mass = arguments
+                    .get(kw::MASS)
+                    .ok_or_else(|| missing("mass = m", "its mass"))?;
+                let at = arguments
+                    .get(kw::AT)
+                    .ok_or_else(|| missing("at = c", "the position of its centre of mass"))?;
+                let (rotation, angle) = match (
+                    arguments.get(kw::ROTATION),
+                    arguments.get(kw::ANGLE),
+                ) {
+                    (Some(r), None) => (r, false),
+                    (None, Some(a)) => (a, true),
+                    (Some(_), Some(a)) => {
+                        return Err(Diagnostic::new(
+                            Spot::node(arguments.target(a)),
+                            "`body` takes either `rotation = R` or (planar) `angle = θ`, not both",
+                        ));
+                    }
+                    (None, None) => {
+                        return Err(missing(
+                            "rotation = R",
+                            "its orientation (or, planar, `angle = θ`)",
+                        ));
+                    }
+                };
+                let inertia = arguments
+                    .get(kw::INERTIA)
+                    .ok_or_else(|| missing("inertia = I", "its central inertia in body axes"))?;
+                self.keys.bodies.push(RigidBody {
+                    key,
+                    mass,
+                    at,
+                    rotation,
+                    angle,
+                    inertia,
+                });
+            }
+            kw::SPRING | kw::DAMPER => {
+                let coefficient = arguments.positional[0];
+                let Some(between) = arguments.get(kw::BETWEEN) else {
+                    return Err(missing("between = (p1, p2)", "the two points it joins"));
+                };
+                let pair = match tree.node(between) {
+                    Node::Tuple(list) if list.len() == 2 => {
+                        let nodes = tree.nodes(list);
+                        Some((nodes[0], nodes[1]))
+                    }
+                    _ => None,
+                };
+                let Some(between) = pair else {
+                    return Err(Diagnostic::new(
+                        Spot::node(between),
+                        format!(
+                            "`between` takes two points, as in `between = (p1, p2)`: write `{usage}`"
+                        ),
+                    ));
+                };
+                let element = Spring {
+                    key,
+                    coefficient,
+                    between,
+                    rest: arguments.get(kw::REST),
+                };
+                if name == kw::SPRING {
+                    self.keys.springs.push(element);
+                } else {
+                    self.keys.dampers.push(element);
+                }
+            }
+            _ => {
+                let torque = arguments.positional[0];
+                let on = arguments
+                    .get(kw::ON)
+                    .ok_or_else(|| missing("on = R", "the rotation of the body it acts on"))?;
+                self.keys.torques.push(Torque {
+                    key,
+                    torque,
+                    on,
+                    axis: arguments.get(kw::AXIS),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The arguments of an element: positional ones first, then `name = value` ones.
+struct KeywordArguments {
+    positional: Vec<NodeId>,
+    named: Vec<(&'static str, NodeId, NodeId)>,
+}
+
+impl KeywordArguments {
+    /// The value of `name = value`.
+    fn get(&self, name: &str) -> Option<NodeId> {
+        self.named
+            .iter()
+            .find(|(n, ..)| *n == name)
+            .map(|&(_, _, v)| v)
+    }
+    /// The name node of the argument whose value is `value`.
+    fn target(&self, value: NodeId) -> NodeId {
+        self.named
+            .iter()
+            .find(|&&(_, _, v)| v == value)
+            .map_or(value, |&(_, t, _)| t)
+    }
+}
+
+/// Reads the arguments of `call` (key `key`, as in `usage`): exactly `positional` expressions,
+/// then keyword arguments among `allowed`, each once.
+fn keyword_arguments(
+    tree: &Tree,
+    call: NodeId,
+    positional: usize,
+    allowed: &[&'static str],
+    key: &str,
+    usage: &str,
+) -> Result<KeywordArguments, Diagnostic> {
+    let Node::Call { arguments, .. } = tree.node(call) else {
+        unreachable!("a body of arguments is a call")
+    };
+    let list = tree.nodes(arguments);
+    let mut out = KeywordArguments {
+        positional: Vec::new(),
+        named: Vec::new(),
+    };
+    for (k, &a) in list.iter().enumerate() {
+        let keyword = match tree.node(a) {
+            Node::Assign { target, value } => tree.name_of(target).map(|n| (target, n, value)),
+            _ => None,
+        };
+        match keyword {
+            None if k < positional => out.positional.push(a),
+            None => {
+                return Err(Diagnostic::syntax(
+                    Spot::node(a),
+                    format!(
+                        "expected a keyword argument such as `{} = …`: write `{usage}`",
+                        allowed[0]
+                    ),
+                ));
+            }
+            Some(_) if k < positional => {
+                return Err(Diagnostic::syntax(
+                    Spot::node(a),
+                    format!("`{key}` starts with its coefficient: write `{usage}`"),
+                ));
+            }
+            Some((target, name, value)) => {
+                let Some(&known) = allowed.iter().find(|&&n| n == name) else {
+                    return Err(Diagnostic::syntax(
+                        Spot::Node(target, Part::Ident),
+                        format!(
+                            "`{key}` takes {}, not `{name}`: write `{usage}`",
+                            allowed
+                                .iter()
+                                .map(|n| format!("`{n}`"))
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
+                    ));
+                };
+                if out.get(known).is_some() {
+                    return Err(Diagnostic::new(
+                        Spot::Node(target, Part::Ident),
+                        format!("`{name}` is given twice in `{key}(...)`"),
+                    ));
+                }
+                out.named.push((known, target, value));
+            }
+        }
+    }
+    if out.positional.len() < positional {
+        return Err(Diagnostic::syntax(
+            Spot::Node(call, Part::Close),
+            format!("`{key}` needs its coefficient first: write `{usage}`"),
+        ));
+    }
+    Ok(out)
+}
+
+/// The repeatable keys, for messages: "`force`, `generalized_force`, … and `torque`".
+fn repeatable() -> String {
+    let quoted: Vec<String> = kw::REPEATABLE.iter().map(|k| format!("`{k}`")).collect();
+    match quoted.split_last() {
+        Some((last, rest)) if !rest.is_empty() => format!("{} and {last}", rest.join(", ")),
+        _ => quoted.concat(),
+    }
+}
+
 /// Argument `a` of a list of names.
 fn name(tree: &Tree, a: NodeId) -> Result<NameRef, Diagnostic> {
     let (leaf, inside) = after_first_word(tree, a);
@@ -551,7 +869,7 @@ fn force(tree: &Tree, call: NodeId) -> Result<Force, Diagnostic> {
             "expected ident",
         ));
     };
-    if word != kw::ALONG {
+    if word != kw::ALONG && word != kw::AT {
         return Err(Diagnostic::syntax(
             Spot::Node(leaf, Part::Ident),
             format!(
@@ -576,5 +894,9 @@ fn force(tree: &Tree, call: NodeId) -> Result<Force, Diagnostic> {
             "`force` takes two parts: `force(F, along = x)`",
         ));
     }
-    Ok(Force { force, along })
+    Ok(Force {
+        force,
+        point: along,
+        at: word == kw::AT,
+    })
 }

@@ -263,8 +263,8 @@ fn the_key_stage_words_syntax_errors_as_syn_does() {
             vec!["unexpected end of input, expected an expression"],
         ),
         (
-            "force(f, at = x)",
-            vec!["expected `along = x` after the force, found `at`: write `force(F, along = x)`"],
+            "force(f, on = x)",
+            vec!["expected `along = x` after the force, found `on`: write `force(F, along = x)`"],
         ),
         ("force(f, along)", vec!["expected `=`"]),
         (
@@ -279,7 +279,7 @@ fn the_key_stage_words_syntax_errors_as_syn_does() {
         (
             "coordinates(y + 1)",
             vec![
-                "duplicate key `coordinates`: each key may appear once (only `force` and `generalized_force` may repeat)",
+                "duplicate key `coordinates`: each key may appear once (only `force`, `generalized_force`, `particle`, `body`, `spring`, `damper` and `torque` may repeat)",
                 "expected `,`",
                 "unexpected token, expected `)`",
             ],
@@ -287,7 +287,7 @@ fn the_key_stage_words_syntax_errors_as_syn_does() {
         (
             "inputs(self)",
             vec![
-                "duplicate key `inputs`: each key may appear once (only `force` and `generalized_force` may repeat)",
+                "duplicate key `inputs`: each key may appear once (only `force`, `generalized_force`, `particle`, `body`, `spring`, `damper` and `torque` may repeat)",
                 "expected identifier, found keyword `self`",
                 "unexpected token, expected `)`",
             ],
@@ -295,7 +295,7 @@ fn the_key_stage_words_syntax_errors_as_syn_does() {
         (
             "kinetic(x)",
             vec![
-                "duplicate key `kinetic`: each key may appear once (only `force` and `generalized_force` may repeat)",
+                "duplicate key `kinetic`: each key may appear once (only `force`, `generalized_force`, `particle`, `body`, `spring`, `damper` and `torque` may repeat)",
                 "expected `kinetic = <expression>`",
             ],
         ),
@@ -317,10 +317,26 @@ fn the_key_stage_words_syntax_errors_as_syn_does() {
         ("1 = x", vec!["expected ident"]),
         ("potential = x y, dissipation = x", vec!["expected `,`"]),
         (
-            "particle(mass = m, at = [x, 0.0])",
+            "pendulum(mass = m, at = [x, 0.0])",
             vec![
-                "unknown key `particle`; the keys are `coordinates`, `inputs`, `kinetic`, `potential`, `dissipation`, `force`, `generalized_force`, `equilibrium`, `crate`",
+                "unknown key `pendulum`; the keys are `coordinates`, `inputs`, `define`, `kinetic`, `potential`, `dissipation`, `particle`, `body`, `gravity`, `spring`, `damper`, `force`, `torque`, `generalized_force`, `equilibrium`, `crate`",
             ],
+        ),
+        (
+            "body(mass = m, rotation = rot(x), inertia = j)",
+            vec![
+                "`body` needs `at = c`, the position of its centre of mass: write `body(mass = m, at = c, rotation = R, inertia = I)`",
+            ],
+        ),
+        (
+            "spring(k, between = (x))",
+            vec![
+                "`between` takes two points, as in `between = (p1, p2)`: write `spring(k, between = (p1, p2), rest = l0)`",
+            ],
+        ),
+        (
+            "torque(tau, on = rot(x), about = 1.0)",
+            vec!["`torque` takes `on`, `axis`, not `about`: write `torque(tau, on = R, axis = a)`"],
         ),
     ] {
         let text = format!("{base}, {item}");

@@ -1,0 +1,86 @@
+//! Lagrange's equations of a mechanism kept in its structure: the same
+//! `M = ∂²T/∂q̇∂q̇` and `f = Q − ∂V/∂q − ∂D/∂q̇ + ∂T/∂q − (∂²T/∂q̇∂q) q̇` as the expanded route
+//! of the derivation, but taken on the hash-consed expression graph of T as the kinematics
+//! built it (positions as products of rotation matrices, Ω composed link by link), never
+//! multiplied out into monomials.
+//!
+//! Why: T of a chain of N spatial links, expanded, has a number of monomials exponential in N
+//! (each position is a product of up to 2N rotation factors); kept in its structure it is a
+//! graph of size O(N²), and so are its derivatives: `∂T/∂q̇_i = Σ m ċ·∂c/∂q_i + Ωᵀ I ∂Ω/∂q̇_i`
+//! (ċ and Ω linear in q̇), `M_ij = Σ m ∂c/∂q_i·∂c/∂q_j + (∂Ω/∂q̇_i)ᵀ I ∂Ω/∂q̇_j` come out of
+//! the chain rule on the shared graph, and the generated code binds each shared node once.
+//! The velocity-product term `(∂²T/∂q̇_i∂q) q̇` is the total derivative of the momentum
+//! `p_i = ∂T/∂q̇_i` at fixed q̇ (`Σ_j ∂p_i/∂q_j q̇_j`).
+
+use crate::symbolic::derive::ExprMatrix;
+use crate::symbolic::sym::{Arena, ExprId, SymbolId};
+
+/// The number of coordinates above which a model with particles or bodies is derived in its
+/// structure (below it, the expanded route gives the compact canonical text people read and
+/// snapshot; its cost grows exponentially with the length of rotation products).
+pub(crate) const EXPANDED_UP_TO: usize = 4;
+
+/// `M(q)` and `f(q, q̇, u, t)` of T, V, D and Q without expansion. `q` and `dq` are the
+/// coordinates' and velocities' symbols.
+pub(crate) fn structured(
+    a: &mut Arena,
+    q: &[SymbolId],
+    dq: &[(SymbolId, ExprId)],
+    kinetic: ExprId,
+    potential: ExprId,
+    dissipation: ExprId,
+    forces: &[ExprId],
+) -> (ExprMatrix, Vec<ExprId>) {
+    let n = q.len();
+    let momenta: Vec<ExprId> = dq.iter().map(|&(v, _)| a.diff(kinetic, v)).collect();
+    let mut mass = vec![vec![a.zero(); n]; n];
+    for i in 0..n {
+        for j in i..n {
+            let m = a.diff(momenta[i], dq[j].0);
+            mass[i][j] = m;
+            mass[j][i] = m;
+        }
+    }
+    let mut forcing = Vec::with_capacity(n);
+    for i in 0..n {
+        let mut parts = vec![forces[i]];
+        let dv = a.diff(potential, q[i]);
+        parts.push(a.neg(dv));
+        let dd = a.diff(dissipation, dq[i].0);
+        parts.push(a.neg(dd));
+        parts.push(a.diff(kinetic, q[i]));
+        for j in 0..n {
+            let dp = a.diff(momenta[i], q[j]);
+            let term = a.mul2(dp, dq[j].1);
+            parts.push(a.neg(term));
+        }
+        forcing.push(a.add(&parts));
+    }
+    (mass, forcing)
+}
+
+/// Prescribed motion: when T depends on time explicitly (a rotation `rot_z(Omega * t)`),
+/// `d/dt(∂T/∂q̇_i)` has the part `∂²T/∂q̇_i∂t`, which the derivation (written for T(q, q̇))
+/// takes as the generalized force `Q_i −= ∂²T/∂q̇_i∂t`. Nothing changes when T is free of t.
+pub(crate) fn prescribed_motion(
+    a: &mut Arena,
+    kinetic: ExprId,
+    dq: &[ExprId],
+    t: ExprId,
+    forces: &mut [ExprId],
+) {
+    let Some(time) = a.as_symbol(t) else {
+        return;
+    };
+    if !super::contains_symbol(a, kinetic, time) {
+        return;
+    }
+    for (q, &v) in forces.iter_mut().zip(dq) {
+        let Some(v) = a.as_symbol(v) else {
+            continue;
+        };
+        let momentum = a.diff(kinetic, v);
+        let rate = a.diff(momentum, time);
+        *q = a.sub(*q, rate);
+    }
+}

@@ -1,0 +1,230 @@
+//! Bodies, rotations and points: the kinematic keys derive the same equations as the energies
+//! written by hand, and the typed expression language checks its types.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use eom_core::bridge::RuntimeModel;
+
+/// The seed's double pendulum as energies: a rod of mass m and length l2 hanging from a
+/// massless link l1, a horizontal force f at the rod's tip.
+const DOUBLE_PENDULUM_ENERGIES: &str = "coordinates(theta1, theta2), inputs(f),
+    kinetic = m / 2.0 * (l1.powi(2) * dot(theta1).powi(2)
+        + l1 * l2 * dot(theta1) * dot(theta2) * (theta2 - theta1).cos()
+        + l2.powi(2) / 3.0 * dot(theta2).powi(2)),
+    potential = m * g * (l1 * (1.0 - theta1.cos()) + l2 / 2.0 * (1.0 - theta2.cos())),
+    force(f, along = l1 * theta1.sin() + l2 * theta2.sin()),";
+
+/// The same mechanism as a body: the rod's centre at the link's tip plus half the rod, its
+/// central inertia m l2²/12, gravity downwards, and the horizontal force at the rod's tip.
+/// The potential's constant (the energies' `1 − cos` datum) does not enter the equations.
+const DOUBLE_PENDULUM_BODY: &str = "coordinates(theta1, theta2), inputs(f),
+    define(
+        tip = l1 * [theta1.sin(), -theta1.cos()],
+        centre = tip + l2 / 2.0 * [theta2.sin(), -theta2.cos()],
+        end = tip + l2 * [theta2.sin(), -theta2.cos()],
+    ),
+    body(mass = m, at = centre, angle = theta2, inertia = m * l2.powi(2) / 12.0),
+    gravity = [0.0, -g],
+    force([f, 0.0], at = end),";
+
+#[test]
+fn body_form_of_the_double_pendulum_derives_the_energy_forms_equations() {
+    let parameters = ["m", "l1", "l2", "g"];
+    let energies = RuntimeModel::new(DOUBLE_PENDULUM_ENERGIES, &parameters).unwrap();
+    let body = RuntimeModel::new(DOUBLE_PENDULUM_BODY, &parameters).unwrap();
+    let (e, b) = (energies.symbolic(), body.symbolic());
+    assert_eq!(b.mass_matrix(), e.mass_matrix());
+    assert_eq!(b.forcing(), e.forcing());
+    assert_eq!(b.matrices(), e.matrices());
+}
+
+/// A symmetric disk spinning at the prescribed speed Ω (`rot_z(spin * t)`): T is free of the
+/// spin angle once sin² + cos² = 1 is folded, and the gyroscopic matrix on the tilts is
+/// `ip Ω [[0, 1], [−1, 0]]` (from the terms of T linear in the tilt rates, `ip Ω (ȧ b − ...)`).
+#[test]
+fn a_spinning_disk_has_the_gyroscopic_matrix_ip_omega() {
+    let text = "coordinates(x, y, a, b),
+        define(disk = rot_x(a) * rot_y(b) * rot_z(spin * t)),
+        body(mass = m, at = [x, y, 0.0], rotation = disk, inertia = [id, id, ip]),
+        spring(k, between = ([x, y, 0.0], [0.0, 0.0, 0.0])),
+        potential = kt / 2.0 * (a.powi(2) + b.powi(2)),";
+    let model = RuntimeModel::new(text, &["m", "ip", "id", "k", "kt", "spin"]).unwrap();
+    let s = model.symbolic();
+    assert_eq!(
+        s.mass(),
+        &[
+            ["m", "0", "0", "0"],
+            ["0", "m", "0", "0"],
+            ["0", "0", "id", "0"],
+            ["0", "0", "0", "id"]
+        ]
+    );
+    assert_eq!(
+        s.stiffness(),
+        &[
+            ["k", "0", "0", "0"],
+            ["0", "k", "0", "0"],
+            ["0", "0", "kt", "0"],
+            ["0", "0", "0", "kt"]
+        ]
+    );
+    let g = s.gyroscopic();
+    assert_eq!(g[2][3], "ip*spin");
+    assert_eq!(g[3][2], "-ip*spin");
+    assert!(
+        !s.forcing().iter().any(|f| f.contains("cos(spin*t)")),
+        "{:?}",
+        s.forcing()
+    );
+}
+
+/// The Furuta pendulum hanging: M = [[ja + m r², m r l], [m r l, jp + m l²]], K = diag(0, m g l),
+/// and the torque on the arm enters the arm's equation: B = [1, 0]ᵀ.
+#[test]
+fn the_furuta_pendulum_hangs_with_the_hand_derived_matrices() {
+    let text = "coordinates(theta, alpha), inputs(tau),
+        define(arm = rot_z(theta), rod = arm * rot_x(alpha), tip = arm * [r, 0.0, 0.0],
+               centre = tip + rod * [0.0, 0.0, l]),
+        kinetic = ja / 2.0 * dot(theta).powi(2),
+        body(mass = m, at = centre, rotation = rod, inertia = [jp, jp, 0.0]),
+        gravity = [0.0, 0.0, -g],
+        torque(tau, on = arm, axis = [0.0, 0.0, 1.0]),
+        equilibrium(alpha = PI),";
+    let model = RuntimeModel::new(text, &["ja", "m", "jp", "l", "r", "g"]).unwrap();
+    let s = model.symbolic();
+    assert_eq!(
+        s.mass(),
+        &[["ja + m*r^2", "l*m*r"], ["l*m*r", "jp + l^2*m"]]
+    );
+    assert_eq!(s.stiffness(), &[["0", "0"], ["0", "g*l*m"]]);
+    assert_eq!(s.input_matrix(), &[["1"], ["0"]]);
+    assert_eq!(s.potential_energy(), "g*l*m*cos(alpha)");
+}
+
+/// Springs, dampers, particles and vector forces in the plane against their energies by hand.
+#[test]
+fn planar_elements_derive_their_energies() {
+    let parameters = ["m", "k", "c", "l0", "g"];
+    let body = RuntimeModel::new(
+        "coordinates(r, theta), inputs(f),
+         define(bob = r * [theta.sin(), -theta.cos()]),
+         particle(mass = m, at = bob),
+         gravity = [0.0, -g],
+         spring(k, between = ([0.0, 0.0], bob), rest = l0),
+         damper(c, between = (bob, [0.0, 0.0])),
+         force([f, 0.0], at = bob),
+         equilibrium(r = l0 + m * g / k),",
+        &parameters,
+    )
+    .unwrap();
+    let energies = RuntimeModel::new(
+        "coordinates(r, theta), inputs(f),
+         kinetic = m / 2.0 * (dot(r).powi(2) + r.powi(2) * dot(theta).powi(2)),
+         potential = -m * g * r * theta.cos() + k / 2.0 * (r - l0).powi(2),
+         dissipation = c / 2.0 * dot(r).powi(2),
+         force(f, along = r * theta.sin()),
+         equilibrium(r = l0 + m * g / k),",
+        &parameters,
+    )
+    .unwrap();
+    let values = [1.5, 200.0, 0.7, 0.8, 9.81];
+    let (a, b) = (
+        body.linearize(&values).unwrap(),
+        energies.linearize(&values).unwrap(),
+    );
+    for (x, y) in [
+        (a.mass(), b.mass()),
+        (a.damping(), b.damping()),
+        (a.stiffness(), b.stiffness()),
+        (a.input_matrix(), b.input_matrix()),
+    ] {
+        assert!((x - y).norm() <= 1e-12 * (1.0 + y.norm()), "{x} vs {y}");
+    }
+    let q = [1.1, 0.4];
+    let dq = [0.3, -0.2];
+    let (body, energies) = (
+        body.nonlinear(&values).unwrap(),
+        energies.nonlinear(&values).unwrap(),
+    );
+    let (fa, fb) = (
+        body.accelerations(0.0, &q, &dq, &[0.5]).unwrap(),
+        energies.accelerations(0.0, &q, &dq, &[0.5]).unwrap(),
+    );
+    for (x, y) in fa.iter().zip(fb.iter()) {
+        assert!((x - y).abs() <= 1e-12 * (1.0 + y.abs()), "{x} vs {y}");
+    }
+}
+
+/// Type errors name both types at the operator; a value in error adds no further error.
+#[test]
+fn type_errors_name_the_types_that_met() {
+    for (text, expected) in [
+        (
+            "coordinates(x), kinetic = m * dot(x).powi(2), potential = inner([x, 0.0] * [1.0, 0.0], [1.0, 0.0])",
+            "`*` of a 2-vector and a 2-vector: use `inner` or `cross`",
+        ),
+        (
+            "coordinates(x), kinetic = [1.0, 2.0]",
+            "The kinetic energy is a scalar, but this is a 2-vector",
+        ),
+        (
+            "coordinates(x), particle(mass = m, at = rot(x) * [1.0, 0.0, 0.0])",
+            "`*` of a planar rotation and a 3-vector: their dimensions differ",
+        ),
+        (
+            "coordinates(x), particle(mass = m, at = [x, 0.0]), gravity = [0.0, 0.0, -m]",
+            "`gravity` is a 3-vector, but the masses' positions are 2-vectors",
+        ),
+    ] {
+        let error = RuntimeModel::new(text, &["m"]).unwrap_err().to_string();
+        assert!(error.contains(expected), "{text}: {error}");
+        assert_eq!(error.matches("error").count().max(1), 1, "{error}");
+    }
+}
+
+#[test]
+#[ignore = "scratch timing"]
+fn scratch_chain_timing() {
+    for n in [2usize, 3, 4, 5, 8, 10] {
+        let names = |i: usize| format!("link{i}");
+        let coords: Vec<String> = (1..=n).map(|i| format!("a{i}, b{i}")).collect();
+        let mut defs = Vec::new();
+        for i in 1..=n {
+            let prev = if i > 1 {
+                format!("{} * ", names(i - 1))
+            } else {
+                String::new()
+            };
+            defs.push(format!("link{i} = {prev}rot_x(a{i}) * rot_y(b{i})"));
+        }
+        for i in 2..=n {
+            let prev = if i > 2 {
+                format!("joint{} + ", i - 1)
+            } else {
+                String::new()
+            };
+            defs.push(format!("joint{i} = {prev}link{} * [0.0, 0.0, -l]", i - 1));
+        }
+        let mut bodies = Vec::new();
+        for i in 1..=n {
+            let at = if i > 1 {
+                format!("joint{i} + ")
+            } else {
+                String::new()
+            };
+            bodies.push(format!("body(mass = m, at = {at}link{i} * [0.0, 0.0, -l / 2.0], rotation = link{i}, inertia = [jx, jy, jz])"));
+        }
+        let text = format!(
+            "coordinates({}), define({}), {}, gravity = [0.0, 0.0, -g]",
+            coords.join(", "),
+            defs.join(", "),
+            bodies.join(", ")
+        );
+        let start = std::time::Instant::now();
+        let model = RuntimeModel::new(&text, &["m", "l", "jx", "jy", "jz", "g"]).unwrap();
+        println!("n = {n}: {:?}", start.elapsed());
+        if n == 5 {
+            println!("{}", model.symbolic().linear_matrices());
+        }
+    }
+}
