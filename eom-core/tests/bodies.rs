@@ -182,49 +182,17 @@ fn type_errors_name_the_types_that_met() {
     }
 }
 
+/// Prescribed motion that leaves T depending on time (an asymmetric body spinning) is an
+/// error naming the energy, not a linear model taken silently at t = 0.
 #[test]
-#[ignore = "scratch timing"]
-fn scratch_chain_timing() {
-    for n in [2usize, 3, 4, 5, 8, 10] {
-        let names = |i: usize| format!("link{i}");
-        let coords: Vec<String> = (1..=n).map(|i| format!("a{i}, b{i}")).collect();
-        let mut defs = Vec::new();
-        for i in 1..=n {
-            let prev = if i > 1 {
-                format!("{} * ", names(i - 1))
-            } else {
-                String::new()
-            };
-            defs.push(format!("link{i} = {prev}rot_x(a{i}) * rot_y(b{i})"));
-        }
-        for i in 2..=n {
-            let prev = if i > 2 {
-                format!("joint{} + ", i - 1)
-            } else {
-                String::new()
-            };
-            defs.push(format!("joint{i} = {prev}link{} * [0.0, 0.0, -l]", i - 1));
-        }
-        let mut bodies = Vec::new();
-        for i in 1..=n {
-            let at = if i > 1 {
-                format!("joint{i} + ")
-            } else {
-                String::new()
-            };
-            bodies.push(format!("body(mass = m, at = {at}link{i} * [0.0, 0.0, -l / 2.0], rotation = link{i}, inertia = [jx, jy, jz])"));
-        }
-        let text = format!(
-            "coordinates({}), define({}), {}, gravity = [0.0, 0.0, -g]",
-            coords.join(", "),
-            defs.join(", "),
-            bodies.join(", ")
-        );
-        let start = std::time::Instant::now();
-        let model = RuntimeModel::new(&text, &["m", "l", "jx", "jy", "jz", "g"]).unwrap();
-        println!("n = {n}: {:?}", start.elapsed());
-        if n == 5 {
-            println!("{}", model.symbolic().linear_matrices());
-        }
-    }
+fn a_spinning_asymmetric_body_is_an_error_naming_the_kinetic_energy() {
+    let text = "coordinates(a),
+        body(mass = m, at = [0.0, 0.0, 0.0], rotation = rot_x(a) * rot_z(spin * t), inertia = [ia, ib, ic]),";
+    let error = RuntimeModel::new(text, &["m", "ia", "ib", "ic", "spin"])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        error.contains("the kinetic energy depends on time `t`"),
+        "{error}"
+    );
 }

@@ -319,6 +319,27 @@ impl Derivation {
             t,
             &mut generalized_forces,
         );
+        // T and V of prescribed motion (a spin `Omega * t`) must be free of t once simplified:
+        // the energy and the linear model are functions of the state alone.
+        let (kinetic, potential) = match kinematics::equations::free_of_time(
+            &mut arena,
+            [kinetic, potential],
+            t,
+        ) {
+            Ok([kinetic, potential]) => (kinetic, potential),
+            Err(which) => {
+                let (what, node) = if which == 0 {
+                    ("kinetic", keys.kinetic)
+                } else {
+                    ("potential", keys.potential)
+                };
+                errors.push(Diagnostic::new(
+                        node.map_or(Spot::Attribute, Spot::node),
+                        format!("the {what} energy depends on time `t` even after simplification (sin² + cos² = 1, angle sums): eom needs T and V free of t (prescribed motion that leaves them invariant, such as the spin of an axisymmetric body)"),
+                    ));
+                (kinetic, potential)
+            }
+        };
         let (equilibrium_given, equilibrium_guess) = {
             let mut read = |list: &[Assignment],
                             what: &'static str,

@@ -84,3 +84,28 @@ pub(crate) fn prescribed_motion(
         *q = a.sub(*q, rate);
     }
 }
+
+/// `exprs` free of time: each one that contains t is expanded and simplified (sin² + cos² = 1,
+/// angle sums); the index of the first that still contains t is the error.
+pub(crate) fn free_of_time<const N: usize>(
+    a: &mut Arena,
+    exprs: [ExprId; N],
+    t: ExprId,
+) -> Result<[ExprId; N], usize> {
+    let Some(time) = a.as_symbol(t) else {
+        return Ok(exprs);
+    };
+    let mut out = exprs;
+    for (k, e) in out.iter_mut().enumerate() {
+        if !super::contains_symbol(a, *e, time) {
+            continue;
+        }
+        let expanded = a.expand(*e);
+        let simplified = a.simplify_trig(&[expanded])[0];
+        if super::contains_symbol(a, simplified, time) {
+            return Err(k);
+        }
+        *e = simplified;
+    }
+    Ok(out)
+}

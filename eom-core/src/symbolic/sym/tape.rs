@@ -141,6 +141,32 @@ impl Tape {
     pub fn len(&self) -> usize {
         self.ops.len()
     }
+
+    /// The number of arithmetic operations as SymPy's `count_ops` counts them on a `cse`d
+    /// expression: an n-ary sum or product of k operands is k − 1 binary operations, a
+    /// coefficient other than ±1 one multiplication more, a constant term one addition more,
+    /// a negation one, every power, reciprocal, root and function one (`1/√x` two).
+    pub fn arithmetic_operations(&self) -> usize {
+        let unit = |c: f64| usize::from(c != 1.0 && c != -1.0);
+        self.ops
+            .iter()
+            .map(|op| match op {
+                Op::Add(constant, terms) => {
+                    terms.len().saturating_sub(1)
+                        + usize::from(*constant != 0.0)
+                        + terms.iter().map(|(c, _)| unit(*c)).sum::<usize>()
+                        + usize::from(terms.first().is_some_and(|(c, _)| *c == -1.0))
+                }
+                Op::Mul(coefficient, factors) => {
+                    factors.len().saturating_sub(1)
+                        + unit(*coefficient)
+                        + usize::from(*coefficient == -1.0)
+                }
+                Op::RecipSqrt(_) => 2,
+                _ => 1,
+            })
+            .sum()
+    }
     /// True when no operation is needed (every root is a constant or a symbol).
     pub fn is_empty(&self) -> bool {
         self.ops.is_empty()
