@@ -37,6 +37,32 @@ pub struct DoublePendulum {
     pub g: f64,
 }
 
+/// The same double pendulum as its mechanism: the rod is a body (centre at the link's tip plus
+/// half the rod, central inertia m l2²/12, turned by θ2), gravity acts on it, and the force is a
+/// vector at the rod's tip. It derives exactly the energy form's M(q), f, K and B.
+#[lagrangian(
+    coordinates(theta1, theta2),
+    inputs(f),
+    define(
+        tip = l1 * [theta1.sin(), -theta1.cos()],
+        centre = tip + l2 / 2.0 * [theta2.sin(), -theta2.cos()],
+        end = tip + l2 * [theta2.sin(), -theta2.cos()],
+    ),
+    body(mass = m, at = centre, angle = theta2, inertia = m * l2.powi(2) / 12.0),
+    gravity = [0.0, -g],
+    force([f, 0.0], at = end),
+)]
+pub struct DoublePendulumBodies {
+    /// Mass of the rod, kg.
+    pub m: f64,
+    /// Length of the massless link, m.
+    pub l1: f64,
+    /// Length of the rod, m.
+    pub l2: f64,
+    /// Gravity, m/s².
+    pub g: f64,
+}
+
 /// The two initial amplitudes, rad: θ(0) = a·[1, 1], θ̇(0) = 0.
 pub const AMPLITUDES: [f64; 2] = [0.05, 1.0];
 /// The simulated time, s.
@@ -72,6 +98,8 @@ pub struct Report {
     pub mode_ratios: Vec<f64>,
     /// Small and large amplitude.
     pub comparisons: Vec<Comparison>,
+    /// The body form derives the energy form's M(q), f and linear matrices, as text.
+    pub body_form_identical: bool,
     /// The PNG plots written.
     pub plots: Vec<PathBuf>,
     /// The CSV and JSON files written.
@@ -91,6 +119,20 @@ pub fn run(out: &Path) -> BoxResult<Report> {
     };
     println!("== The seed's double pendulum (MEIR-DP-LAGRANGE) ==");
     println!("Derived at compile time:\n{}", DoublePendulum::symbolic());
+    let (energies, bodies) = (DoublePendulum::symbolic(), DoublePendulumBodies::symbolic());
+    let body_form_identical = energies.mass_matrix() == bodies.mass_matrix()
+        && energies.forcing() == bodies.forcing()
+        && energies.matrices() == bodies.matrices();
+    println!(
+        "The body form (a body, gravity, a force at a point) derives T = {} and V = {}; its M(q), f, K and B are {} the energy form's.",
+        bodies.kinetic_energy(),
+        bodies.potential_energy(),
+        if body_form_identical {
+            "identical to"
+        } else {
+            "NOT"
+        }
+    );
     let linear = pendulum.linearize()?;
     println!("At m = 1 kg, l1 = l2 = 1 m, g = 9.81 m/s², about θ = 0:");
     println!("M (kg·m²) =\n{}", fmt_matrix(linear.mass(), 7, "  "));
@@ -227,6 +269,7 @@ pub fn run(out: &Path) -> BoxResult<Report> {
         natural_frequencies_hz: hz.iter().copied().collect(),
         mode_ratios,
         comparisons,
+        body_form_identical,
         plots,
         data,
     };

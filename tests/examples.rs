@@ -333,3 +333,74 @@ fn double_pendulum_reproduces_meir_dp_lagrange() {
         &["response_small.csv", "response_large.csv", "report.json"],
     );
 }
+
+#[allow(dead_code)]
+#[path = "../examples/furuta_pendulum.rs"]
+mod furuta_pendulum;
+#[allow(dead_code)]
+#[path = "../examples/gyroscopic_rotor.rs"]
+mod gyroscopic_rotor;
+
+#[test]
+fn double_pendulum_body_form_derives_the_energy_forms_text() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = double_pendulum::run(dir.path()).unwrap();
+    assert!(r.body_form_identical);
+}
+
+#[test]
+fn furuta_pendulum_hangs_swings_and_falls_from_upright() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = furuta_pendulum::run(dir.path()).unwrap();
+    let p = furuta_pendulum::PENDULUM;
+    // Hanging: M = [[ja + m r², m r l], [m r l, jp + m l²]], K = diag(0, m g l), B = [1, 0]ᵀ.
+    let m = [
+        [p.ja + p.m * p.r * p.r, p.m * p.r * p.l],
+        [p.m * p.r * p.l, p.jp + p.m * p.l * p.l],
+    ];
+    for i in 0..2 {
+        for j in 0..2 {
+            assert!(within(r.mass[i][j], m[i][j], 1e-12));
+        }
+    }
+    assert!(r.stiffness[0][0].abs() < 1e-15 && within(r.stiffness[1][1], p.m * p.g * p.l, 1e-12));
+    assert!(within(r.input[0][0], 1.0, 1e-12) && r.input[1][0].abs() < 1e-15);
+    // A rigid-body mode (the arm turns freely) and the swing at its closed form.
+    assert!(r.hanging_frequencies[0].abs() < 1e-6);
+    assert!(within(r.hanging_frequencies[1], r.swing_closed_form, 1e-9));
+    // Upright: K_αα = −m g l, and the unstable mode grows at the swing's rate.
+    assert!(within(r.upright_stiffness[1][1], -p.m * p.g * p.l, 1e-12));
+    assert!(within(r.upright_growth_rate, r.upright_closed_form, 1e-8));
+    // Released near upright, the rod falls through hanging (α passes π); energy conserved.
+    assert!(
+        r.largest_alpha > std::f64::consts::PI,
+        "{}",
+        r.largest_alpha
+    );
+    assert!(
+        r.relative_energy_drift < 1e-8,
+        "{:e}",
+        r.relative_energy_drift
+    );
+    check_plots(&r.plots, 1);
+}
+
+#[test]
+fn gyroscopic_rotor_splits_forward_and_backward_whirl() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = gyroscopic_rotor::run(dir.path()).unwrap();
+    let rotor = gyroscopic_rotor::ROTOR;
+    // G = ip Ω [[0, 1], [−1, 0]] on the tilts at Ω = 100 rad/s.
+    assert!(within(r.gyroscopic[2][3], rotor.ip * 100.0, 1e-12));
+    assert!(within(r.gyroscopic[3][2], -rotor.ip * 100.0, 1e-12));
+    // The whirl frequencies follow id ω² ∓ ip Ω ω − kt = 0 at every speed.
+    assert!(
+        r.whirl_relative_error < 1e-9,
+        "{:e}",
+        r.whirl_relative_error
+    );
+    let last = r.speeds.len() - 1;
+    // At rest (Ω = 0) the two whirls coincide and have no sense; from the next speed on they split.
+    assert!(r.forward[last] > r.forward[1] && r.backward[last] < r.backward[1]);
+    check_plots(&r.plots, 1);
+}
