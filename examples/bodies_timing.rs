@@ -14,6 +14,9 @@
 //! power, a square root, an elementary function); an n-ary sum or product of k operands counts
 //! k − 1, like SymPy's `count_ops` on the `cse` of an expression.
 
+// M(q) is filled from its upper triangle by row and column index.
+#![allow(clippy::needless_range_loop)]
+
 use eom::__private::derive_general;
 use eom::RuntimeModel;
 use eom_core::symbolic::program::{NonlinearProgram, symbol_values, variables};

@@ -3,6 +3,8 @@
 //! the body form of the seed's double pendulum against its energy form, and the macro against
 //! the runtime entry point.
 
+#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
+
 mod models;
 
 use eom::{Lagrangian, RuntimeModel};
