@@ -3,7 +3,7 @@
 //! point, whichever reader built the tree. Every unsupported construct is an error at its own
 //! spot that says what is supported.
 //!
-//! Values are typed (see [`Value`]): scalars, vectors of 2 or 3 components, rotations and
+//! Values are typed (the `kinematics::value::Value` of the crate): scalars, vectors of 2 or 3 components, rotations and
 //! 3 × 3 matrices. Each operation checks its operands' types; a mismatch is an error at the
 //! operator or the call that names both types ("`*` of a 3-vector and a 3-vector: use `inner`
 //! or `cross`"), and a value already in error makes no further error.
