@@ -204,6 +204,31 @@ pub enum Error {
         /// The error there.
         source: Box<Error>,
     },
+    /// A constrained model has at least as many constraints as coordinates (none would be
+    /// left to move).
+    TooManyConstraints {
+        /// The number of constraints.
+        constraints: usize,
+        /// The number of coordinates.
+        coordinates: usize,
+    },
+    /// The constraint Jacobian `Φ_q` has rank below the number of constraints at this point:
+    /// the named constraints depend on the others here (the configuration is singular, like a
+    /// four-bar linkage at a lock-up, or the constraints are redundant).
+    SingularConfiguration {
+        /// The constraints that depend on the others (empty when the augmented system is
+        /// singular although `Φ_q` is not).
+        constraints: Vec<String>,
+        /// The rank of `Φ_q` at the point.
+        rank: usize,
+    },
+    /// The coordinates declared `independent` cannot all be independent at this point.
+    NotIndependent {
+        /// The coordinates at fault.
+        coordinates: Vec<String>,
+        /// Why, as a phrase.
+        reason: String,
+    },
 }
 
 impl fmt::Display for Error {
@@ -365,8 +390,46 @@ impl fmt::Display for Error {
             Error::AtParameterValue { value, source } => {
                 write!(f, "at parameter value {value}: {source}")
             }
+            Error::TooManyConstraints {
+                constraints,
+                coordinates,
+            } => write!(
+                f,
+                "{constraints} constraints on {coordinates} coordinates leave no degree of freedom; there must be fewer constraints than coordinates"
+            ),
+            Error::SingularConfiguration { constraints, rank } => {
+                if constraints.is_empty() {
+                    write!(
+                        f,
+                        "the constrained equations of motion are singular at this configuration (the mass matrix is singular on the motions the constraints allow)"
+                    )
+                } else {
+                    write!(
+                        f,
+                        "the constraints are dependent at this configuration (their Jacobian has rank {rank}): {} depend(s) on the others — redundant constraints, or a singular configuration such as a linkage at a lock-up",
+                        quoted(constraints)
+                    )
+                }
+            }
+            Error::NotIndependent {
+                coordinates,
+                reason,
+            } => write!(
+                f,
+                "{} cannot be independent here: {reason}",
+                quoted(coordinates)
+            ),
         }
     }
 }
 
 impl std::error::Error for Error {}
+
+/// `` `a`, `b` `` for a list of names.
+fn quoted(names: &[String]) -> String {
+    names
+        .iter()
+        .map(|n| format!("`{n}`"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}

@@ -29,6 +29,7 @@
 mod brent;
 mod campbell;
 mod complex_modes;
+mod constraints;
 mod damping;
 mod display;
 mod frf;
@@ -48,6 +49,11 @@ pub use campbell::{
     StabilityThreshold, WHIRL_TOLERANCE, Whirl, campbell,
 };
 pub use complex_modes::{CLUSTER_TOLERANCE, CONDITION_LIMIT, ComplexModes};
+pub use constraints::{
+    CONSTRAINT_RANK_TOLERANCE, ConstrainedAccelerations, ConstraintBasis, EquilibriumMultipliers,
+    PROJECTION_MAX_ITERATIONS, constrained_accelerations, constraint_basis,
+    equilibrium_multipliers, project_position, project_velocity, reduce_linear_model,
+};
 pub use damping::{ModalDamping, PROPORTIONAL_DAMPING_TOLERANCE, RayleighDamping};
 pub use frf::{
     Extremum, FRF_CONDITION_LIMIT, FrequencyResponse, FrfKind, dynamic_stiffness,

@@ -9,6 +9,7 @@
 //! | symmetric eigen | [`symmetric_eigen`] | `A V = V diag(λ)`, `Vᵀ V = I` |
 //! | general real eigen | [`general_eigen`] | `A X = X Λ`, `Uᴴ A = Λ Uᴴ` |
 //! | singular values | [`singular_values`] | `A = U Σ Vᵀ` (Σ only) |
+//! | QR, column pivoting | [`PivotedQr::factor`] | `A P = Q R`, rank, least squares |
 //!
 //! The solvers never call nalgebra's or faer's decompositions themselves. The faer views and the
 //! dense products live in [`backend`]; the symmetric eigensolver's tridiagonal stage is eom's own
@@ -19,6 +20,7 @@ pub(crate) mod banded_lu;
 mod cholesky;
 mod general_eigen;
 mod lu;
+mod pivoted_qr;
 pub(crate) mod scalar;
 pub(crate) mod shift_invert;
 mod singular_values;
@@ -29,5 +31,6 @@ pub(crate) use backend::{matmul, matmul_tn};
 pub(crate) use cholesky::Cholesky;
 pub(crate) use general_eigen::general_eigen;
 pub(crate) use lu::{Lu, norm1};
+pub(crate) use pivoted_qr::PivotedQr;
 pub(crate) use singular_values::singular_values;
 pub(crate) use symmetric_eigen::symmetric_eigen;
