@@ -113,6 +113,10 @@ fn start_worker() -> Result<Worker, Error> {
 
 /// Runs `job` on a derivation thread and returns its result; `input_len` (the size of the
 /// text it parses) chooses between a reused worker and a thread of its own.
+///
+/// # Errors
+/// [`Error::Derivation`] when no thread with a large enough stack can be started (listing
+/// each attempt), or when the job ends without replying (it panicked).
 pub fn on_derivation_thread<T: Send + 'static>(
     input_len: usize,
     job: impl FnOnce() -> T + Send + 'static,

@@ -212,7 +212,8 @@ where
     /// damping, the critical speeds for every harmonic and the stability threshold (both
     /// refined by Brent's method between the grid speeds that bracket them).
     ///
-    /// Errors: [`Error::EmptyParameterList`], [`Error::ParameterListNotIncreasing`],
+    /// # Errors
+    /// [`Error::EmptyParameterList`], [`Error::ParameterListNotIncreasing`],
     /// [`Error::NonFiniteValue`] for a speed, [`Error::InvalidCoordinatePair`],
     /// [`Error::InvalidArgument`] for a harmonic that is not positive and finite,
     /// [`Error::ModelSizeChanged`], [`Error::AtParameterValue`].

@@ -46,7 +46,8 @@ impl LinearModel {
     /// The `count` eigenvalues of the state matrix nearest `shift`, with their right
     /// eigenvectors (see [`NearestModes`]).
     ///
-    /// Errors: [`Error::SingularMatrix`] when `shift` is an eigenvalue (σ = 0 with rigid-body
+    /// # Errors
+    /// [`Error::SingularMatrix`] when `shift` is an eigenvalue (σ = 0 with rigid-body
     /// modes), [`Error::NoConvergence`] when Krylov–Schur does not converge,
     /// [`Error::NonFiniteValue`] for a non-finite shift.
     pub fn eigenvalues_near(&self, shift: C64, count: usize) -> Result<NearestModes, Error> {

@@ -204,7 +204,8 @@ impl Sweep<ModeSet> {
 /// The undamped modes `K u = ω² M u` of `model(value)` at each value, tracked by MAC (see
 /// [`Sweep`]).
 ///
-/// Errors: [`Error::EmptyParameterList`], [`Error::ModelSizeChanged`],
+/// # Errors
+/// [`Error::EmptyParameterList`], [`Error::ModelSizeChanged`],
 /// [`Error::AtParameterValue`].
 pub fn sweep_modes<F>(values: &[f64], model: F) -> Result<ModeSweep, Error>
 where
@@ -249,7 +250,8 @@ where
 /// The complex modes of `model(value)` at each value by `solver`, tracked by the complex MAC of
 /// their displacement parts (see [`Sweep`] and [`ModeSet`]).
 ///
-/// Errors: [`Error::EmptyParameterList`], [`Error::ModelSizeChanged`],
+/// # Errors
+/// [`Error::EmptyParameterList`], [`Error::ModelSizeChanged`],
 /// [`Error::AtParameterValue`] (the model's error, or the solver's: a defective state matrix
 /// for the dense solver, a singular shift for the shift-invert one, …).
 pub fn sweep_complex_modes<F>(

@@ -13,28 +13,11 @@ impl LinearModel {
     /// symmetry (G, H), and for M positive definiteness. The other matrices are not checked
     /// again.
     ///
-    /// Errors: [`Error::DimensionMismatch`], [`Error::NonFinite`], [`Error::NotSymmetric`],
+    /// # Errors
+    /// [`Error::DimensionMismatch`], [`Error::NonFinite`], [`Error::NotSymmetric`],
     /// [`Error::NotPositiveDefinite`], naming the matrix.
     pub fn with_matrix(&self, kind: MatrixKind, matrix: DMatrix<f64>) -> Result<Self, Error> {
-        let n = self.dof();
-        let expected = kind.shape(n, self.inputs().len());
-        if matrix.shape() != expected {
-            return Err(Error::DimensionMismatch {
-                matrix: kind.name(),
-                expected,
-                found: matrix.shape(),
-            });
-        }
-        check_finite(kind.name(), &matrix)?;
-        if kind != MatrixKind::Input {
-            check_symmetry(kind.name(), &matrix, f64::from(kind.symmetry()))?;
-        }
-        if kind == MatrixKind::Mass {
-            check_positive_definite(kind.name(), &matrix, self.coordinates())?;
-        }
-        let mut model = self.clone();
-        model.matrices[kind] = matrix;
-        Ok(model)
+        self.with_matrices([(kind, matrix)])
     }
 
     /// The same model with several matrices replaced at once, each validated as
@@ -42,32 +25,38 @@ impl LinearModel {
     /// the last). The same as chaining `with_matrix`, with one copy of the model instead of one
     /// per matrix (what a sweep over speed-dependent bearing coefficients needs at every speed).
     ///
-    /// Errors: those of [`LinearModel::with_matrix`], for the first matrix that fails.
+    /// # Errors
+    /// Those of [`LinearModel::with_matrix`], for the first matrix that fails.
     pub fn with_matrices(
         &self,
         replacements: impl IntoIterator<Item = (MatrixKind, DMatrix<f64>)>,
     ) -> Result<Self, Error> {
-        let n = self.dof();
         let mut model: Option<LinearModel> = None;
         for (kind, matrix) in replacements {
-            let expected = kind.shape(n, self.inputs().len());
-            if matrix.shape() != expected {
-                return Err(Error::DimensionMismatch {
-                    matrix: kind.name(),
-                    expected,
-                    found: matrix.shape(),
-                });
-            }
-            check_finite(kind.name(), &matrix)?;
-            if kind != MatrixKind::Input {
-                check_symmetry(kind.name(), &matrix, f64::from(kind.symmetry()))?;
-            }
-            if kind == MatrixKind::Mass {
-                check_positive_definite(kind.name(), &matrix, self.coordinates())?;
-            }
+            self.check_replacement(kind, &matrix)?;
             model.get_or_insert_with(|| self.clone()).matrices[kind] = matrix;
         }
         Ok(model.unwrap_or_else(|| self.clone()))
+    }
+
+    /// The checks of [`LinearModel::with_matrix`] for one replacement.
+    fn check_replacement(&self, kind: MatrixKind, matrix: &DMatrix<f64>) -> Result<(), Error> {
+        let expected = kind.shape(self.dof(), self.inputs().len());
+        if matrix.shape() != expected {
+            return Err(Error::DimensionMismatch {
+                matrix: kind.name(),
+                expected,
+                found: matrix.shape(),
+            });
+        }
+        check_finite(kind.name(), matrix)?;
+        if kind != MatrixKind::Input {
+            check_symmetry(kind.name(), matrix, f64::from(kind.symmetry()))?;
+        }
+        if kind == MatrixKind::Mass {
+            check_positive_definite(kind.name(), matrix, self.coordinates())?;
+        }
+        Ok(())
     }
 }
 

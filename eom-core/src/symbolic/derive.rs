@@ -129,7 +129,10 @@ impl Names {
 
 impl Derivation {
     /// Derives the model of a parsed attribute for a struct whose fields are `parameters`.
-    /// Returns every problem found, each at its tokens.
+    ///
+    /// # Errors
+    /// Every problem found (unknown names, type errors, a kinetic energy that is not quadratic
+    /// in the velocities, an undefined value, …), each at its tokens.
     pub fn new(spec: &ModelSpec, parameters: &[Ident]) -> Result<Derivation, Vec<LowerError>> {
         let names: Vec<String> = parameters.iter().map(ToString::to_string).collect();
         Derivation::from_tree(spec.tree(), spec.keys(), &names)

@@ -2,10 +2,9 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::basis::CONSTRAINT_RANK_TOLERANCE;
-use super::{check_finite_matrix, check_jacobian, check_vector};
+use super::{check_jacobian, check_square, check_vector, full_rank};
 use crate::Error;
-use crate::numeric::linalg::{Lu, PivotedQr};
+use crate::numeric::linalg::Lu;
 
 /// `q̈` and the multipliers λ at a state.
 #[derive(Debug, Clone, PartialEq)]
@@ -39,27 +38,11 @@ pub fn constrained_accelerations(
 ) -> Result<ConstrainedAccelerations, Error> {
     let n = forcing.len();
     let m = constraints.len();
-    if mass.shape() != (n, n) {
-        return Err(Error::DimensionMismatch {
-            matrix: "mass",
-            expected: (n, n),
-            found: mass.shape(),
-        });
-    }
-    check_finite_matrix("mass", mass)?;
+    check_square("mass", mass, n)?;
     check_vector("generalized force", forcing, n)?;
     check_jacobian(jacobian, m, n)?;
     check_vector("constraint curvature", curvature, m)?;
-    let rows = PivotedQr::factor(&jacobian.transpose());
-    let rank = rows.rank(CONSTRAINT_RANK_TOLERANCE);
-    if rank < m {
-        let mut dependent = rows.order()[rank..].to_vec();
-        dependent.sort_unstable();
-        return Err(Error::SingularConfiguration {
-            constraints: dependent.iter().map(|&k| constraints[k].clone()).collect(),
-            rank,
-        });
-    }
+    full_rank(jacobian, constraints)?;
     let size = n + m;
     let mut a = DMatrix::zeros(size, size);
     a.view_mut((0, 0), (n, n)).copy_from(mass);

@@ -3,7 +3,7 @@
 
 use nalgebra::DMatrix;
 
-use super::check_jacobian;
+use super::{check_jacobian, full_rank};
 use crate::Error;
 use crate::numeric::linalg::{Lu, PivotedQr};
 
@@ -75,16 +75,7 @@ pub fn constraint_basis(
     }
     // Rank: pivoted QR of Φ_qᵀ orders the constraints; those past the rank depend on the
     // earlier ones at this point.
-    let rows = PivotedQr::factor(&jacobian.transpose());
-    let rank = rows.rank(CONSTRAINT_RANK_TOLERANCE);
-    if rank < m {
-        let mut dependent: Vec<usize> = rows.order()[rank..].to_vec();
-        dependent.sort_unstable();
-        return Err(Error::SingularConfiguration {
-            constraints: dependent.iter().map(|&k| constraints[k].clone()).collect(),
-            rank,
-        });
-    }
+    full_rank(jacobian, constraints)?;
     let (independent, dependent) = match independent {
         None => {
             let columns = PivotedQr::factor(jacobian);

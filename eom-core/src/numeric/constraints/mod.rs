@@ -30,6 +30,36 @@ pub use reduction::reduce_linear_model;
 use nalgebra::{DMatrix, DVector};
 
 use crate::Error;
+use crate::numeric::linalg::PivotedQr;
+
+/// The column-pivoted QR of `Φ_qᵀ`, after checking that `Φ_q` has full row rank m (see
+/// [`CONSTRAINT_RANK_TOLERANCE`]); otherwise [`Error::SingularConfiguration`] naming the
+/// constraints past the rank in the pivot order (those that depend on the others here).
+fn full_rank(jacobian: &DMatrix<f64>, constraints: &[String]) -> Result<PivotedQr, Error> {
+    let qr = PivotedQr::factor(&jacobian.transpose());
+    let rank = qr.rank(CONSTRAINT_RANK_TOLERANCE);
+    if rank < jacobian.nrows() {
+        let mut dependent = qr.order()[rank..].to_vec();
+        dependent.sort_unstable();
+        return Err(Error::SingularConfiguration {
+            constraints: dependent.iter().map(|&k| constraints[k].clone()).collect(),
+            rank,
+        });
+    }
+    Ok(qr)
+}
+
+/// Checks that `a` is n × n with finite entries.
+fn check_square(name: &'static str, a: &DMatrix<f64>, n: usize) -> Result<(), Error> {
+    if a.shape() != (n, n) {
+        return Err(Error::DimensionMismatch {
+            matrix: name,
+            expected: (n, n),
+            found: a.shape(),
+        });
+    }
+    check_finite_matrix(name, a)
+}
 
 /// Checks that the Jacobian `Φ_q` is m × n with finite entries.
 fn check_jacobian(jacobian: &DMatrix<f64>, m: usize, n: usize) -> Result<(), Error> {

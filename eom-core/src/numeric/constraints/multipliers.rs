@@ -2,10 +2,8 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::basis::CONSTRAINT_RANK_TOLERANCE;
-use super::{check_jacobian, check_vector};
+use super::{check_jacobian, check_vector, full_rank};
 use crate::Error;
-use crate::numeric::linalg::PivotedQr;
 
 /// The least-squares multipliers at a point and what they leave unbalanced.
 #[derive(Debug, Clone, PartialEq)]
@@ -32,16 +30,7 @@ pub fn equilibrium_multipliers(
     let (m, n) = (constraints.len(), forcing.len());
     check_jacobian(jacobian, m, n)?;
     check_vector("generalized force", forcing, n)?;
-    let qr = PivotedQr::factor(&jacobian.transpose());
-    let rank = qr.rank(CONSTRAINT_RANK_TOLERANCE);
-    if rank < m {
-        let mut dependent = qr.order()[rank..].to_vec();
-        dependent.sort_unstable();
-        return Err(Error::SingularConfiguration {
-            constraints: dependent.iter().map(|&k| constraints[k].clone()).collect(),
-            rank,
-        });
-    }
+    let qr = full_rank(jacobian, constraints)?;
     let multipliers = qr.least_squares(&(-forcing));
     let residual = forcing + jacobian.transpose() * &multipliers;
     Ok(EquilibriumMultipliers {

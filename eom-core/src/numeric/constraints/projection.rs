@@ -2,10 +2,9 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::basis::CONSTRAINT_RANK_TOLERANCE;
-use super::{check_finite_matrix, check_jacobian, check_vector};
+use super::{check_jacobian, check_square, check_vector, full_rank};
 use crate::Error;
-use crate::numeric::linalg::{Cholesky, PivotedQr};
+use crate::numeric::linalg::Cholesky;
 
 /// The Gauss–Newton iterations [`project_position`] makes at most.
 pub const PROJECTION_MAX_ITERATIONS: usize = 50;
@@ -19,16 +18,7 @@ fn correction(
     constraints: &[String],
 ) -> Result<DVector<f64>, Error> {
     let m = jacobian.nrows();
-    let rows = PivotedQr::factor(&jacobian.transpose());
-    let rank = rows.rank(CONSTRAINT_RANK_TOLERANCE);
-    if rank < m {
-        let mut dependent = rows.order()[rank..].to_vec();
-        dependent.sort_unstable();
-        return Err(Error::SingularConfiguration {
-            constraints: dependent.iter().map(|&k| constraints[k].clone()).collect(),
-            rank,
-        });
-    }
+    full_rank(jacobian, constraints)?;
     let mut w_inv_jt = jacobian.transpose();
     if let Some(w) = metric {
         w.solve_in_place(&mut w_inv_jt);
@@ -36,7 +26,7 @@ fn correction(
     let gram = jacobian * &w_inv_jt;
     let singular = || Error::SingularConfiguration {
         constraints: Vec::new(),
-        rank,
+        rank: jacobian.nrows(),
     };
     let factor = Cholesky::factor(&gram).map_err(|_| singular())?;
     let mut y = DMatrix::from_column_slice(m, 1, (-residual).as_slice());
@@ -53,14 +43,7 @@ fn metric_factor(mass: Option<&DMatrix<f64>>, n: usize) -> Result<Option<Cholesk
     let Some(mass) = mass else {
         return Ok(None);
     };
-    if mass.shape() != (n, n) {
-        return Err(Error::DimensionMismatch {
-            matrix: "mass",
-            expected: (n, n),
-            found: mass.shape(),
-        });
-    }
-    check_finite_matrix("mass", mass)?;
+    check_square("mass", mass, n)?;
     Cholesky::factor(mass)
         .map(Some)
         .map_err(|p| Error::NotPositiveDefinite {

@@ -118,22 +118,28 @@ impl PivotedQr {
         self.scale
     }
 
+    /// Applies the reflection of step k, `I − τ_k v_k v_kᵀ`, to `b` (its own inverse).
+    fn reflect(&self, k: usize, b: &mut DVector<f64>) {
+        let t = self.tau[k];
+        if t == 0.0 {
+            return;
+        }
+        let rows = self.packed.nrows();
+        let mut dot = b[k];
+        for i in k + 1..rows {
+            dot += self.packed[(i, k)] * b[i];
+        }
+        let s = t * dot;
+        b[k] -= s;
+        for i in k + 1..rows {
+            b[i] -= s * self.packed[(i, k)];
+        }
+    }
+
     /// `Qᵀ b`.
     fn apply_qt(&self, b: &mut DVector<f64>) {
-        let rows = self.packed.nrows();
-        for (k, &t) in self.tau.iter().enumerate() {
-            if t == 0.0 {
-                continue;
-            }
-            let mut dot = b[k];
-            for i in k + 1..rows {
-                dot += self.packed[(i, k)] * b[i];
-            }
-            let s = t * dot;
-            b[k] -= s;
-            for i in k + 1..rows {
-                b[i] -= s * self.packed[(i, k)];
-            }
+        for k in 0..self.tau.len() {
+            self.reflect(k, b);
         }
     }
 
@@ -174,16 +180,8 @@ mod tests {
         }
         for j in 0..cols {
             let mut c = r.column(j).clone_owned();
-            for (k, &t) in qr.tau.iter().enumerate().rev() {
-                let mut dot = c[k];
-                for i in k + 1..rows {
-                    dot += qr.packed[(i, k)] * c[i];
-                }
-                let s = t * dot;
-                c[k] -= s;
-                for i in k + 1..rows {
-                    c[i] -= s * qr.packed[(i, k)];
-                }
+            for k in (0..qr.tau.len()).rev() {
+                qr.reflect(k, &mut c);
             }
             r.set_column(j, &c);
         }

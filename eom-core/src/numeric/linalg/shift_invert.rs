@@ -125,7 +125,8 @@ pub(crate) struct ShiftInvertOperator<T> {
 impl<T: Scalar> ShiftInvertOperator<T> {
     /// Factors `P(σ) = σ² M + σ C̃ + K̃`.
     ///
-    /// Errors: [`Error::SingularMatrix`] when `P(σ)` is singular (σ is an eigenvalue, e.g. σ = 0
+    /// # Errors
+    /// [`Error::SingularMatrix`] when `P(σ)` is singular (σ is an eigenvalue, e.g. σ = 0
     /// with rigid-body modes).
     pub(crate) fn new(pencil: Pencil<'_>, shift: T) -> Result<Self, Error> {
         let n = pencil.mass.nrows();
@@ -273,7 +274,8 @@ pub(crate) struct Nearest {
 /// eigenvectors; `start`, when given, holds vectors whose span should be close to the wanted
 /// eigenvectors (a neighbouring solution), combined into the Krylov start vector.
 ///
-/// Errors: [`Error::SingularMatrix`] for a shift at an eigenvalue, [`Error::NoConvergence`]
+/// # Errors
+/// [`Error::SingularMatrix`] for a shift at an eigenvalue, [`Error::NoConvergence`]
 /// when Krylov–Schur does not lock `count` pairs within [`MAX_RESTARTS`] restarts.
 pub(crate) fn nearest_eigenpairs(
     pencil: Pencil<'_>,

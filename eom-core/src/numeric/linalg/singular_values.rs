@@ -7,7 +7,8 @@ use nalgebra::{DMatrix, DVector};
 
 /// The singular values `σ₁ ≥ σ₂ ≥ … ≥ 0` of `A` (min(rows, cols) of them).
 ///
-/// Errors: [`Error::NoConvergence`] if the iteration fails (faer's limit) or the values are not
+/// # Errors
+/// [`Error::NoConvergence`] if the iteration fails (faer's limit) or the values are not
 /// finite.
 pub(crate) fn singular_values(a: &DMatrix<f64>) -> Result<DVector<f64>, Error> {
     let failure = Error::NoConvergence {
