@@ -136,7 +136,7 @@ fn chosen_split(
     let dependent = complement(&independent, n);
     let phi_d = select_columns(jacobian, &dependent);
     // Judged against the whole Jacobian's scale, not Φ_d's own (small columns are small).
-    let scale = PivotedQr::factor(jacobian).scale();
+    let scale = jacobian.column_iter().map(|c| c.norm()).fold(0.0, f64::max);
     let rank = PivotedQr::factor(&phi_d).rank_with_scale(CONSTRAINT_RANK_TOLERANCE, scale);
     if rank < m {
         // The independent coordinates whose columns would raise Φ_d's rank: the constraints

@@ -113,11 +113,6 @@ impl PivotedQr {
         self.pivots().iter().take_while(|&&p| p > bound).count()
     }
 
-    /// The norm of the largest column of `A`.
-    pub(crate) fn scale(&self) -> f64 {
-        self.scale
-    }
-
     /// Applies the reflection of step k, `I − τ_k v_k v_kᵀ`, to `b` (its own inverse).
     fn reflect(&self, k: usize, b: &mut DVector<f64>) {
         let t = self.tau[k];
