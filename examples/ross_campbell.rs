@@ -59,40 +59,47 @@ fn dense(n: usize, entries: &[(usize, usize, f64)]) -> DMatrix<f64> {
     m
 }
 
-/// The symmetric and skew parts `((A + Aᵀ)/2, (A − Aᵀ)/2)` of the n × n matrix with entries
-/// `a(i, j)`.
-fn split(n: usize, a: impl Fn(usize, usize) -> f64) -> (DMatrix<f64>, DMatrix<f64>) {
-    let full = DMatrix::from_fn(n, n, a);
-    let symmetric = DMatrix::from_fn(n, n, |i, j| 0.5 * (full[(i, j)] + full[(j, i)]));
-    let skew = DMatrix::from_fn(n, n, |i, j| 0.5 * (full[(i, j)] - full[(j, i)]));
-    (symmetric, skew)
+/// Adds `α A` to the symmetric and skew parts `(A + Aᵀ)/2`, `(A − Aᵀ)/2` of a sum, for the
+/// sparse A of `entries`.
+fn add_split(
+    symmetric: &mut DMatrix<f64>,
+    skew: &mut DMatrix<f64>,
+    alpha: f64,
+    entries: &[(usize, usize, f64)],
+) {
+    for &(i, j, v) in entries {
+        let half = 0.5 * alpha * v;
+        symmetric[(i, j)] += half;
+        symmetric[(j, i)] += half;
+        skew[(i, j)] += half;
+        skew[(j, i)] -= half;
+    }
 }
 
 struct Problem {
     base: LinearModel,
     speeds: Vec<f64>,
-    gyroscopic: DMatrix<f64>,
-    stiffness: Vec<DMatrix<f64>>,
-    damping: Vec<DMatrix<f64>>,
+    gyroscopic: Vec<(usize, usize, f64)>,
+    stiffness: Vec<Vec<(usize, usize, f64)>>,
+    damping: Vec<Vec<(usize, usize, f64)>>,
 }
 
 impl Problem {
     /// The model at Ω: exact at the exported speeds, K and C interpolated linearly between
     /// them (clamped outside); `K(Ω)` and `C(Ω) + Ω G` are split into their symmetric and skew
-    /// parts in one pass each, and the four matrices replaced at once.
+    /// parts from the sparse entries, and the four matrices replaced at once.
     fn model(&self, omega: f64) -> Result<LinearModel, Error> {
         let s = &self.speeds;
         let j = s.partition_point(|v| *v <= omega).clamp(1, s.len() - 1) - 1;
         let t = ((omega - s[j]) / (s[j + 1] - s[j])).clamp(0.0, 1.0);
-        let n = self.gyroscopic.nrows();
-        let (k, h) = split(n, |r, c| {
-            (1.0 - t) * self.stiffness[j][(r, c)] + t * self.stiffness[j + 1][(r, c)]
-        });
-        let (c, g) = split(n, |r, c| {
-            (1.0 - t) * self.damping[j][(r, c)]
-                + t * self.damping[j + 1][(r, c)]
-                + omega * self.gyroscopic[(r, c)]
-        });
+        let n = self.base.dof();
+        let zero = || DMatrix::zeros(n, n);
+        let (mut k, mut h, mut c, mut g) = (zero(), zero(), zero(), zero());
+        add_split(&mut k, &mut h, 1.0 - t, &self.stiffness[j]);
+        add_split(&mut k, &mut h, t, &self.stiffness[j + 1]);
+        add_split(&mut c, &mut g, 1.0 - t, &self.damping[j]);
+        add_split(&mut c, &mut g, t, &self.damping[j + 1]);
+        add_split(&mut c, &mut g, omega, &self.gyroscopic);
         self.base.with_matrices([
             (MatrixKind::Stiffness, k),
             (MatrixKind::Circulatory, h),
@@ -123,9 +130,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let problem = Problem {
         base,
         speeds: data.speeds.clone(),
-        gyroscopic: dense(n, &data.gyroscopic),
-        stiffness: data.stiffness.iter().map(|t| dense(n, t)).collect(),
-        damping: data.damping.iter().map(|t| dense(n, t)).collect(),
+        gyroscopic: data.gyroscopic.clone(),
+        stiffness: data.stiffness.clone(),
+        damping: data.damping.clone(),
     };
     // The free axial and torsional motion makes K singular (rigid-body modes at λ = 0), so
     // the shift is off zero, at ROSS's σ = 1. The 10 lowest modes in Im λ are not the 20

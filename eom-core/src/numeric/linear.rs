@@ -40,8 +40,8 @@ pub const SYMMETRY_TOLERANCE: f64 = 1e-10;
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinearModel {
     pub(crate) matrices: Matrices<DMatrix<f64>>,
-    coordinates: Vec<String>,
-    inputs: Vec<String>,
+    pub(crate) coordinates: Vec<String>,
+    pub(crate) inputs: Vec<String>,
 }
 
 impl LinearModel {
@@ -378,8 +378,8 @@ const SURVEY_TILE: usize = 32;
 /// `|a_ij − sign · a_ji|` over `i ≤ j` (computed from the same entries, so the verdict is the
 /// same; the error itself, naming the worst entry, comes from [`check_symmetry`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Survey {
-    finite: bool,
+pub(crate) struct Survey {
+    pub(crate) finite: bool,
     largest: f64,
     worst_gap: f64,
 }
@@ -387,7 +387,7 @@ struct Survey {
 impl Survey {
     /// Reads `a` once, tile by tile: each tile above the diagonal with its mirror image below,
     /// copied transposed into a buffer so that both are read along columns.
-    fn of(a: &DMatrix<f64>, sign: f64) -> Survey {
+    pub(crate) fn of(a: &DMatrix<f64>, sign: f64) -> Survey {
         let n = a.nrows();
         let data = a.as_slice();
         let mut lanes = Lanes::default();
@@ -416,7 +416,7 @@ impl Survey {
     }
 
     /// The verdict of [`check_symmetry`] (for a finite matrix).
-    fn symmetric(&self) -> bool {
+    pub(crate) fn symmetric(&self) -> bool {
         self.worst_gap <= SYMMETRY_TOLERANCE * self.largest
     }
 }

@@ -2,8 +2,8 @@
 //! (a gyroscopic matrix scaled by the spin speed, speed-dependent bearing coefficients)
 //! without validating the unchanged matrices again.
 use crate::numeric::LinearModel;
-use crate::numeric::linear::{check_finite, check_positive_definite, check_symmetry};
-use crate::{Error, MatrixKind};
+use crate::numeric::linear::{Survey, check_finite, check_positive_definite, check_symmetry};
+use crate::{Error, MatrixKind, Matrices};
 use nalgebra::DMatrix;
 
 impl LinearModel {
@@ -31,12 +31,18 @@ impl LinearModel {
         &self,
         replacements: impl IntoIterator<Item = (MatrixKind, DMatrix<f64>)>,
     ) -> Result<Self, Error> {
-        let mut model: Option<LinearModel> = None;
+        let mut replaced: Matrices<Option<DMatrix<f64>>> = Matrices::from_fn(|_| None);
         for (kind, matrix) in replacements {
             self.check_replacement(kind, &matrix)?;
-            model.get_or_insert_with(|| self.clone()).matrices[kind] = matrix;
+            replaced[kind] = Some(matrix);
         }
-        Ok(model.unwrap_or_else(|| self.clone()))
+        // Only the matrices kept are copied.
+        Ok(LinearModel {
+            matrices: replaced
+                .map(|kind, matrix| matrix.unwrap_or_else(|| self.matrices[kind].clone())),
+            coordinates: self.coordinates.clone(),
+            inputs: self.inputs.clone(),
+        })
     }
 
     /// The checks of [`LinearModel::with_matrix`] for one replacement.
@@ -49,9 +55,17 @@ impl LinearModel {
                 found: matrix.shape(),
             });
         }
-        check_finite(kind.name(), matrix)?;
-        if kind != MatrixKind::Input {
-            check_symmetry(kind.name(), matrix, f64::from(kind.symmetry()))?;
+        if kind == MatrixKind::Input {
+            check_finite(kind.name(), matrix)?;
+        } else {
+            // One read decides; the checks that name the faulty entry run only on a failure.
+            let survey = Survey::of(matrix, f64::from(kind.symmetry()));
+            if !survey.finite {
+                check_finite(kind.name(), matrix)?;
+            }
+            if !survey.symmetric() {
+                check_symmetry(kind.name(), matrix, f64::from(kind.symmetry()))?;
+            }
         }
         if kind == MatrixKind::Mass {
             check_positive_definite(kind.name(), matrix, self.coordinates())?;

@@ -31,19 +31,54 @@ pub(crate) fn bandwidths<'a>(
 ) -> (usize, usize) {
     let (mut kl, mut ku) = (0, 0);
     for m in matrices {
-        for j in 0..n {
-            for i in 0..n {
-                if m[(i, j)] != 0.0 {
-                    if i > j {
-                        kl = kl.max(i - j);
-                    } else {
-                        ku = ku.max(j - i);
-                    }
-                }
+        for (j, column) in m.as_slice().chunks_exact(n.max(1)).enumerate().take(n) {
+            // Only the rows outside the band found so far can widen it.
+            let above = j.saturating_sub(ku);
+            if let Some(i) = first_nonzero(&column[..above]) {
+                ku = j - i;
+            }
+            let below = (j + kl + 1).min(n);
+            if let Some(i) = last_nonzero(&column[below..]) {
+                kl = below + i - j;
             }
         }
     }
     (kl, ku)
+}
+
+/// Width of the blocks [`first_nonzero`] and [`last_nonzero`] test at once.
+const ZERO_BLOCK: usize = 16;
+
+/// Some entry of `block` is not exactly zero (NaN counts as nonzero); no early exit, so that
+/// it vectorizes.
+fn any_nonzero(block: &[f64]) -> bool {
+    block.iter().fold(false, |any, &v| any | (v != 0.0))
+}
+
+/// The index of the first entry of `column` that is not exactly zero.
+fn first_nonzero(column: &[f64]) -> Option<usize> {
+    let blocks = column.chunks(ZERO_BLOCK);
+    for (b, block) in blocks.enumerate() {
+        if any_nonzero(block) {
+            return block
+                .iter()
+                .position(|&v| v != 0.0)
+                .map(|i| b * ZERO_BLOCK + i);
+        }
+    }
+    None
+}
+
+/// The index of the last entry of `column` that is not exactly zero.
+fn last_nonzero(column: &[f64]) -> Option<usize> {
+    let len = column.len();
+    for (b, block) in column.rchunks(ZERO_BLOCK).enumerate() {
+        if any_nonzero(block) {
+            let start = len.saturating_sub((b + 1) * ZERO_BLOCK);
+            return block.iter().rposition(|&v| v != 0.0).map(|i| start + i);
+        }
+    }
+    None
 }
 
 impl<T: Scalar> BandedLu<T> {
@@ -180,6 +215,52 @@ mod tests {
         *seed ^= *seed >> 7;
         *seed ^= *seed << 17;
         (*seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    }
+
+    /// The bandwidths by the definition: every entry read.
+    fn bandwidths_by_definition(matrices: &[DMatrix<f64>]) -> (usize, usize) {
+        let (mut kl, mut ku) = (0, 0);
+        for m in matrices {
+            for j in 0..m.ncols() {
+                for i in 0..m.nrows() {
+                    if m[(i, j)] != 0.0 {
+                        if i > j {
+                            kl = kl.max(i - j);
+                        } else {
+                            ku = ku.max(j - i);
+                        }
+                    }
+                }
+            }
+        }
+        (kl, ku)
+    }
+
+    #[test]
+    fn bandwidths_read_the_pattern_of_scattered_entries() {
+        let mut seed = 0x9E37_79B9_7F4A_7C15;
+        for n in [0, 1, 2, 15, 16, 17, 33, 70] {
+            for _ in 0..20 {
+                // A few entries anywhere (a NaN among them counts as nonzero), in two matrices.
+                let scattered = |seed: &mut u64| {
+                    let mut m = DMatrix::zeros(n, n);
+                    for _ in 0..3 {
+                        if n > 0 {
+                            let i = ((random(seed) + 0.5) * n as f64) as usize % n;
+                            let j = ((random(seed) + 0.5) * n as f64) as usize % n;
+                            m[(i, j)] = if random(seed) > 0.4 { f64::NAN } else { random(seed) };
+                        }
+                    }
+                    m
+                };
+                let pair = [scattered(&mut seed), scattered(&mut seed)];
+                assert_eq!(
+                    bandwidths(n, pair.iter()),
+                    bandwidths_by_definition(&pair),
+                    "n = {n}: {pair:?}"
+                );
+            }
+        }
     }
 
     #[test]

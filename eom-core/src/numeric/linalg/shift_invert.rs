@@ -71,9 +71,8 @@ impl SparseColumns {
         let mut starts = Vec::with_capacity(m.ncols() + 1);
         let (mut rows, mut values) = (Vec::new(), Vec::new());
         starts.push(0);
-        for j in 0..m.ncols() {
-            for i in 0..m.nrows() {
-                let v = m[(i, j)];
+        for column in m.as_slice().chunks_exact(m.nrows().max(1)).take(m.ncols()) {
+            for (i, &v) in column.iter().enumerate() {
                 if v != 0.0 {
                     rows.push(i);
                     values.push(v);
