@@ -24,8 +24,12 @@
 //!   requires `r_count + DRIFT_SAFETY · D < R` (an eigenvalue it does not follow is assumed to
 //!   move at most `DRIFT_SAFETY` times as fast as the fastest it follows).
 //!
-//! When one of these fails the value is solved by Krylov–Schur again and a new chain starts
-//! there. The Krylov solve stays the reference; the tests compare both with the dense solve.
+//! When Newton's method or the identity checks fail, the step is subdivided first: the pairs
+//! are followed along the straight path `(1 − t) P₀ + t P₁` between the two values' pencils in
+//! 2, 4 or 8 equal steps, as long as those cost less than a Krylov solve (the last step is on
+//! `P₁` itself, so the pairs returned are exact there; the drift bound counts every step).
+//! When that fails too, or the drift bound does, the value is solved by Krylov–Schur again and
+//! a new chain starts there. The Krylov solve stays the reference; the tests compare both with the dense solve.
 
 use crate::numeric::LinearModel;
 use crate::numeric::linalg::Lu;
@@ -62,6 +66,10 @@ pub(crate) const IDENTITY_MAC: f64 = 0.4;
 /// An eigenvalue the chain does not follow is assumed to move at most this many times as far
 /// as the farthest-moving one it follows.
 pub(crate) const DRIFT_SAFETY: f64 = 2.0;
+
+/// A subdivided step (see [`Chain::advance_in_steps`]) spends at most this many Newton
+/// advances (2 + 4 + 8).
+pub(crate) const MAX_SUBDIVIDED_ADVANCES: usize = 15;
 
 /// Below this size `P(λ)` is factored dense (banded storage gains nothing).
 const SMALL_DENSE: usize = 24;
@@ -118,6 +126,7 @@ pub(crate) fn krylov_cost(n: usize, count: usize) -> f64 {
 
 /// The quadratic pencil of one model in band storage: column j holds `(M, C̃, K̃)` at rows
 /// `j − ku ..= j + kl`.
+#[derive(Debug, Clone)]
 pub(crate) struct QuadraticPencil {
     n: usize,
     kl: usize,
@@ -164,6 +173,32 @@ impl QuadraticPencil {
             entries,
             norms: squares.map(f64::sqrt),
         }
+    }
+
+    /// The pencil `(1 − t) P₀ + t P₁` between `self` (P₀) and `other` (P₁), or `None` when the
+    /// two are not stored alike (size or band).
+    pub(crate) fn blend(&self, other: &QuadraticPencil, t: f64) -> Option<QuadraticPencil> {
+        if (self.n, self.kl, self.ku, self.banded) != (other.n, other.kl, other.ku, other.banded) {
+            return None;
+        }
+        let mut squares = [0.0_f64; 3];
+        let entries = self
+            .entries
+            .iter()
+            .zip(&other.entries)
+            .map(|(a, b)| {
+                let e = [0, 1, 2].map(|r| (1.0 - t) * a[r] + t * b[r]);
+                for (s, v) in squares.iter_mut().zip(e) {
+                    *s += v * v;
+                }
+                e
+            })
+            .collect();
+        Some(QuadraticPencil {
+            entries,
+            norms: squares.map(f64::sqrt),
+            ..*self
+        })
     }
 
     /// `(M, C̃, K̃)` at (i, j), inside the band.
@@ -287,6 +322,18 @@ struct Followed {
     u: Vec<C64>,
 }
 
+/// What an advance of a [`Chain`] returns: the eigenvalues and their state vectors.
+type Advanced = (Vec<C64>, DMatrix<C64>);
+
+/// Why a [`Chain`] could not vouch for the pairs at a value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Refusal {
+    /// Another eigenvalue may have come nearer σ than those followed.
+    Drift,
+    /// Newton's method did not converge, or pairs lost or confused their identity.
+    Other,
+}
+
 /// The eigenpairs followed from a Krylov–Schur solve (see the module documentation).
 #[derive(Debug, Clone)]
 pub(crate) struct Chain {
@@ -383,15 +430,76 @@ impl Chain {
     }
 
     /// The `count` eigenvalues nearest σ at `value` (nearest first) and their state vectors
-    /// (unit norm, largest component real positive), followed from the previous value; `None`
-    /// when the chain cannot vouch for them (then it is left as it was).
+    /// (unit norm, largest component real positive), followed from the previous value;
+    /// `None` when the chain cannot vouch for them (then it is left as it was).
     pub(crate) fn advance(
         &mut self,
         pencil: &QuadraticPencil,
         value: f64,
     ) -> Option<(Vec<C64>, DMatrix<C64>)> {
+        self.try_advance(pencil, value).ok()
+    }
+
+    /// As [`Chain::advance`] from the previous value's pencil `previous` to `pencil`, when one
+    /// step fails for a reason a shorter step can cure (Newton's method not converging, a pair
+    /// losing its identity or two pairs converging to one — not the drift bound, which
+    /// shorter steps only add up to): the chain follows the pairs along the straight path
+    /// `(1 − t) P₀ + t P₁` in 2, then 4 equal steps, as long as the steps taken stay within
+    /// `budget` (the number of Newton advances that cost as much as one Krylov–Schur solve).
+    /// The pairs returned are those of `pencil` itself (the last step is on it), so the path
+    /// only changes how the chain gets there; `None` (chain unchanged) when no subdivision
+    /// within the budget succeeds.
+    pub(crate) fn advance_in_steps(
+        &mut self,
+        previous: &QuadraticPencil,
+        pencil: &QuadraticPencil,
+        value: f64,
+        budget: usize,
+    ) -> Option<(Vec<C64>, DMatrix<C64>)> {
+        // A refused advance leaves the chain as it was.
+        match self.try_advance(pencil, value) {
+            Ok(result) => return Some(result),
+            Err(Refusal::Drift) => return None,
+            Err(Refusal::Other) => {}
+        }
+        let mut spent = 1;
+        let start = self.value;
+        let mut steps = 2;
+        while spent + steps <= budget {
+            spent += steps;
+            let mut trial = self.clone();
+            let mut last = None;
+            for k in 1..=steps {
+                let t = k as f64 / steps as f64;
+                let at = start + t * (value - start);
+                let step = if k == steps {
+                    trial.try_advance(pencil, value)
+                } else {
+                    match previous.blend(pencil, t) {
+                        Some(p) => trial.try_advance(&p, at),
+                        None => return None,
+                    }
+                };
+                match step {
+                    Ok(result) => last = Some(result),
+                    Err(_) => {
+                        last = None;
+                        break;
+                    }
+                }
+            }
+            if let Some(result) = last {
+                *self = trial;
+                return Some(result);
+            }
+            steps *= 2;
+        }
+        None
+    }
+
+    fn try_advance(&mut self, pencil: &QuadraticPencil, value: f64) -> Result<Advanced, Refusal> {
         if self.followed.iter().any(|f| f.u.len() != pencil.n) {
-            return None;
+            return Err(Refusal::Other);
         }
         let mut next = Vec::with_capacity(self.followed.len());
         let mut largest_move = 0.0_f64;
@@ -407,12 +515,14 @@ impl Chain {
             // is kept as it is.
             let kept = (pencil.backward_error(f.lambda, &f.u) <= ACCEPTED_BACKWARD_ERROR)
                 .then(|| (f.lambda, f.u.clone()));
-            let (l, mut u) = kept.or_else(|| pencil.newton(guess, &f.u))?;
+            let (l, mut u) = kept
+                .or_else(|| pencil.newton(guess, &f.u))
+                .ok_or(Refusal::Other)?;
             if mac(&u, &f.u) < IDENTITY_MAC {
-                return None;
+                return Err(Refusal::Other);
             }
             if self.real && (is_real(f.lambda) != is_real(l) || (!is_real(l) && l.im < 0.0)) {
-                return None;
+                return Err(Refusal::Other);
             }
             let norm = u.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
             u.iter_mut().for_each(|z| *z /= norm);
@@ -429,7 +539,7 @@ impl Chain {
                 let close =
                     (a.lambda - b.lambda).norm() <= 1e-6 * a.lambda.norm().max(b.lambda.norm());
                 if close && mac(&a.u, &b.u) >= 0.5 {
-                    return None;
+                    return Err(Refusal::Other);
                 }
             }
         }
@@ -447,14 +557,14 @@ impl Chain {
             all.push((f.lambda, x));
         }
         if all.len() < self.count {
-            return None;
+            return Err(Refusal::Other);
         }
         all.sort_by(nearest_first(self.shift));
         all.truncate(self.count);
         let drift = self.drift + largest_move;
         let reach = all.last().map_or(0.0, |(l, _)| (l - self.shift).norm());
         if reach + DRIFT_SAFETY * drift >= self.radius {
-            return None;
+            return Err(Refusal::Drift);
         }
         self.followed = next;
         self.before = Some(self.value);
@@ -468,7 +578,7 @@ impl Chain {
             normalize(&mut x);
             column.iter_mut().zip(x).for_each(|(c, v)| *c = v);
         }
-        Some((values, vectors))
+        Ok((values, vectors))
     }
 }
 
@@ -604,6 +714,54 @@ mod tests {
         assert!(
             vouched >= 2 && refused >= 1,
             "{vouched} vouched, {refused} refused"
+        );
+    }
+
+    /// Subdivided steps along the straight path between the two pencils still end on the
+    /// nearest set of the dense solve, and vouch for some jumps one step cannot.
+    #[test]
+    fn subdivided_steps_end_on_the_nearest_set() {
+        let shift = C64::new(0.0, 0.0);
+        let count = 10;
+        let total = count + guard(count);
+        let (mut only_in_steps, mut vouched) = (0, 0);
+        for jump in [0.05, 0.2, 0.5, 1.0, 2.0, 4.0, 8.0, 15.0, 40.0] {
+            let model = rotor(30, 1.0);
+            let previous = QuadraticPencil::new(&model, band(&model));
+            let seed = nearest_modes(&model, shift, total, None).unwrap_or_else(|e| panic!("{e}"));
+            let chain = Chain::seed(
+                shift,
+                count,
+                1.0,
+                seed.eigenvalues().as_slice(),
+                seed.right_eigenvectors(),
+                false,
+            );
+            let next = rotor(30, 1.0 + jump);
+            let pencil = QuadraticPencil::new(&next, band(&next));
+            let one_step = chain.clone().advance(&pencil, 1.0 + jump).is_some();
+            let mut stepped = chain.clone();
+            if let Some((values, _)) = stepped.advance_in_steps(&previous, &pencil, 1.0 + jump, 16)
+            {
+                vouched += 1;
+                only_in_steps += usize::from(!one_step);
+                let expected = dense_nearest(&next, shift, count);
+                for (l, e) in values.iter().zip(&expected) {
+                    assert!(
+                        (l - e).norm() <= 1e-10 * e.norm(),
+                        "jump {jump}: {l} vs {e}"
+                    );
+                }
+            } else {
+                assert!(
+                    !one_step,
+                    "jump {jump}: one step vouched, the subdivision not"
+                );
+            }
+        }
+        assert!(
+            only_in_steps >= 1,
+            "{vouched} vouched, none beyond what one step vouches for"
         );
     }
 }

@@ -2,7 +2,9 @@
 //! values, solved in parallel and tracked by the modal assurance criterion. The conventions are
 //! documented on [`Sweep`].
 use crate::Error;
-use crate::numeric::continuation::{Chain, QuadraticPencil, band, guard, krylov_cost, newton_cost};
+use crate::numeric::continuation::{
+    Chain, MAX_SUBDIVIDED_ADVANCES, QuadraticPencil, band, guard, krylov_cost, newton_cost,
+};
 use crate::numeric::linalg::shift_invert::normalize;
 use crate::numeric::nearest_modes::nearest_modes;
 use crate::numeric::tracking::Tracking;
@@ -301,6 +303,8 @@ struct RunState {
     chain: Option<Chain>,
     /// The previous eigenvectors, the Krylov warm start (other models).
     previous: Option<DMatrix<C64>>,
+    /// The pencil of the chain's last value, the start of a subdivided step.
+    pencil: Option<QuadraticPencil>,
 }
 
 /// The mode set of one value of a run. With the shift-invert solver on a model where following
@@ -339,8 +343,17 @@ fn solve_in_run(
         return Ok(set);
     }
     let pencil = QuadraticPencil::new(model, band);
+    // How many Newton advances cost as much as one Krylov–Schur solve: what a subdivided
+    // step may spend before the Krylov solve is the cheaper way.
+    let budget = (krylov_cost(model.dof(), count) / newton_cost(model.dof(), band, followed))
+        .min(MAX_SUBDIVIDED_ADVANCES as f64) as usize;
     if let Some(chain) = state.chain.as_mut() {
-        if let Some((values, vectors)) = chain.advance(&pencil, value) {
+        let advanced = match state.pencil.as_ref() {
+            Some(previous) => chain.advance_in_steps(previous, &pencil, value, budget),
+            None => chain.advance(&pencil, value),
+        };
+        if let Some((values, vectors)) = advanced {
+            state.pencil = Some(pencil);
             let pairs = values
                 .iter()
                 .enumerate()
@@ -363,6 +376,7 @@ fn solve_in_run(
         x,
         total == size,
     ));
+    state.pencil = Some(pencil);
     let pairs = near
         .eigenvalues()
         .iter()

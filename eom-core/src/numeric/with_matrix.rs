@@ -3,7 +3,7 @@
 //! without validating the unchanged matrices again.
 use crate::numeric::LinearModel;
 use crate::numeric::linear::{Survey, check_finite, check_positive_definite, check_symmetry};
-use crate::{Error, MatrixKind, Matrices};
+use crate::{Error, Matrices, MatrixKind};
 use nalgebra::DMatrix;
 
 impl LinearModel {

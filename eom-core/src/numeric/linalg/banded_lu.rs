@@ -248,7 +248,11 @@ mod tests {
                         if n > 0 {
                             let i = ((random(seed) + 0.5) * n as f64) as usize % n;
                             let j = ((random(seed) + 0.5) * n as f64) as usize % n;
-                            m[(i, j)] = if random(seed) > 0.4 { f64::NAN } else { random(seed) };
+                            m[(i, j)] = if random(seed) > 0.4 {
+                                f64::NAN
+                            } else {
+                                random(seed)
+                            };
                         }
                     }
                     m
