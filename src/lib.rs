@@ -6,9 +6,13 @@
 pub use eom_macros::lagrangian;
 
 pub use eom_core::bridge::{
+    CONSISTENCY_TOLERANCE, ConstrainedLinearization, ConstraintValues, START_TOLERANCE,
+};
+pub use eom_core::bridge::{
     EQUILIBRIUM_TOLERANCE, Lagrangian, NEWTON_MAX_ITERATIONS, NEWTON_TOLERANCE, NonlinearRuntime,
     OperatingPoint, RuntimeModel, SINGULAR_PIVOT, Simulation, simulate,
 };
+pub use eom_core::numeric::{CONSTRAINT_RANK_TOLERANCE, ConstrainedAccelerations, ConstraintBasis};
 pub use eom_core::symbolic::SymbolicText;
 pub use eom_core::{Error, Matrices, MatrixKind};
 

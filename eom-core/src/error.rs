@@ -245,6 +245,26 @@ pub enum Error {
         /// Why, as a phrase.
         reason: String,
     },
+    /// A declared equilibrium violates a holonomic constraint: `φ_k(q_e)` is not zero against
+    /// the size of its terms.
+    ConstraintViolated {
+        /// The constraint (`φ1`, `φ2`, … in the order of `constraints(...)`).
+        constraint: String,
+        /// `φ_k(q_e)`.
+        residual: f64,
+        /// The size of the terms of `φ_k` there.
+        scale: f64,
+    },
+    /// Initial conditions that cannot be brought onto the constraints `φ(q) = 0`,
+    /// `Φ_q q̇ = 0`: the projection from the guess did not converge.
+    InconsistentInitialConditions {
+        /// The constraints left violated.
+        constraints: Vec<String>,
+        /// The largest `|φ_k|` (or `|(Φ_q q̇)_k|`) left.
+        residual: f64,
+        /// What to do about it, as a phrase.
+        reason: String,
+    },
 }
 
 impl fmt::Display for Error {
@@ -444,6 +464,23 @@ impl fmt::Display for Error {
                 f,
                 "{} cannot be independent here: {reason}",
                 quoted(coordinates)
+            ),
+            Error::ConstraintViolated {
+                constraint,
+                residual,
+                scale,
+            } => write!(
+                f,
+                "the declared equilibrium violates the constraint `{constraint}`: it is {residual:e} there (its terms are of size {scale:e}); every coordinate, dependent ones included, must satisfy φ(q_e) = 0 (or solve for it with `equilibrium(solve(...))`)"
+            ),
+            Error::InconsistentInitialConditions {
+                constraints,
+                residual,
+                reason,
+            } => write!(
+                f,
+                "the initial conditions are inconsistent with the constraints φ(q) = 0, Φ_q q̇ = 0: {} violated by up to {residual:e}; {reason}",
+                quoted(constraints)
             ),
         }
     }

@@ -20,7 +20,9 @@
 
 use crate::Error;
 use crate::bridge::OperatingPoint;
-use crate::numeric::LinearModel;
+use crate::bridge::checks::check_vector;
+use crate::bridge::constrained::{self, ConstrainedLinearization, ConstraintValues, Generated};
+use crate::numeric::{ConstrainedAccelerations, LinearModel};
 use crate::symbolic::SymbolicText;
 use nalgebra::{DMatrix, DVector};
 
@@ -263,6 +265,113 @@ pub trait Lagrangian {
     /// # }
     /// ```
     fn symbolic() -> SymbolicText;
+
+    /// The holonomic constraints `φ(q) = 0` of `constraints(...)`, named `φ1`, `φ2`, … in
+    /// their order (empty for a model without constraints). With constraints, the equations
+    /// of motion are `M q̈ = f + Φ_qᵀ λ`, `Φ_q = ∂φ/∂q`, and λ is in this order.
+    const CONSTRAINTS: &'static [&'static str] = &[];
+
+    /// The coordinates of `independent(...)`: those the linear model of a constrained model is
+    /// written in (`None`: chosen at the equilibrium by column pivoting on `Φ_q`).
+    const INDEPENDENT: Option<&'static [&'static str]> = None;
+
+    /// `φ(q)`, the size of the terms of each `φ_k` and the Jacobian `Φ_q(q) = ∂φ/∂q` (m × n).
+    ///
+    /// # Errors
+    /// Wrong size or non-finite values of `q` or the parameters (named).
+    fn constraints_at(&self, q: &[f64]) -> Result<ConstraintValues, Error> {
+        check_vector("coordinate", Self::COORDINATES, q)?;
+        Ok(ConstraintValues::none(Self::DOF))
+    }
+
+    /// The velocity curvature `γ = (Φ_q q̇)_q q̇`, `γ_k = q̇ᵀ (∂²φ_k/∂q²) q̇`: with it the
+    /// constraints' second time derivative is `Φ_q q̈ + γ = 0`.
+    ///
+    /// # Errors
+    /// Wrong sizes or non-finite values of `q`, `dq` or the parameters (named).
+    fn constraint_curvature(&self, q: &[f64], dq: &[f64]) -> Result<DVector<f64>, Error> {
+        check_vector("coordinate", Self::COORDINATES, q)?;
+        check_vector("velocity", Self::COORDINATES, dq)?;
+        Ok(DVector::zeros(0))
+    }
+
+    /// The Hessians `∂²φ_k/∂q²` (n × n, one per constraint) at q: combined with the
+    /// multipliers, `Σ λ_k ∂²φ_k/∂q²` is the stiffness of the constraint forces.
+    ///
+    /// # Errors
+    /// Wrong size or non-finite values of `q` or the parameters (named).
+    fn constraint_hessians(&self, q: &[f64]) -> Result<Vec<DMatrix<f64>>, Error> {
+        check_vector("coordinate", Self::COORDINATES, q)?;
+        Ok(Vec::new())
+    }
+
+    /// q̈ and the multipliers λ (the constraint forces `Φ_qᵀ λ`): for a constrained model the
+    /// solution of `[M −Φ_qᵀ; Φ_q 0] [q̈; λ] = [f; −γ]` (LU with partial pivoting), otherwise
+    /// [`Lagrangian::accelerations`] and no multiplier.
+    ///
+    /// # Errors
+    /// The errors of [`Lagrangian::accelerations`]; [`Error::SingularConfiguration`] where the
+    /// constraints are dependent (naming them) or the augmented matrix is singular.
+    fn accelerations_and_multipliers(
+        &self,
+        t: f64,
+        q: &[f64],
+        dq: &[f64],
+        u: &[f64],
+    ) -> Result<ConstrainedAccelerations, Error>
+    where
+        Self: Sized,
+    {
+        if Self::CONSTRAINTS.is_empty() {
+            return Ok(ConstrainedAccelerations {
+                accelerations: self.accelerations(t, q, dq, u)?,
+                multipliers: DVector::zeros(0),
+            });
+        }
+        constrained::accelerations(&Generated(self), t, q, dq, u)
+    }
+
+    /// The linearization about the equilibrium in the independent coordinates, with the
+    /// equilibrium, the multipliers λ, the map N and the full linearization kept (see
+    /// [`ConstrainedLinearization`]); [`Lagrangian::linearize`] returns its `model`. Without
+    /// constraints, N is the identity.
+    ///
+    /// # Errors
+    /// [`Error::ConstraintViolated`] when the equilibrium violates a constraint;
+    /// [`Error::NotAnEquilibrium`] when `f + Φ_qᵀ λ` does not vanish for the least-squares λ
+    /// (relative tolerance [`EQUILIBRIUM_TOLERANCE`](crate::bridge::EQUILIBRIUM_TOLERANCE));
+    /// [`Error::SingularConfiguration`] where the constraints are dependent;
+    /// [`Error::NotIndependent`] when the `independent(...)` coordinates cannot be independent
+    /// there; the errors of [`Lagrangian::equilibrium`] and [`Lagrangian::linearize_at`] (the
+    /// full mass matrix must be positive definite) and of the reduced model's checks.
+    fn constrained_linearization(&self) -> Result<ConstrainedLinearization, Error>
+    where
+        Self: Sized,
+    {
+        constrained::linearization(&Generated(self))
+    }
+
+    /// The state nearest `(q, q̇)` that satisfies the constraints, `φ(q) = 0` and
+    /// `Φ_q q̇ = 0`, in the kinetic-energy metric M(q) (the same projection
+    /// [`simulate`](crate::bridge::simulate) makes at each output time); `(q, q̇)` unchanged
+    /// without constraints.
+    ///
+    /// # Errors
+    /// Wrong sizes or non-finite values (named); [`Error::InconsistentInitialConditions`] when
+    /// the projection from this guess does not converge; [`Error::SingularConfiguration`]
+    /// where the constraints are dependent.
+    fn consistent_initial_conditions(
+        &self,
+        q: &[f64],
+        dq: &[f64],
+    ) -> Result<(DVector<f64>, DVector<f64>), Error>
+    where
+        Self: Sized,
+    {
+        check_vector("coordinate", Self::COORDINATES, q)?;
+        check_vector("velocity", Self::COORDINATES, dq)?;
+        constrained::consistent_state(&Generated(self), q, dq)
+    }
 }
 
 #[cfg(test)]

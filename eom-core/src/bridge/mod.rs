@@ -5,6 +5,7 @@
 
 mod assemble;
 mod checks;
+mod constrained;
 mod equilibrium;
 mod finite_outputs;
 mod lagrangian;
@@ -15,6 +16,9 @@ mod simulate;
 mod worker;
 
 pub use checks::EQUILIBRIUM_TOLERANCE;
+pub use constrained::{
+    CONSISTENCY_TOLERANCE, ConstrainedLinearization, ConstraintValues, START_TOLERANCE,
+};
 pub use equilibrium::{NEWTON_MAX_ITERATIONS, NEWTON_TOLERANCE};
 pub use lagrangian::Lagrangian;
 pub use mass_solve::SINGULAR_PIVOT;
@@ -31,6 +35,7 @@ pub mod __private {
     pub use super::checks::{
         all_finite, check_equilibrium, check_parameters, check_time, check_vector,
     };
+    pub use super::constrained::{ConstraintValues, constrained_equilibrium, hessians_from_values};
     pub use super::equilibrium::newton_equilibrium;
     pub use super::finite_outputs::{check_accelerations, check_mass_and_forcing};
     pub use super::lagrangian::Lagrangian;

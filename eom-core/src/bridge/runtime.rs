@@ -12,6 +12,8 @@
 //! # Ok::<(), eom_core::Error>(())
 //! ```
 
+mod constraints;
+
 use super::assemble::linearize_at_equilibrium;
 use super::checks::{all_finite, check_parameters, check_time, check_vector};
 use super::finite_outputs::{check_accelerations, check_mass_and_forcing};
@@ -124,6 +126,9 @@ impl RuntimeModel {
     /// ```
     pub fn linearize(&self, parameters: &[f64]) -> Result<LinearModel, Error> {
         let d = &self.derivation;
+        if !d.constraints.is_empty() {
+            return self.constrained_linearization(parameters).map(|l| l.model);
+        }
         let Some(program) = &self.program else {
             return Err(Error::Derivation {
                 message: "this model's equilibrium is solved for at run time; linearize it with the generated code".to_string(),
@@ -160,7 +165,9 @@ impl RuntimeModel {
         self.check_parameter_values(parameters)?;
         let mut derivation = self.derivation.clone();
         let program = NonlinearProgram::new(&mut derivation);
+        let constraints = constraints::RuntimeConstraints::new(&mut derivation);
         Ok(NonlinearRuntime {
+            constraints,
             variables: variables(&derivation),
             coordinates: derivation.coordinates.clone(),
             inputs: derivation.inputs.clone(),
@@ -190,6 +197,7 @@ impl RuntimeModel {
 /// same tapes the macro prints.
 #[derive(Debug, Clone)]
 pub struct NonlinearRuntime {
+    constraints: Option<constraints::RuntimeConstraints>,
     variables: Vec<Option<Variable>>,
     coordinates: Vec<String>,
     inputs: Vec<String>,
@@ -226,6 +234,22 @@ impl NonlinearRuntime {
     /// # Ok::<(), eom_core::Error>(())
     /// ```
     pub fn accelerations(
+        &self,
+        t: f64,
+        q: &[f64],
+        dq: &[f64],
+        u: &[f64],
+    ) -> Result<DVector<f64>, Error> {
+        if self.constraints.is_some() {
+            return self
+                .accelerations_and_multipliers(t, q, dq, u)
+                .map(|a| a.accelerations);
+        }
+        self.unconstrained_accelerations(t, q, dq, u)
+    }
+
+    /// `M(q) q̈ = f` solved, ignoring constraints.
+    fn unconstrained_accelerations(
         &self,
         t: f64,
         q: &[f64],

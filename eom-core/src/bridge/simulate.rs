@@ -85,6 +85,9 @@ pub fn simulate<M: Lagrangian>(
     let n = M::DOF;
     check_vector("coordinate", M::COORDINATES, q0)?;
     check_vector("velocity", M::COORDINATES, dq0)?;
+    if !M::CONSTRAINTS.is_empty() {
+        return super::constrained::simulate_constrained(model, integrator, q0, dq0, times, inputs);
+    }
     let (Some(&t0), Some(&t_end)) = (times.first(), times.last()) else {
         return Err(Error::DimensionMismatch {
             matrix: "output times",

@@ -15,6 +15,7 @@
 // that user input controls is unchecked.
 #![allow(clippy::needless_range_loop)]
 
+use super::constraints::Constraints;
 use super::front::keys::{Assignment, Equilibrium, Keys, NameRef};
 use super::front::keyword as kw;
 use super::front::{Diagnostic, LowerError, ModelSpec, NodeId, Spot, Tree};
@@ -85,6 +86,8 @@ pub struct Derivation {
     pub(crate) evaluated: Evaluated,
     /// Whether T, V, D or Q came (partly) from the mechanism's keys (bodies, gravity, …).
     pub(crate) mechanism: bool,
+    /// The holonomic constraints `φ(q) = 0` of `constraints(...)` (empty without).
+    pub(crate) constraints: Constraints,
 }
 
 /// What the tapes evaluate: M(q), f and the linearization at q_e as the derivation produced them
@@ -402,6 +405,16 @@ impl Derivation {
                 }
             }
         };
+        let constraints = super::constraints::lower_constraints(
+            tree,
+            keys,
+            &mut arena,
+            &names,
+            &defines,
+            coordinates,
+            &q,
+            &mut errors,
+        );
         errors.extend(dissipation_without_velocities(
             &arena,
             dissipation,
@@ -440,6 +453,7 @@ impl Derivation {
             linearized: None,
             evaluated: Evaluated::default(),
             mechanism: has_mechanism,
+            constraints,
         };
         d.p = d.parameters.iter().map(|p| d.arena.symbol(p)).collect();
         let structured =
@@ -493,9 +507,14 @@ impl Derivation {
     pub fn equilibrium(&self) -> Option<&[ExprId]> {
         self.equilibrium.as_deref()
     }
-    /// The linearized matrices at q_e (`None` when q_e is solved for at run time).
+    /// The linearized matrices at q_e (`None` when q_e is solved for at run time); for a
+    /// constrained model, of all the coordinates (reduced at run time).
     pub fn linearized(&self) -> Option<&LinearizedMatrices> {
         self.linearized.as_ref()
+    }
+    /// The holonomic constraints (empty without `constraints(...)`).
+    pub fn constraints(&self) -> &Constraints {
+        &self.constraints
     }
 
     fn sym(&self, e: ExprId) -> crate::symbolic::sym::SymbolId {
@@ -871,7 +890,7 @@ fn symbols_in(a: &Arena, roots: impl IntoIterator<Item = ExprId>) -> FxHashSet<S
 }
 
 /// A bound on the size of the terms of `e`: sums of absolute values, |sin|, |cos|, |tanh| ≤ 1.
-fn magnitude(a: &mut Arena, e: ExprId) -> ExprId {
+pub(crate) fn magnitude(a: &mut Arena, e: ExprId) -> ExprId {
     match a.node(e).clone() {
         Node::Number(r) => a.number(r.abs()),
         Node::Add { constant, terms } => {

@@ -15,6 +15,9 @@
 //! generated code indexes `q`, `dq`, `u` only after their lengths are checked
 //! (`Emitter::read_inputs`).
 
+mod constraint_items;
+
+use super::constraints::ConstraintProgram;
 use super::derive::Derivation;
 use super::program::{
     EquilibriumProgram, LinearizationProgram, NonlinearProgram, Variable, variables,
@@ -49,6 +52,8 @@ struct Bodies {
     energy: TokenStream,
     jacobi_integral: TokenStream,
     symbolic: TokenStream,
+    /// The constraint items (empty without constraints).
+    constraint_items: TokenStream,
 }
 
 impl Bodies {
@@ -67,6 +72,7 @@ impl Bodies {
             energy: body.clone(),
             jacobi_integral: body.clone(),
             symbolic: body,
+            constraint_items: TokenStream::new(),
         }
     }
 }
@@ -92,6 +98,7 @@ fn impl_block(ty: &Ident, krate: &syn::Path, names: &Names, bodies: Bodies) -> T
         energy,
         jacobi_integral,
         symbolic,
+        constraint_items,
     } = bodies;
     // Errors about the impl itself (a second impl of the trait) point at the struct.
     let header = quote_spanned!(ty.span()=> impl __eom::Lagrangian for #ty);
@@ -146,6 +153,7 @@ fn impl_block(ty: &Ident, krate: &syn::Path, names: &Names, bodies: Bodies) -> T
                 fn symbolic() -> __eom::SymbolicText {
                     #symbolic
                 }
+                #constraint_items
             }
         };
     }
@@ -575,6 +583,7 @@ pub fn emit_impl(d: &mut Derivation, ty: &Ident, krate: &syn::Path) -> syn::Resu
     d.check_mass_matrix()
         .map_err(|message| syn::Error::new(Span::call_site(), message))?;
     let nonlinear = NonlinearProgram::new(d);
+    let constraints = ConstraintProgram::new(d);
     let d: &Derivation = d;
     let e = Emitter {
         vars: variables(d),
@@ -593,6 +602,20 @@ pub fn emit_impl(d: &mut Derivation, ty: &Ident, krate: &syn::Path) -> syn::Resu
         energy: e.energy(&nonlinear.energy)?,
         jacobi_integral: e.energy(&nonlinear.jacobi_integral)?,
         symbolic: e.symbolic(),
+        constraint_items: e.constraint_items(constraints.as_ref())?,
+    };
+    let bodies = if constraints.is_some() {
+        Bodies {
+            equilibrium: match e.constrained_equilibrium(&nonlinear.equilibrium)? {
+                Some(body) => body,
+                None => bodies.equilibrium,
+            },
+            linearize: e.constrained_linearize(),
+            accelerations: e.constrained_accelerations(),
+            ..bodies
+        }
+    } else {
+        bodies
     };
     let names = Names {
         coordinates: &d.coordinates,

@@ -5,6 +5,7 @@
 //! derivation ([`Derivation`]), compiled tapes, emission ([`emit`]) and the canonical text
 //! ([`SymbolicText`]). Never depends on nalgebra or on the numeric part.
 
+pub mod constraints;
 mod derive;
 pub mod emit;
 mod front;

@@ -142,6 +142,10 @@ pub(crate) struct Keys {
     pub equilibrium: Option<Equilibrium>,
     /// `crate = "path"`.
     pub crate_path: Option<syn::Path>,
+    /// `constraints(φ1, …)`: the key's spot and each constraint's expression, in order.
+    pub constraints: Option<(Spot, Vec<NodeId>)>,
+    /// `independent(q…)`: the key's spot and the names.
+    pub independent: Option<(Spot, Vec<NameRef>)>,
 }
 
 /// What follows an item's key.
@@ -396,7 +400,15 @@ impl<'t> Reader<'t, '_> {
     fn item(&mut self, entry: &Entry<'t>) -> Result<Option<Spot>, Diagnostic> {
         let tree = self.tree;
         match entry.key {
-            kw::COORDINATES | kw::INPUTS => {
+            kw::CONSTRAINTS => {
+                let (_, arguments) = self.arguments(entry.body)?;
+                let list = tree.nodes(arguments).to_vec();
+                if list.is_empty() {
+                    self.errors.push(Diagnostic::new(entry.key_spot, "`constraints()` is empty: write each holonomic constraint φ(q) = 0 as its left-hand side, as in `constraints(x.powi(2) + y.powi(2) - l.powi(2))`"));
+                }
+                self.keys.constraints.get_or_insert((entry.key_spot, list));
+            }
+            kw::COORDINATES | kw::INPUTS | kw::INDEPENDENT => {
                 let (_, arguments) = self.arguments(entry.body)?;
                 let names = tree
                     .nodes(arguments)
@@ -415,6 +427,8 @@ impl<'t> Reader<'t, '_> {
                         self.errors.push(Diagnostic::new(entry.key_spot, "`coordinates()` is empty: name at least one generalized coordinate, as in `coordinates(x, theta)`"));
                     }
                     self.keys.coordinates.get_or_insert(names);
+                } else if entry.key == kw::INDEPENDENT {
+                    self.keys.independent.get_or_insert((entry.key_spot, names));
                 } else {
                     self.keys.inputs.extend(names);
                 }

@@ -22,6 +22,10 @@ pub(crate) const EQUILIBRIUM: &str = "equilibrium";
 pub(crate) const SOLVE: &str = "solve";
 /// `crate = "path"`.
 pub(crate) const CRATE: &str = "crate";
+/// `constraints(φ1, …)`: holonomic constraints `φ(q) = 0`.
+pub(crate) const CONSTRAINTS: &str = "constraints";
+/// `independent(q…)`: the coordinates a constrained model is linearized in.
+pub(crate) const INDEPENDENT: &str = "independent";
 /// `define(name = expr, …)`: named scalars, vectors and rotations.
 pub(crate) const DEFINE: &str = "define";
 /// `particle(mass = m, at = p)`, repeatable.
@@ -57,7 +61,7 @@ pub(crate) const ON: &str = "on";
 pub(crate) const AXIS: &str = "axis";
 
 /// Every top-level key, in the order the docs list them.
-pub(crate) const ALL: [&str; 16] = [
+pub(crate) const ALL: [&str; 18] = [
     COORDINATES,
     INPUTS,
     DEFINE,
@@ -72,14 +76,17 @@ pub(crate) const ALL: [&str; 16] = [
     FORCE,
     TORQUE,
     GENERALIZED_FORCE,
+    CONSTRAINTS,
+    INDEPENDENT,
     EQUILIBRIUM,
     CRATE,
 ];
 
 /// The keys whose arguments are read whole, even after an error (what an error leaves unread
 /// inside their own parentheses is not reported again).
-pub(crate) const READ_WHOLE: [&str; 9] = [
+pub(crate) const READ_WHOLE: [&str; 10] = [
     DEFINE,
+    CONSTRAINTS,
     PARTICLE,
     BODY,
     SPRING,
