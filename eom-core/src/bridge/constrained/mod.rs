@@ -338,6 +338,9 @@ pub(crate) fn consistent_state(
             DVector::from_column_slice(dq),
         ));
     }
+    // Dependent constraints at the guess itself are reported as such (the multipliers of a
+    // zero force exist exactly when Φ_q has full rank).
+    equilibrium_multipliers(&start.jacobian, &DVector::zeros(q.len()), &names)?;
     let mass = system.mass_matrix(q)?;
     let scale = start.scale.iter().fold(f64::MIN_POSITIVE, |a, &s| a.max(s));
     let tolerance = CONSISTENCY_TOLERANCE * scale;
@@ -353,9 +356,14 @@ pub(crate) fn consistent_state(
     );
     let q = match projected {
         Ok(q) => q,
+        // Wandering off (no convergence, non-finite values): the guess is too far from the
+        // constraints, or they have no point near it.
         Err(
             Error::NoConvergence { residual, .. }
             | Error::NonFiniteValue {
+                value: residual, ..
+            }
+            | Error::NonFinite {
                 value: residual, ..
             },
         ) => {
@@ -369,6 +377,13 @@ pub(crate) fn consistent_state(
                 constraints: violated,
                 residual,
                 reason: "the projection onto φ(q) = 0 from this guess does not converge; start from a configuration nearer the constraints".to_string(),
+            });
+        }
+        Err(Error::SingularConfiguration { .. }) => {
+            return Err(Error::InconsistentInitialConditions {
+                constraints: names.clone(),
+                residual: start.residual(),
+                reason: "the projection onto φ(q) = 0 from this guess reaches a configuration where the constraints are dependent; start from a configuration nearer the constraints".to_string(),
             });
         }
         Err(e) => return Err(e),
