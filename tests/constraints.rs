@@ -643,3 +643,119 @@ fn a_circle_has_its_period() {
     .unwrap();
     assert!((run.coordinates[1][0] - q[0]).abs() < 1e-9 * 1e3 * amplitude);
 }
+
+#[test]
+fn both_readers_build_the_same_constrained_derivation() {
+    use eom::__private::derive_general;
+    use eom_core::symbolic::text_parser;
+    for (text, names) in [
+        (CARTESIAN_PENDULUM, &["m", "g", "l"][..]),
+        (FOUR_BAR, &FOUR_BAR_NAMES[..]),
+    ] {
+        let names: Vec<String> = names.iter().map(|s| (*s).to_string()).collect();
+        let fast = text_parser::derive(text, &names).expect("the direct reader reads it");
+        let general = derive_general(text, &names).unwrap();
+        assert_eq!(fast, general, "{text}");
+        assert_eq!(
+            fast.constraints().names().len(),
+            general.constraints().names().len()
+        );
+    }
+}
+
+/// Each model problem the macro reports at compile time (`tests/ui/constraints/`), from the
+/// runtime text: an `Error::Derivation` quoting the same sentence.
+#[test]
+fn the_runtime_reports_every_constraint_problem_the_macro_does() {
+    let kinetic = "kinetic = m / 2.0 * (dot(x).powi(2) + dot(y).powi(2))";
+    let cases = [
+        (
+            "constraints(x * dot(y) - l)",
+            "`dot(y)` cannot appear in a holonomic constraint",
+        ),
+        (
+            "constraints(x.powi(2) + y.powi(2) - l.powi(2)), independent(z)",
+            "`z` is not a coordinate",
+        ),
+        (
+            "constraints(x - l, y - l)",
+            "there must be fewer constraints than coordinates",
+        ),
+        (
+            "constraints(x.powi(2) + y.powi(2) - l.powi(2)), independent(x, y)",
+            "leave 1 independent one(s)",
+        ),
+        ("constraints([x, y])", "is a scalar, but this is a 2-vector"),
+        (
+            "constraints(x - l * t.sin())",
+            "time `t` cannot appear in a holonomic constraint",
+        ),
+        ("independent(x)", "there is no `constraints(...)`"),
+        ("constraints(l - 1.0)", "depends on no coordinate"),
+    ];
+    for (keys, expected) in cases {
+        let text = format!("coordinates(x, y), {kinetic}, {keys}");
+        match RuntimeModel::new(&text, &["m", "l"]) {
+            Err(Error::Derivation { message }) => {
+                assert!(message.contains(expected), "{keys}: {message}");
+            }
+            other => panic!("{keys}: {other:?}"),
+        }
+    }
+    let text = format!(
+        "coordinates(x, y), inputs(u), {kinetic}, force(u, along = x), constraints(x - l * u)"
+    );
+    match RuntimeModel::new(&text, &["m", "l"]) {
+        Err(Error::Derivation { message }) => {
+            assert!(message.contains("the input `u`"), "{message}")
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+mod properties {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// At any angle and rate, the Cartesian pendulum's augmented accelerations and tension
+        /// are the angle form's, and its linearization about the bottom is m, m g / l.
+        #[test]
+        fn cartesian_pendulum_is_the_angle_pendulum(
+            m in 0.1f64..10.0, g in 1.0f64..20.0, l in 0.05f64..5.0,
+            theta in -3.0f64..3.0, w in -5.0f64..5.0,
+        ) {
+            let p = CartesianPendulum { m, g, l };
+            let q = [l * theta.sin(), -l * theta.cos()];
+            let dq = [l * theta.cos() * w, l * theta.sin() * w];
+            let a = p.accelerations_and_multipliers(0.0, &q, &dq, &[]).unwrap();
+            let alpha = -g / l * theta.sin();
+            let scale = l * (g / l + w * w);
+            let ax = l * (theta.cos() * alpha - theta.sin() * w * w);
+            let ay = l * (theta.sin() * alpha + theta.cos() * w * w);
+            prop_assert!((a.accelerations[0] - ax).abs() <= 1e-12 * scale);
+            prop_assert!((a.accelerations[1] - ay).abs() <= 1e-12 * scale);
+            let tension = m * (g * theta.cos() + l * w * w);
+            prop_assert!((a.multipliers[0] + tension / (2.0 * l)).abs() <= 1e-12 * m * scale / l);
+            let lin = p.linearize().unwrap();
+            prop_assert!((lin.mass()[(0, 0)] - m).abs() <= 1e-13 * m);
+            prop_assert!((lin.stiffness()[(0, 0)] - m * g / l).abs() <= 1e-13 * m * g / l);
+        }
+
+        /// Any guess near the circle projects onto it, with a tangent velocity.
+        #[test]
+        fn projection_lands_on_the_constraints(
+            theta in -3.0f64..3.0, r in 0.5f64..1.5, vx in -2.0f64..2.0, vy in -2.0f64..2.0,
+        ) {
+            let p = CartesianPendulum { m: 1.3, g: 9.81, l: 0.7 };
+            let guess = [0.7 * r * theta.sin(), -0.7 * r * theta.cos()];
+            let (q, dq) = p.consistent_initial_conditions(&guess, &[vx, vy]).unwrap();
+            prop_assert!((q.norm() - 0.7).abs() <= 1e-13);
+            prop_assert!(q.dot(&dq).abs() <= 1e-13 * (1.0 + dq.norm()));
+            // Radial projection: the nearest point of the circle.
+            prop_assert!((q[0].atan2(-q[1]) - theta).abs() <= 1e-9);
+        }
+    }
+}

@@ -60,10 +60,13 @@ pub(crate) fn lower_constraints(
     names: &FxHashMap<String, Name>,
     defines: &Defines,
     coordinates: &[NameRef],
-    coordinate_symbols: &[ExprId],
     errors: &mut Vec<Diagnostic>,
 ) -> Constraints {
-    let n = coordinate_symbols.len();
+    let coordinate_symbols: Vec<ExprId> = coordinates
+        .iter()
+        .filter_map(|c| names.get(tree.str(c.text)).map(|name| name.expr))
+        .collect();
+    let n = coordinates.len();
     let mut out = Constraints::default();
     let scope = Scope {
         names,

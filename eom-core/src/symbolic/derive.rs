@@ -412,7 +412,6 @@ impl Derivation {
             &names,
             &defines,
             coordinates,
-            &q,
             &mut errors,
         );
         errors.extend(dissipation_without_velocities(
