@@ -39,7 +39,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .skip_while(|a| a != "--repeats")
         .nth(1)
         .map_or(Ok(5), |s| s.parse())?;
-    let doc: Value = serde_json::from_str(&std::fs::read_to_string(path)?)?;
+    // Python's json writes non-finite numbers as bare words, which JSON does not have.
+    let text = std::fs::read_to_string(path)?
+        .replace(": -Infinity", ": null")
+        .replace(": Infinity", ": null")
+        .replace(": NaN", ": null");
+    let doc: Value = serde_json::from_str(&text)?;
     let mut out = Vec::new();
     for case in doc["cases"].as_array().ok_or("no cases")? {
         let name = case["name"].as_str().unwrap_or("?");

@@ -13,6 +13,7 @@ and prints one table:
 
   python3 scripts/compare_constraints.py [--sympy-json constraints.json]
       [--only four_bar,closed_chain_4] [--max-seconds 120] [--repeats 5] [--json out.json]
+      [--cargo-profile release]
 
 The machine's load is printed with the times: quote ratios measured within one run.
 """
@@ -44,9 +45,9 @@ def sympy_side(args):
         return json.load(fh), path
 
 
-def eom_side(path, repeats):
-    cmd = ["cargo", "run", "--quiet", "--release", "--example", "constraints_timing", "--", path,
-           "--repeats", str(repeats)]
+def eom_side(path, repeats, profile):
+    cmd = ["cargo", "run", "--quiet", "--profile", profile, "--example", "constraints_timing",
+           "--", path, "--repeats", str(repeats)]
     out = subprocess.run(cmd, check=True, cwd=REPO, stdout=subprocess.PIPE, text=True).stdout
     return json.loads(out)
 
@@ -78,9 +79,11 @@ def main():
     ap.add_argument("--max-seconds", type=float, default=120.0)
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--json", help="write the table here")
+    ap.add_argument("--cargo-profile", default="release",
+                    help="the cargo profile of the eom side (`dev` keeps eom-core at opt-level 2)")
     args = ap.parse_args()
     sympy_doc, path = sympy_side(args)
-    eom_doc = eom_side(path, args.repeats)
+    eom_doc = eom_side(path, args.repeats, args.cargo_profile)
     rows = table(sympy_doc, eom_doc, ref.TARGET)
     print(f"load (1 min) {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores; "
           f"tolerance {ref.TARGET:g} relative")

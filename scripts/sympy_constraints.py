@@ -138,7 +138,7 @@ def four_bar_text(gravity=True):
         "coordinates(q1, q2, q3)",
         "define(crank = rot(q1), coupler = rot(q2), rocker = rot(q3), "
         "b_joint = crank * [l1, 0.0], c_joint = [l0, 0.0] + rocker * [l3, 0.0], "
-        "loop = b_joint + coupler * [l2, 0.0] - c_joint)",
+        "closure = b_joint + coupler * [l2, 0.0] - c_joint)",
         "body(mass = m1, at = crank * [l1 / 2.0, 0.0], rotation = crank, inertia = j1)",
         "body(mass = m2, at = b_joint + coupler * [l2 / 2.0, 0.0], rotation = coupler, "
         "inertia = j2)",
@@ -147,7 +147,7 @@ def four_bar_text(gravity=True):
         *(["gravity = [0.0, -g]"] if gravity else []),
         "potential = k / 2.0 * (q1 - beta).powi(2)",
         "dissipation = c3 / 2.0 * dot(q3).powi(2)",
-        "constraints(loop.x(), loop.y())",
+        "constraints(closure.x(), closure.y())",
         "independent(q1)",
         f"equilibrium(solve(q1 = {g1}, q2 = {g2}, q3 = {g3}))",
     ])

@@ -4,6 +4,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 // Each example brings its own `examples/common/mod.rs`.
 #![allow(clippy::duplicate_mod)]
+// A stiffness that is exactly zero is compared exactly.
+#![allow(clippy::float_cmp)]
 
 #[allow(dead_code)]
 #[path = "../examples/cartesian_pendulum.rs"]

@@ -4,6 +4,8 @@
 //! the simulation on the constraint manifold, and every error of a constrained model.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 #![allow(clippy::needless_range_loop)]
+// A stiffness that is exactly zero (the full K of a Cartesian pendulum) is compared exactly.
+#![allow(clippy::float_cmp)]
 
 use eom::{DormandPrince, Error, Lagrangian, RuntimeModel, lagrangian, simulate};
 use std::f64::consts::PI;

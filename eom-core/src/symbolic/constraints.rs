@@ -198,9 +198,9 @@ impl ConstraintProgram {
         let mut hessians = Vec::with_capacity(m * n * (n + 1) / 2);
         for k in 0..m {
             let row = &jacobian[k * n..(k + 1) * n];
-            for i in 0..n {
-                for j in i..n {
-                    hessians.push(a.diff(row[i], qs[j]));
+            for (i, &entry) in row.iter().enumerate() {
+                for &q in &qs[i..] {
+                    hessians.push(a.diff(entry, q));
                 }
             }
             // (Φ_q q̇)_k, then its derivative along q̇.
