@@ -319,7 +319,7 @@ fn the_key_stage_words_syntax_errors_as_syn_does() {
         (
             "pendulum(mass = m, at = [x, 0.0])",
             vec![
-                "unknown key `pendulum`; the keys are `coordinates`, `inputs`, `define`, `kinetic`, `potential`, `dissipation`, `particle`, `body`, `gravity`, `spring`, `damper`, `force`, `torque`, `generalized_force`, `equilibrium`, `crate`",
+                "unknown key `pendulum`; the keys are `coordinates`, `inputs`, `define`, `kinetic`, `potential`, `dissipation`, `particle`, `body`, `gravity`, `spring`, `damper`, `force`, `torque`, `generalized_force`, `constraints`, `independent`, `equilibrium`, `crate`",
             ],
         ),
         (
