@@ -10,5 +10,6 @@ fn ui() {
     t.compile_fail("tests/ui/shape/*.rs");
     t.compile_fail("tests/ui/energy/*.rs");
     t.compile_fail("tests/ui/bodies/*.rs");
+    t.compile_fail("tests/ui/constraints/*.rs");
     t.pass("tests/ui/pass/*.rs");
 }
