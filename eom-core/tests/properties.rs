@@ -317,3 +317,55 @@ fn expansion_leaves_exponents_and_terminates() {
     assert_eq!(once, p.expr, "{}", p.arena.to_text(once));
     assert!(p.arena.is_expanded(once));
 }
+
+/// Deep expressions: a chain of 40 to 160 levels around `x`, each a function of the level below
+/// (with y and z mixed in): chain rules through products longer than the arena flattens, and
+/// products of many distinct factors.
+fn deep_expression() -> impl Strategy<Value = String> {
+    prop::collection::vec((0u8..8, 1u32..9), 40..160).prop_map(|levels| {
+        levels
+            .into_iter()
+            .fold("x".to_string(), |a, (op, k)| match op {
+                0 => format!("({a}).sin()"),
+                1 => format!("({a}).cos()"),
+                2 => format!("({a} * (x + 0.{k}).cos())"),
+                3 => format!("(0.{k} * y + {a})"),
+                4 => format!("(({a}).powi(2) + 0.{k}).sqrt()"),
+                5 => format!("({a} * (0.{k} * z).cos()).sin()"),
+                6 => format!("(({a}).sin()).exp()"),
+                _ => format!("(1.0 / (1.5 + ({a}).sin()))"),
+            })
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(96))]
+
+    #[test]
+    fn deep_expressions_evaluate_like_the_source(text in deep_expression(), at in point()) {
+        let p = parse(&text);
+        let direct = interpret(&p.source, &at);
+        let canonical = evaluate(&p.arena, p.expr, &at);
+        prop_assume!(direct.is_finite() && direct.abs() < 1e6);
+        prop_assert!(near(direct, canonical, 1e-9, 1e-9), "source {direct}, canonical {canonical}");
+    }
+
+    #[test]
+    fn deep_derivatives_match_central_differences(text in deep_expression(), at in point(), var in 0usize..3) {
+        let mut p = parse(&text);
+        let Some(s) = p.arena.find_symbol(VARS[var]) else { return Ok(()) };
+        let d = p.arena.diff(p.expr, s);
+        // The second derivative too: the product rule over the products kept whole.
+        let dd = p.arena.diff(d, s);
+        let h = 1e-5;
+        let (mut hi, mut lo) = (at, at);
+        hi[var] += h;
+        lo[var] -= h;
+        for (f, df) in [(p.expr, d), (d, dd)] {
+            let exact = evaluate(&p.arena, df, &at);
+            let fd = (evaluate(&p.arena, f, &hi) - evaluate(&p.arena, f, &lo)) / (2.0 * h);
+            prop_assume!(exact.is_finite() && fd.is_finite() && exact.abs() < 1e4);
+            prop_assert!(near(exact, fd, 1e-4, 1e-5), "d/d{}: exact {exact}, central difference {fd}", VARS[var]);
+        }
+    }
+}

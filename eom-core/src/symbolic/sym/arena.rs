@@ -17,6 +17,17 @@ const EXPANDED: u8 = 1;
 const HAS_TRIG: u8 = 2;
 /// The largest integer power of a sum that `expand` multiplies out.
 const MAX_EXPANDED_POWER: i128 = 8;
+/// A product with more factors than this is kept whole when it becomes a factor of another
+/// product, instead of being flattened into it. The chain rule through a nest of depth d
+/// (`sin(sin(…(x)))`) builds the product of d cosines one factor at a time; flattening copies,
+/// sorts and hashes every prefix, O(d²) in time and memory, where keeping the large prefixes
+/// whole makes it O(d · MAX_FLAT_FACTORS). Only products this long are affected: every product
+/// of ordinary models stays flat and canonical.
+pub(crate) const MAX_FLAT_FACTORS: usize = 32;
+/// `expand` leaves a product of two sums as it is when multiplying them out would make more
+/// than this many products (a polynomial nested d deep, squared, has d² of them): the
+/// expanded form is for reading, and nothing that large is read.
+const MAX_EXPANDED_PRODUCTS: usize = 4096;
 
 /// The bit of symbol `s` in the per-node symbol masks.
 pub fn symbol_bit(s: SymbolId) -> u64 {
@@ -211,6 +222,21 @@ impl Arena {
     /// How many nodes the arena holds.
     pub fn len(&self) -> usize {
         self.nodes.len()
+    }
+    /// How many references to other nodes the arena's nodes hold in all (the terms of sums,
+    /// the factors of products, bases, exponents and arguments): with [`Arena::len`], the
+    /// memory the expressions take, and the work of building them.
+    pub fn references(&self) -> usize {
+        self.nodes
+            .iter()
+            .map(|n| match n {
+                Node::Add { terms, .. } => terms.len(),
+                Node::Mul { factors, .. } => factors.len(),
+                Node::Pow(..) => 2,
+                Node::Func(..) => 1,
+                Node::Number(_) | Node::Pi | Node::Symbol(_) | Node::Undefined => 0,
+            })
+            .sum()
     }
     /// True when the arena holds only its five built-in constants.
     pub fn is_empty(&self) -> bool {
@@ -511,8 +537,18 @@ impl Arena {
                         Some(v) => coeff = v,
                         None => return self.overflow(),
                     }
-                    for g in inner.iter() {
-                        powers.push(self.base_exponent(*g));
+                    if inner.len() > MAX_FLAT_FACTORS {
+                        // Kept whole (see `MAX_FLAT_FACTORS`), with coefficient 1.
+                        let whole = if k.is_one() {
+                            f
+                        } else {
+                            self.intern_product(inner)
+                        };
+                        powers.push((whole, self.one));
+                    } else {
+                        for g in inner.iter() {
+                            powers.push(self.base_exponent(*g));
+                        }
                     }
                 }
                 _ => powers.push(self.base_exponent(f)),
@@ -545,7 +581,9 @@ impl Arena {
                     Some(v) => coeff = v,
                     None => return self.overflow(),
                 },
-                Node::Mul { .. } => {
+                // A power of a product (`(x·y)² = x²·y²`) is flattened again; a large
+                // product kept whole stays a factor.
+                Node::Mul { factors, .. } if factors.len() <= MAX_FLAT_FACTORS => {
                     redo = true;
                     out.push(p);
                 }
@@ -639,6 +677,20 @@ impl Arena {
                     self.pow(b, ex)
                 }
             },
+            Node::Mul { coeff, factors } if r.is_integer() && factors.len() > MAX_FLAT_FACTORS => {
+                // A large product stays whole (see `MAX_FLAT_FACTORS`): `(c·P)^n = cⁿ·Pⁿ`.
+                let scale = match coeff.checked_pow(r.numer()) {
+                    Some(v) => self.number(v),
+                    None => return self.overflow(),
+                };
+                let whole = if coeff.is_one() {
+                    base
+                } else {
+                    self.intern_product(factors)
+                };
+                let p = self.intern(Node::Pow(whole, exponent));
+                self.mul(&[scale, p])
+            }
             Node::Mul { coeff, factors } if r.is_integer() => {
                 let mut parts: Buffer<ExprId> = Buffer::with_capacity(factors.len() + 1);
                 match coeff.checked_pow(r.numer()) {
@@ -870,6 +922,9 @@ impl Arena {
         };
         let pa = sum_parts(self, a);
         let pb = sum_parts(self, b);
+        if pa.len() * pb.len() > MAX_EXPANDED_PRODUCTS {
+            return self.mul(&[a, b]);
+        }
         if pa.len() == 1 && pb.len() == 1 {
             let p = self.mul(&[a, b]);
             return self.reexpand(p);

@@ -114,8 +114,9 @@ impl Func {
 /// - `Add`: at least one term (or a constant and a term); terms are neither numbers, sums, nor
 ///   products with a coefficient other than 1; each term once (like terms collected), sorted by
 ///   id; no zero coefficient.
-/// - `Mul`: factors are neither numbers nor products; each base once (powers collected), sorted by
-///   id; the coefficient is not zero; a lone factor has a coefficient other than 1; a lone sum is
+/// - `Mul`: factors are neither numbers nor products (except products of more than
+///   `MAX_FLAT_FACTORS` factors with coefficient 1, kept whole so that deep chain rules stay
+///   linear); each base once (powers collected), sorted by id; the coefficient is not zero; a lone factor has a coefficient other than 1; a lone sum is
 ///   never scaled (the coefficient is distributed over it).
 /// - `Pow`: the exponent is not 0 or 1, the base not 0 or 1.
 #[derive(Clone, PartialEq, Eq, Hash, Debug)]

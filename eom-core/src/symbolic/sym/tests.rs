@@ -224,3 +224,75 @@ fn an_overflowing_fraction_is_an_overflow_not_a_division_by_zero() {
         Some("division by zero in a number")
     );
 }
+
+/// `K = d²(½ e²)/dx²` at x = 0 for a nest `e` of depth d built by `level` from `x` (the route of
+/// the derivation: the force `−∂V/∂x`, its derivative, the operating point substituted), as
+/// text, with the arena's node and reference counts: the work of building it.
+fn deep_stiffness(
+    d: usize,
+    level: fn(&mut Arena, ExprId, ExprId, usize) -> ExprId,
+) -> (String, usize, usize) {
+    let mut a = Arena::new();
+    let x = a.symbol("x");
+    let Some(s) = a.as_symbol(x) else {
+        unreachable!("a symbol's expression is a symbol")
+    };
+    let mut e = x;
+    for k in 0..d {
+        e = level(&mut a, e, x, k);
+    }
+    let half = a.fraction(1, 2);
+    let e2 = a.powi(e, 2);
+    let v = a.mul2(half, e2);
+    let dv = a.diff(v, s);
+    let force = a.neg(dv);
+    let df = a.diff(force, s);
+    let k = a.neg(df);
+    let mut at = Substitution::default();
+    at.insert(s, a.zero());
+    let k0 = a.substitute(k, &at);
+    (a.to_text(k0), a.len(), a.references())
+}
+
+fn sine_level(a: &mut Arena, e: ExprId, _x: ExprId, _k: usize) -> ExprId {
+    a.func(Func::Sin, e)
+}
+
+/// `sin(e)·cos(k x)` (distinct factors too), alternating with `tanh(e)`: slope 1 at 0.
+fn mixed_level(a: &mut Arena, e: ExprId, x: ExprId, k: usize) -> ExprId {
+    if k % 2 == 0 {
+        let s = a.func(Func::Sin, e);
+        let kx = a.scale(x, Rational::integer(k as i64 + 1));
+        let c = a.func(Func::Cos, kx);
+        a.mul2(s, c)
+    } else {
+        a.func(Func::Tanh, e)
+    }
+}
+
+#[test]
+fn deep_nests_are_derived_in_linear_work() {
+    // d²(½ e²)/dx² = e'² + e e'' = 1 at 0 for each nest. Flattening the chain rule's product of
+    // d cosines at every level held d²/2 references (8·10⁶ at d = 4 000); linear work holds a
+    // bounded number per level.
+    for level in [
+        sine_level as fn(&mut Arena, ExprId, ExprId, usize) -> ExprId,
+        mixed_level,
+    ] {
+        let counts: Vec<(usize, usize)> = [1000, 2000, 4000]
+            .into_iter()
+            .map(|d| {
+                let (k, nodes, references) = deep_stiffness(d, level);
+                assert_eq!(k, "1", "depth {d}");
+                (nodes, references)
+            })
+            .collect();
+        eprintln!("{counts:?}");
+        for (&(nodes, references), d) in counts.iter().zip([1000, 2000, 4000]) {
+            assert!(nodes <= 60 * d, "depth {d}: {nodes} nodes");
+            assert!(references <= 200 * d, "depth {d}: {references} references");
+        }
+        // Doubling the depth twice: ×4 for linear work, ×16 for quadratic.
+        assert!(counts[2].1 <= 5 * counts[0].1, "{counts:?}");
+    }
+}
