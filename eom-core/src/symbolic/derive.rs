@@ -19,7 +19,7 @@ use super::front::keys::{Assignment, Equilibrium, Keys, NameRef};
 use super::front::keyword as kw;
 use super::front::{Diagnostic, LowerError, ModelSpec, NodeId, Spot, Tree};
 use crate::symbolic::kinematics::{self, Contributions};
-use crate::symbolic::lower::{Name, NameKind, Scope, lower_scalar};
+use crate::symbolic::lower::{Name, NameKind, Scope, culprit, lower_scalar};
 use crate::symbolic::sym::{Arena, ExprId, Func, Node, Rational, Substitution, SymbolId};
 use crate::{Matrices, MatrixKind};
 use proc_macro2::Ident;
@@ -449,9 +449,24 @@ impl Derivation {
         } else {
             d.derive_equations();
         }
-        // M = ∂²T/∂q̇∂q̇ must not depend on the velocities; the error points at the kinetic energy.
+        // M = ∂²T/∂q̇∂q̇ must not depend on the velocities; the error points at the term of the
+        // kinetic energy that makes it so.
         if let Err(message) = d.check_mass_matrix() {
-            let spot = keys.kinetic.map_or(Spot::Attribute, Spot::node);
+            let spot = match keys.kinetic {
+                Some(root) => {
+                    let vs: Vec<SymbolId> =
+                        d.dq.iter().filter_map(|&v| d.arena.as_symbol(v)).collect();
+                    Spot::node(culprit(
+                        tree,
+                        root,
+                        &mut d.arena,
+                        &scope("the kinetic energy", true, false, false, true),
+                        &defines,
+                        &mut |a, e| mass_depends_on_velocity(a, e, &vs),
+                    ))
+                }
+                None => Spot::Attribute,
+            };
             return Err(vec![Diagnostic::new(spot, message)]);
         }
         if let Some(qe) = d.equilibrium.clone() {
@@ -463,9 +478,60 @@ impl Derivation {
                 Some(d.linearize_with(&qe, false, Form::Evaluated))
             };
         }
-        if let Some(problem) = d.arena.problems().first() {
+        if let Some(problem) = d.arena.problems().first().cloned() {
+            // At the term whose derivatives (or their values at the equilibrium) are undefined.
+            let roots = [
+                (
+                    keys.kinetic,
+                    scope("the kinetic energy", true, false, false, true),
+                ),
+                (
+                    keys.potential,
+                    scope("the potential energy", false, true, false, true),
+                ),
+                (
+                    keys.dissipation,
+                    scope("the dissipation function", true, true, false, true),
+                ),
+            ]
+            .into_iter()
+            .filter_map(|(root, sc)| root.map(|r| (r, sc)))
+            .chain(keys.forces.iter().filter(|f| !f.at).flat_map(|f| {
+                [f.force, f.point].map(|r| (r, scope("a force", true, true, true, true)))
+            }))
+            .chain(keys.generalized_forces.iter().map(|g| {
+                (
+                    g.value,
+                    scope("a generalized force", true, true, true, true),
+                )
+            }));
+            let state: Vec<SymbolId> =
+                d.q.iter()
+                    .chain(&d.dq)
+                    .chain(&d.u)
+                    .filter_map(|&v| d.arena.as_symbol(v))
+                    .collect();
+            let at = d.equilibrium.clone().map(|qe| d.operating_point(&qe));
+            let mut at_fault =
+                |a: &mut Arena, e: ExprId| undefined_when_derived(a, e, &state, at.as_ref());
+            let mut spot = Spot::Attribute;
+            for (root, sc) in roots {
+                let mut scratch = Vec::new();
+                let e = lower_scalar(tree, root, &mut d.arena, &sc, &defines, &mut scratch);
+                if scratch.is_empty() && at_fault(&mut d.arena, e) {
+                    spot = Spot::node(culprit(
+                        tree,
+                        root,
+                        &mut d.arena,
+                        &sc,
+                        &defines,
+                        &mut at_fault,
+                    ));
+                    break;
+                }
+            }
             return Err(vec![Diagnostic::new(
-                Spot::Attribute,
+                spot,
                 format!("the derivation produced an undefined value: {problem}"),
             )]);
         }
@@ -868,6 +934,48 @@ fn symbols_in(a: &Arena, roots: impl IntoIterator<Item = ExprId>) -> FxHashSet<S
         }
     }
     symbols
+}
+
+/// True when the mass matrix of `e` alone, `∂²e/∂q̇∂q̇`, depends on a velocity (of `vs`).
+fn mass_depends_on_velocity(a: &mut Arena, e: ExprId, vs: &[SymbolId]) -> bool {
+    for &vi in vs {
+        let p = a.diff(e, vi);
+        if a.is_zero(p) {
+            continue;
+        }
+        for &vj in vs {
+            let m = a.diff(p, vj);
+            let present = symbols_in(a, [m]);
+            if vs.iter().any(|v| present.contains(v)) {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+/// True when `e` or one of its first or second derivatives in the `state` symbols — or, with
+/// `at`, one of them at the operating point — is undefined: the values the derivation takes
+/// from a term.
+fn undefined_when_derived(
+    a: &mut Arena,
+    e: ExprId,
+    state: &[SymbolId],
+    at: Option<&Substitution>,
+) -> bool {
+    let mut values = vec![e];
+    for &x in state {
+        let dx = a.diff(e, x);
+        values.push(dx);
+        for &y in state {
+            values.push(a.diff(dx, y));
+        }
+    }
+    if let Some(at) = at {
+        let there = a.substitute_all(&values, at);
+        values.extend(there);
+    }
+    values.iter().any(|&v| a.is_undefined(v))
 }
 
 /// A bound on the size of the terms of `e`: sums of absolute values, |sin|, |cos|, |tanh| ≤ 1.

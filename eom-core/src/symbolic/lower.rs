@@ -220,6 +220,46 @@ pub(crate) fn lower_value(
     v
 }
 
+/// The most levels [`culprit`] descends below the expression it starts from.
+const MAX_CULPRIT_DEPTH: usize = 256;
+
+/// The smallest sub-expression of node `root` at fault, for an error found in what was derived
+/// from the whole expression (a kinetic energy beyond quadratic in the velocities, a derivative
+/// that overflowed): from `root`, down to the first child, in source order, whose value lowered
+/// on its own still has the property `at_fault`, until none has (or [`MAX_CULPRIT_DEPTH`]
+/// levels), so that the error points at the user's own term inside a long expression. A child
+/// that is not a valid scalar on its own (a function's name, a vector) is not at fault.
+pub(crate) fn culprit(
+    tree: &Tree,
+    root: NodeId,
+    arena: &mut Arena,
+    scope: &Scope,
+    defines: &Defines,
+    at_fault: &mut dyn FnMut(&mut Arena, ExprId) -> bool,
+) -> NodeId {
+    let mut at = root;
+    for _ in 0..MAX_CULPRIT_DEPTH {
+        let children: Vec<NodeId> = tree.children(tree.node(at)).collect();
+        let mut next = None;
+        for child in children {
+            let mut scratch = Vec::new();
+            if let Value::Scalar(e) = lower_value(tree, child, arena, scope, defines, &mut scratch)
+                && scratch.is_empty()
+                && !arena.is_undefined(e)
+                && at_fault(arena, e)
+            {
+                next = Some(child);
+                break;
+            }
+        }
+        match next {
+            Some(child) => at = child,
+            None => break,
+        }
+    }
+    at
+}
+
 /// "the kinetic energy" → "The kinetic energy".
 fn capitalized(text: &str) -> String {
     let mut chars = text.chars();
