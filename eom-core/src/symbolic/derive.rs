@@ -470,13 +470,16 @@ impl Derivation {
             return Err(vec![Diagnostic::new(spot, message)]);
         }
         if let Some(qe) = d.equilibrium.clone() {
-            d.linearized = Some(d.linearize_at_symbolic(&qe));
-            d.evaluated.linearized = if structured {
+            if structured {
                 // The structured route never expands: what is printed is what is evaluated.
-                d.linearized.clone()
+                d.linearized = Some(d.linearize_at_symbolic(&qe));
+                d.evaluated.linearized = d.linearized.clone();
             } else {
-                Some(d.linearize_with(&qe, false, Form::Evaluated))
-            };
+                // One linearization: the printed matrices are the evaluated ones expanded.
+                let evaluated = d.linearize_with(&qe, false, Form::Evaluated);
+                d.linearized = Some(d.printed_form(&evaluated));
+                d.evaluated.linearized = Some(evaluated);
+            }
         }
         if let Some(problem) = d.arena.problems().first().cloned() {
             // At the term whose derivatives (or their values at the equilibrium) are undefined.
@@ -802,6 +805,38 @@ impl Derivation {
         let (mass, residual) = flat.split_at(n * n);
         matrices[MatrixKind::Mass] = mass.chunks(n.max(1)).map(<[ExprId]>::to_vec).collect();
         let residual = residual.to_vec();
+        let residual_scale = residual.iter().map(|&e| magnitude(a, e)).collect();
+        LinearizedMatrices {
+            matrices,
+            residual,
+            residual_scale,
+        }
+    }
+
+    /// The printed form of linearized matrices `l` (expressions in the parameters): every
+    /// entry and residual expanded, then simplified trigonometrically — the form
+    /// [`Derivation::linearize_at_symbolic`] gives, from the one linearization of the evaluated
+    /// forms instead of a second one of the printed forms (the Jacobians of f are the costly
+    /// part of a small model's derivation).
+    fn printed_form(&mut self, l: &LinearizedMatrices) -> LinearizedMatrices {
+        let a = &mut self.arena;
+        let mut flat: Vec<ExprId> = Vec::new();
+        for (_, m) in l.matrices.iter() {
+            flat.extend(m.iter().flatten());
+        }
+        flat.extend(&l.residual);
+        let expanded: Vec<ExprId> = flat.iter().map(|&e| a.expand(e)).collect();
+        let simplified = a.simplify_trig(&expanded);
+        let zero = a.zero();
+        let mut entries = simplified.into_iter();
+        let mut matrices: Matrices<ExprMatrix> = Matrices::default();
+        for (kind, m) in l.matrices.iter() {
+            matrices[kind] = m
+                .iter()
+                .map(|row| row.iter().map(|_| entries.next().unwrap_or(zero)).collect())
+                .collect();
+        }
+        let residual: Vec<ExprId> = entries.collect();
         let residual_scale = residual.iter().map(|&e| magnitude(a, e)).collect();
         LinearizedMatrices {
             matrices,
