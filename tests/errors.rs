@@ -104,13 +104,14 @@ fn every_runtime_error_of_a_derived_model_reads_as_a_sentence() {
 #[test]
 fn a_kinetic_energy_beyond_quadratic_in_the_velocities_is_an_error() {
     // M = ∂²T/∂q̇² = m + 12 a q̇²: no mass matrix M(q) exists. The macro rejects the same text at
-    // the kinetic energy (tests/ui/energy/kinetic_not_quadratic.rs) with the same sentence.
+    // the term at fault, `dot(x).powi(4)` (tests/ui/energy/kinetic_not_quadratic.rs), with the
+    // same sentence; column 58 is where that term starts.
     let text = "coordinates(x), kinetic = m / 2.0 * dot(x).powi(2) + a * dot(x).powi(4), potential = k / 2.0 * x.powi(2)";
     match RuntimeModel::new(text, &["m", "a", "k"]) {
         // Like every derivation error at run time, the sentence ends with the text it is about.
         Err(Error::Derivation { message }) => assert_eq!(
             message,
-            "the kinetic energy must be at most quadratic in the velocities (T = ½ q̇ᵀ M(q) q̇ + terms linear in q̇ + terms free of q̇), but its mass matrix M = ∂²T/∂q̇∂q̇ depends on `dot(x)` (at `m / 2.0 * dot (x) . powi (2) + a * dot (x) . powi (4)`, line 1, column 27)"
+            "the kinetic energy must be at most quadratic in the velocities (T = ½ q̇ᵀ M(q) q̇ + terms linear in q̇ + terms free of q̇), but its mass matrix M = ∂²T/∂q̇∂q̇ depends on `dot(x)` (at `dot (x) . powi (4)`, line 1, column 58)"
         ),
         other => panic!("expected an error naming `dot(x)`, got {other:?}"),
     }
