@@ -20,7 +20,7 @@ use super::front::keys::{Assignment, Equilibrium, Keys, NameRef};
 use super::front::keyword as kw;
 use super::front::{Diagnostic, LowerError, ModelSpec, NodeId, Spot, Tree};
 use crate::symbolic::kinematics::{self, Contributions};
-use crate::symbolic::lower::{Name, NameKind, Scope, lower_scalar};
+use crate::symbolic::lower::{Name, NameKind, Scope, culprit, lower_scalar};
 use crate::symbolic::sym::{Arena, ExprId, Func, Node, Rational, Substitution, SymbolId};
 use crate::{Matrices, MatrixKind};
 use proc_macro2::Ident;
@@ -462,23 +462,92 @@ impl Derivation {
         } else {
             d.derive_equations();
         }
-        // M = ∂²T/∂q̇∂q̇ must not depend on the velocities; the error points at the kinetic energy.
+        // M = ∂²T/∂q̇∂q̇ must not depend on the velocities; the error points at the term of the
+        // kinetic energy that makes it so.
         if let Err(message) = d.check_mass_matrix() {
-            let spot = keys.kinetic.map_or(Spot::Attribute, Spot::node);
+            let spot = match keys.kinetic {
+                Some(root) => {
+                    let vs: Vec<SymbolId> =
+                        d.dq.iter().filter_map(|&v| d.arena.as_symbol(v)).collect();
+                    Spot::node(culprit(
+                        tree,
+                        root,
+                        &mut d.arena,
+                        &scope("the kinetic energy", true, false, false, true),
+                        &defines,
+                        &mut |a, e| mass_depends_on_velocity(a, e, &vs),
+                    ))
+                }
+                None => Spot::Attribute,
+            };
             return Err(vec![Diagnostic::new(spot, message)]);
         }
         if let Some(qe) = d.equilibrium.clone() {
-            d.linearized = Some(d.linearize_at_symbolic(&qe));
-            d.evaluated.linearized = if structured {
+            if structured {
                 // The structured route never expands: what is printed is what is evaluated.
-                d.linearized.clone()
+                d.linearized = Some(d.linearize_at_symbolic(&qe));
+                d.evaluated.linearized = d.linearized.clone();
             } else {
-                Some(d.linearize_with(&qe, false, Form::Evaluated))
-            };
+                // One linearization: the printed matrices are the evaluated ones expanded.
+                let evaluated = d.linearize_with(&qe, false, Form::Evaluated);
+                d.linearized = Some(d.printed_form(&evaluated));
+                d.evaluated.linearized = Some(evaluated);
+            }
         }
-        if let Some(problem) = d.arena.problems().first() {
+        if let Some(problem) = d.arena.problems().first().cloned() {
+            // At the term whose derivatives (or their values at the equilibrium) are undefined.
+            let roots = [
+                (
+                    keys.kinetic,
+                    scope("the kinetic energy", true, false, false, true),
+                ),
+                (
+                    keys.potential,
+                    scope("the potential energy", false, true, false, true),
+                ),
+                (
+                    keys.dissipation,
+                    scope("the dissipation function", true, true, false, true),
+                ),
+            ]
+            .into_iter()
+            .filter_map(|(root, sc)| root.map(|r| (r, sc)))
+            .chain(keys.forces.iter().filter(|f| !f.at).flat_map(|f| {
+                [f.force, f.point].map(|r| (r, scope("a force", true, true, true, true)))
+            }))
+            .chain(keys.generalized_forces.iter().map(|g| {
+                (
+                    g.value,
+                    scope("a generalized force", true, true, true, true),
+                )
+            }));
+            let state: Vec<SymbolId> =
+                d.q.iter()
+                    .chain(&d.dq)
+                    .chain(&d.u)
+                    .filter_map(|&v| d.arena.as_symbol(v))
+                    .collect();
+            let at = d.equilibrium.clone().map(|qe| d.operating_point(&qe));
+            let mut at_fault =
+                |a: &mut Arena, e: ExprId| undefined_when_derived(a, e, &state, at.as_ref());
+            let mut spot = Spot::Attribute;
+            for (root, sc) in roots {
+                let mut scratch = Vec::new();
+                let e = lower_scalar(tree, root, &mut d.arena, &sc, &defines, &mut scratch);
+                if scratch.is_empty() && at_fault(&mut d.arena, e) {
+                    spot = Spot::node(culprit(
+                        tree,
+                        root,
+                        &mut d.arena,
+                        &sc,
+                        &defines,
+                        &mut at_fault,
+                    ));
+                    break;
+                }
+            }
             return Err(vec![Diagnostic::new(
-                Spot::Attribute,
+                spot,
                 format!("the derivation produced an undefined value: {problem}"),
             )]);
         }
@@ -762,6 +831,38 @@ impl Derivation {
         }
     }
 
+    /// The printed form of linearized matrices `l` (expressions in the parameters): every
+    /// entry and residual expanded, then simplified trigonometrically — the form
+    /// [`Derivation::linearize_at_symbolic`] gives, from the one linearization of the evaluated
+    /// forms instead of a second one of the printed forms (the Jacobians of f are the costly
+    /// part of a small model's derivation).
+    fn printed_form(&mut self, l: &LinearizedMatrices) -> LinearizedMatrices {
+        let a = &mut self.arena;
+        let mut flat: Vec<ExprId> = Vec::new();
+        for (_, m) in l.matrices.iter() {
+            flat.extend(m.iter().flatten());
+        }
+        flat.extend(&l.residual);
+        let expanded: Vec<ExprId> = flat.iter().map(|&e| a.expand(e)).collect();
+        let simplified = a.simplify_trig(&expanded);
+        let zero = a.zero();
+        let mut entries = simplified.into_iter();
+        let mut matrices: Matrices<ExprMatrix> = Matrices::default();
+        for (kind, m) in l.matrices.iter() {
+            matrices[kind] = m
+                .iter()
+                .map(|row| row.iter().map(|_| entries.next().unwrap_or(zero)).collect())
+                .collect();
+        }
+        let residual: Vec<ExprId> = entries.collect();
+        let residual_scale = residual.iter().map(|&e| magnitude(a, e)).collect();
+        LinearizedMatrices {
+            matrices,
+            residual,
+            residual_scale,
+        }
+    }
+
     /// Checks that the mass matrix `M = ∂²T/∂q̇∂q̇` is free of the velocities, as it is when T
     /// is at most quadratic in them (`T = ½ q̇ᵀ M(q) q̇ + Σ a_i(q) q̇_i + T₀(q)`, every system of
     /// particles and rigid bodies): the equations `M(q) q̈ = f` and `mass_matrix_at(q)` need it.
@@ -886,6 +987,48 @@ fn symbols_in(a: &Arena, roots: impl IntoIterator<Item = ExprId>) -> FxHashSet<S
         }
     }
     symbols
+}
+
+/// True when the mass matrix of `e` alone, `∂²e/∂q̇∂q̇`, depends on a velocity (of `vs`).
+fn mass_depends_on_velocity(a: &mut Arena, e: ExprId, vs: &[SymbolId]) -> bool {
+    for &vi in vs {
+        let p = a.diff(e, vi);
+        if a.is_zero(p) {
+            continue;
+        }
+        for &vj in vs {
+            let m = a.diff(p, vj);
+            let present = symbols_in(a, [m]);
+            if vs.iter().any(|v| present.contains(v)) {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+/// True when `e` or one of its first or second derivatives in the `state` symbols — or, with
+/// `at`, one of them at the operating point — is undefined: the values the derivation takes
+/// from a term.
+fn undefined_when_derived(
+    a: &mut Arena,
+    e: ExprId,
+    state: &[SymbolId],
+    at: Option<&Substitution>,
+) -> bool {
+    let mut values = vec![e];
+    for &x in state {
+        let dx = a.diff(e, x);
+        values.push(dx);
+        for &y in state {
+            values.push(a.diff(dx, y));
+        }
+    }
+    if let Some(at) = at {
+        let there = a.substitute_all(&values, at);
+        values.extend(there);
+    }
+    values.iter().any(|&v| a.is_undefined(v))
 }
 
 /// A bound on the size of the terms of `e`: sums of absolute values, |sin|, |cos|, |tanh| ≤ 1.
