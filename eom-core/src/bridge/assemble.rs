@@ -8,8 +8,7 @@
 
 use super::checks::check_equilibrium;
 use crate::numeric::LinearModel;
-use crate::{Error, Matrices, MatrixKind};
-use nalgebra::DMatrix;
+use crate::{Error, MatrixKind};
 
 /// One nonzero entry of a linearized matrix: which matrix, row, column.
 pub type Entry = (MatrixKind, usize, usize);
@@ -41,8 +40,10 @@ impl<'a> Values<'a> {
 }
 
 /// The linear model with `value[k]` at `entries[k]` and zeros elsewhere, M, C, G, K, H of size
-/// n × n and B of size n × r (n coordinates, r inputs), validated by
-/// [`LinearModelBuilder::build`](crate::numeric::LinearModelBuilder::build).
+/// n × n and B of size n × r (n coordinates, r inputs), validated as
+/// [`LinearModelBuilder::build`](crate::numeric::LinearModelBuilder::build) validates dense
+/// matrices, from the entries alone (the model keeps them and makes a matrix dense only when it
+/// is read, so the cost follows the nonzeros).
 ///
 /// `entries` and `values` come from one compiled linearization of a model with these
 /// coordinates and inputs: as many values as entries, each entry inside its matrix.
@@ -56,24 +57,12 @@ pub(crate) fn linear_model(
     coordinates: &[&str],
     inputs: &[&str],
 ) -> Result<LinearModel, Error> {
-    debug_assert_eq!(entries.len(), values.len(), "one value per entry");
-    let (n, r) = (coordinates.len(), inputs.len());
-    let mut matrices = Matrices::from_fn(|kind| {
-        let (rows, cols) = kind.shape(n, r);
-        DMatrix::zeros(rows, cols)
-    });
-    for (&(kind, i, j), &v) in entries.iter().zip(values) {
-        matrices[kind][(i, j)] = v;
-    }
-    // Every kind is set by the loop, the two placeholders included.
-    let mut builder = LinearModel::builder(DMatrix::zeros(0, 0), DMatrix::zeros(0, 0));
-    for (kind, matrix) in MatrixKind::ALL.into_iter().zip(matrices.into_array()) {
-        builder = builder.matrix(kind, matrix);
-    }
-    builder
-        .coordinates(coordinates.iter().copied())
-        .inputs(inputs.iter().copied())
-        .build()
+    LinearModel::from_entries(
+        entries,
+        values,
+        coordinates.iter().map(|&c| c.to_string()).collect(),
+        inputs.iter().map(|&u| u.to_string()).collect(),
+    )
 }
 
 /// The linear model about a declared equilibrium, after checking that it is one:

@@ -2,6 +2,7 @@
 //! conventions are documented on [`LinearModel`].
 use crate::numeric::display;
 use crate::numeric::linalg::Cholesky;
+use crate::numeric::stored_matrix::{StoredMatrix, Triplet, column_major_unique};
 use crate::{Error, Matrices, MatrixKind};
 use nalgebra::DMatrix;
 use std::fmt;
@@ -37,9 +38,14 @@ pub const SYMMETRY_TOLERANCE: f64 = 1e-10;
 /// assert!(!model.is_undamped());
 /// # Ok::<(), eom_core::Error>(())
 /// ```
+///
+/// Storage follows the structure: a model from a linearization keeps the structural nonzeros
+/// of each matrix and makes a matrix dense the first time it is read (a matrix left at its
+/// zero default is not allocated until then either); what the accessors return is the same
+/// dense matrix either way.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinearModel {
-    pub(crate) matrices: Matrices<DMatrix<f64>>,
+    pub(crate) matrices: Matrices<StoredMatrix>,
     coordinates: Vec<String>,
     inputs: Vec<String>,
 }
@@ -78,39 +84,44 @@ impl LinearModel {
 
     /// Number of degrees of freedom n.
     pub fn dof(&self) -> usize {
-        self.mass().nrows()
+        self.matrices[MatrixKind::Mass].shape().0
     }
     /// The matrix of the given kind (B is n × r, the others n × n).
     pub fn matrix(&self, kind: MatrixKind) -> &DMatrix<f64> {
-        &self.matrices[kind]
+        self.matrices[kind].get()
     }
     /// All six matrices, indexed by [`MatrixKind`].
-    pub fn matrices(&self) -> &Matrices<DMatrix<f64>> {
-        &self.matrices
+    pub fn matrices(&self) -> Matrices<&DMatrix<f64>> {
+        Matrices::from_fn(|kind| self.matrix(kind))
+    }
+    /// Whether the matrix of the given kind is zero, answered from its structural entries
+    /// when the model came from a linearization (without making the matrix dense).
+    pub fn is_zero(&self, kind: MatrixKind) -> bool {
+        self.matrices[kind].is_zero()
     }
     /// The mass matrix M (n × n, symmetric positive definite).
     pub fn mass(&self) -> &DMatrix<f64> {
-        &self.matrices[MatrixKind::Mass]
+        self.matrix(MatrixKind::Mass)
     }
     /// The damping matrix C (n × n, symmetric).
     pub fn damping(&self) -> &DMatrix<f64> {
-        &self.matrices[MatrixKind::Damping]
+        self.matrix(MatrixKind::Damping)
     }
     /// The gyroscopic matrix G (n × n, skew-symmetric).
     pub fn gyroscopic(&self) -> &DMatrix<f64> {
-        &self.matrices[MatrixKind::Gyroscopic]
+        self.matrix(MatrixKind::Gyroscopic)
     }
     /// The stiffness matrix K (n × n, symmetric).
     pub fn stiffness(&self) -> &DMatrix<f64> {
-        &self.matrices[MatrixKind::Stiffness]
+        self.matrix(MatrixKind::Stiffness)
     }
     /// The circulatory matrix H (n × n, skew-symmetric).
     pub fn circulatory(&self) -> &DMatrix<f64> {
-        &self.matrices[MatrixKind::Circulatory]
+        self.matrix(MatrixKind::Circulatory)
     }
     /// The input matrix B (n × r).
     pub fn input_matrix(&self) -> &DMatrix<f64> {
-        &self.matrices[MatrixKind::Input]
+        self.matrix(MatrixKind::Input)
     }
     /// The names of the coordinates, in order.
     pub fn coordinates(&self) -> &[String] {
@@ -130,8 +141,13 @@ impl LinearModel {
     }
     /// True when C, G and H are all zero (an undamped conservative model).
     pub fn is_undamped(&self) -> bool {
-        let zero = |m: &DMatrix<f64>| m.iter().all(|v| *v == 0.0);
-        zero(self.damping()) && zero(self.gyroscopic()) && zero(self.circulatory())
+        [
+            MatrixKind::Damping,
+            MatrixKind::Gyroscopic,
+            MatrixKind::Circulatory,
+        ]
+        .into_iter()
+        .all(|kind| self.is_zero(kind))
     }
 }
 
@@ -167,10 +183,15 @@ impl fmt::Display for LinearModel {
             }
         )?;
         for kind in MatrixKind::ALL {
-            let m = self.matrix(kind);
-            if kind == MatrixKind::Input && m.ncols() == 0 {
+            if kind == MatrixKind::Input && inputs.is_empty() {
                 continue;
             }
+            if self.is_zero(kind) {
+                // What `display::matrix` prints for a zero matrix, without making it dense.
+                writeln!(f, "{} = 0", kind.symbol())?;
+                continue;
+            }
+            let m = self.matrix(kind);
             let columns = if kind == MatrixKind::Input {
                 inputs
             } else {
@@ -252,37 +273,22 @@ impl LinearModelBuilder {
     pub fn build(self) -> Result<LinearModel, Error> {
         let mut given = self.others;
         given[MatrixKind::Stiffness] = Some(self.stiffness);
-        let mass = self.mass;
-        let n = mass.nrows();
-        if mass.ncols() != n {
-            return Err(Error::NotSquare {
-                matrix: MatrixKind::Mass.name(),
-                rows: n,
-                cols: mass.ncols(),
-            });
-        }
-        if n == 0 {
-            return Err(Error::InvalidArgument {
-                argument: "the number of coordinates (the order of M)",
-                value: 0.0,
-                requirement: "at least 1",
-            });
-        }
-        let mut matrices = Matrices::default();
-        matrices[MatrixKind::Mass] = mass;
-        // The matrices left at their zero default need no checks.
-        let mut defaulted = [false; 6];
-        // Shapes, in the order K, C, G, H, then B.
+        given[MatrixKind::Mass] = Some(self.mass);
+        let n = given[MatrixKind::Mass].as_ref().map_or(0, DMatrix::nrows);
+        check_order(
+            given[MatrixKind::Mass]
+                .as_ref()
+                .map_or((0, 0), DMatrix::shape),
+        )?;
+        // Shapes, in the order K, C, G, H, then B; the matrices left at their zero default
+        // (`None`) need no checks.
         for kind in [
             MatrixKind::Stiffness,
             MatrixKind::Damping,
             MatrixKind::Gyroscopic,
             MatrixKind::Circulatory,
         ] {
-            let m = given[kind].take().unwrap_or_else(|| {
-                defaulted[kind.index()] = true;
-                DMatrix::zeros(n, n)
-            });
+            let Some(m) = &given[kind] else { continue };
             if m.nrows() != m.ncols() {
                 return Err(Error::NotSquare {
                     matrix: kind.name(),
@@ -297,11 +303,8 @@ impl LinearModelBuilder {
                     found: m.shape(),
                 });
             }
-            matrices[kind] = m;
         }
-        let input_matrix = given[MatrixKind::Input]
-            .take()
-            .unwrap_or_else(|| DMatrix::zeros(n, 0));
+        let input_matrix = given[MatrixKind::Input].get_or_insert_with(|| DMatrix::zeros(n, 0));
         if input_matrix.nrows() != n {
             return Err(Error::DimensionMismatch {
                 matrix: MatrixKind::Input.name(),
@@ -309,48 +312,40 @@ impl LinearModelBuilder {
                 found: input_matrix.shape(),
             });
         }
-        matrices[MatrixKind::Input] = input_matrix;
+        let r = input_matrix.ncols();
         // One pass over each given square matrix finds whether all is well; the checks that
         // name the first bad entry run only when something is not.
         let surveys = SQUARE_KINDS.map(|kind| {
-            (!defaulted[kind.index()])
-                .then(|| Survey::of(&matrices[kind], f64::from(kind.symmetry())))
+            given[kind]
+                .as_ref()
+                .map(|m| Survey::of(m, f64::from(kind.symmetry())))
         });
-        if !surveys.iter().flatten().all(|s| s.finite) || !all_finite(&matrices[MatrixKind::Input])
-        {
-            for (kind, m) in matrices.iter() {
-                check_finite(kind.name(), m)?;
+        let input_finite = given[MatrixKind::Input].as_ref().is_none_or(all_finite);
+        if !surveys.iter().flatten().all(|s| s.finite) || !input_finite {
+            for kind in MatrixKind::ALL {
+                if let Some(m) = &given[kind] {
+                    check_finite(kind.name(), m)?;
+                }
             }
         }
         if !surveys.iter().flatten().all(Survey::symmetric) {
             for kind in SQUARE_KINDS {
-                check_symmetry(kind.name(), &matrices[kind], f64::from(kind.symmetry()))?;
+                if let Some(m) = &given[kind] {
+                    check_symmetry(kind.name(), m, f64::from(kind.symmetry()))?;
+                }
             }
         }
-        let coordinates = self
-            .coordinates
-            .unwrap_or_else(|| (1..=n).map(|i| format!("q{i}")).collect());
-        if coordinates.len() != n {
-            return Err(Error::DimensionMismatch {
-                matrix: "coordinate names",
-                expected: (n, 1),
-                found: (coordinates.len(), 1),
-            });
-        }
-        let r = matrices[MatrixKind::Input].ncols();
-        let inputs = self
-            .inputs
-            .unwrap_or_else(|| (1..=r).map(|i| format!("u{i}")).collect());
-        if inputs.len() != r {
-            return Err(Error::DimensionMismatch {
-                matrix: "input names",
-                expected: (r, 1),
-                found: (inputs.len(), 1),
-            });
-        }
+        let (coordinates, inputs) = names(self.coordinates, self.inputs, n, r)?;
+        let matrices = Matrices::from_fn(|kind| match given[kind].take() {
+            Some(m) => StoredMatrix::dense(m),
+            None => {
+                let (rows, cols) = kind.shape(n, r);
+                StoredMatrix::zeros(rows, cols)
+            }
+        });
         check_positive_definite(
             MatrixKind::Mass.name(),
-            &matrices[MatrixKind::Mass],
+            matrices[MatrixKind::Mass].get(),
             &coordinates,
         )?;
         Ok(LinearModel {
@@ -359,6 +354,154 @@ impl LinearModelBuilder {
             inputs,
         })
     }
+}
+
+impl LinearModel {
+    /// The model whose matrix entries are `values[k]` at `entries[k] = (kind, row, column)`
+    /// and zero elsewhere (a position given twice keeps the last value), M, C, G, K, H n × n
+    /// and B n × r for these n coordinate and r input names: what a linearization hands over.
+    /// Validated exactly as [`LinearModelBuilder::build`] validates the dense matrices, with
+    /// the same verdicts and errors, at the cost of the entries (M positive definite inside
+    /// its envelope when that is narrow); no matrix is made dense until it is read.
+    ///
+    /// Every entry must lie inside its matrix (the linearization's entry table does).
+    ///
+    /// # Errors
+    /// Those of [`LinearModelBuilder::build`]: [`Error::InvalidArgument`] for no coordinates,
+    /// [`Error::NonFinite`], [`Error::NotSymmetric`], [`Error::NotPositiveDefinite`].
+    pub(crate) fn from_entries(
+        entries: &[(MatrixKind, usize, usize)],
+        values: &[f64],
+        coordinates: Vec<String>,
+        inputs: Vec<String>,
+    ) -> Result<LinearModel, Error> {
+        debug_assert_eq!(entries.len(), values.len(), "one value per entry");
+        let (n, r) = (coordinates.len(), inputs.len());
+        check_order((n, n))?;
+        let mut lists: Matrices<Vec<Triplet>> = Matrices::default();
+        for (&(kind, i, j), &v) in entries.iter().zip(values) {
+            lists[kind].push((i, j, v));
+        }
+        let lists = lists.map(|_, list| column_major_unique(list));
+        // The first non-finite entry, in the order of `check_finite` (kind, then column-major).
+        for (kind, list) in lists.iter() {
+            if let Some(&(row, col, value)) = list.iter().find(|(_, _, v)| !v.is_finite()) {
+                return Err(Error::NonFinite {
+                    matrix: kind.name(),
+                    row,
+                    col,
+                    value,
+                });
+            }
+        }
+        for kind in SQUARE_KINDS {
+            check_symmetry_of_entries(kind.name(), &lists[kind], f64::from(kind.symmetry()))?;
+        }
+        let matrices = lists.map(|kind, list| StoredMatrix::from_entries(kind.shape(n, r), list));
+        let mass = &matrices[MatrixKind::Mass];
+        if let Err(failure) =
+            Cholesky::check_entries(n, mass.entries().unwrap_or_default(), || mass.get())
+        {
+            return Err(Error::NotPositiveDefinite {
+                matrix: MatrixKind::Mass.name(),
+                coordinate: coordinates[failure.index].clone(),
+                pivot: failure.pivot,
+            });
+        }
+        Ok(LinearModel {
+            matrices,
+            coordinates,
+            inputs,
+        })
+    }
+}
+
+/// M of this shape is square and not empty.
+fn check_order((rows, cols): (usize, usize)) -> Result<(), Error> {
+    if cols != rows {
+        return Err(Error::NotSquare {
+            matrix: MatrixKind::Mass.name(),
+            rows,
+            cols,
+        });
+    }
+    if rows == 0 {
+        return Err(Error::InvalidArgument {
+            argument: "the number of coordinates (the order of M)",
+            value: 0.0,
+            requirement: "at least 1",
+        });
+    }
+    Ok(())
+}
+
+/// The coordinate and input names, given or by default (`q1, …`, `u1, …`), checked against
+/// n coordinates and r inputs.
+fn names(
+    coordinates: Option<Vec<String>>,
+    inputs: Option<Vec<String>>,
+    n: usize,
+    r: usize,
+) -> Result<(Vec<String>, Vec<String>), Error> {
+    let coordinates = coordinates.unwrap_or_else(|| (1..=n).map(|i| format!("q{i}")).collect());
+    if coordinates.len() != n {
+        return Err(Error::DimensionMismatch {
+            matrix: "coordinate names",
+            expected: (n, 1),
+            found: (coordinates.len(), 1),
+        });
+    }
+    let inputs = inputs.unwrap_or_else(|| (1..=r).map(|i| format!("u{i}")).collect());
+    if inputs.len() != r {
+        return Err(Error::DimensionMismatch {
+            matrix: "input names",
+            expected: (r, 1),
+            found: (inputs.len(), 1),
+        });
+    }
+    Ok((coordinates, inputs))
+}
+
+/// [`check_symmetry`] of the matrix with these structural entries (column-major, each
+/// position once, zeros elsewhere): the same scale, the same worst entry (the first largest
+/// gap in column-major order over `i ≤ j`) and the same error, from the entries alone.
+fn check_symmetry_of_entries(
+    matrix: &'static str,
+    entries: &[Triplet],
+    sign: f64,
+) -> Result<(), Error> {
+    let at = |i: usize, j: usize| {
+        entries
+            .binary_search_by_key(&(j, i), |&(row, col, _)| (col, row))
+            .map_or(0.0, |k| entries[k].2)
+    };
+    let scale = entries.iter().fold(0.0_f64, |m, &(_, _, v)| m.max(v.abs()));
+    // The positions of the upper triangle that hold an entry on either side; elsewhere both
+    // sides are zero and so is the gap.
+    let mut pairs: Vec<(usize, usize)> = entries
+        .iter()
+        .map(|&(i, j, _)| (i.min(j), i.max(j)))
+        .collect();
+    pairs.sort_unstable_by_key(|&(i, j)| (j, i));
+    pairs.dedup();
+    let mut worst = (0.0, 0, 0);
+    for (i, j) in pairs {
+        let gap = (at(i, j) - sign * at(j, i)).abs();
+        if gap > worst.0 {
+            worst = (gap, i, j);
+        }
+    }
+    if worst.0 > SYMMETRY_TOLERANCE * scale {
+        let (_, i, j) = worst;
+        return Err(Error::NotSymmetric {
+            matrix,
+            row: i,
+            col: j,
+            value: at(i, j),
+            transposed: at(j, i),
+        });
+    }
+    Ok(())
 }
 
 /// The square matrices and the order of their symmetry checks.
@@ -642,6 +785,159 @@ mod tests {
             matches!(&err, Err(Error::NotPositiveDefinite { matrix: "mass", coordinate, .. }) if coordinate == "theta"),
             "{err:?}"
         );
+    }
+
+    /// The dense matrices with `values[k]` at `entries[k]` (the last value per position), as
+    /// the builder gets them.
+    fn dense_of(
+        entries: &[(MatrixKind, usize, usize)],
+        values: &[f64],
+        n: usize,
+        r: usize,
+    ) -> Matrices<DMatrix<f64>> {
+        let mut m = Matrices::from_fn(|kind| {
+            let (rows, cols) = kind.shape(n, r);
+            DMatrix::zeros(rows, cols)
+        });
+        for (&(kind, i, j), &v) in entries.iter().zip(values) {
+            m[kind][(i, j)] = v;
+        }
+        m
+    }
+
+    fn from_dense(m: Matrices<DMatrix<f64>>, n: usize, r: usize) -> Result<LinearModel, Error> {
+        let [mass, damping, gyroscopic, stiffness, circulatory, input] = m.into_array();
+        LinearModel::builder(mass, stiffness)
+            .damping(damping)
+            .gyroscopic(gyroscopic)
+            .circulatory(circulatory)
+            .input_matrix(input)
+            .coordinates((0..n).map(|i| format!("x{i}")))
+            .inputs((0..r).map(|i| format!("u{i}")))
+            .build()
+    }
+
+    #[test]
+    fn entries_are_validated_as_the_dense_matrices() {
+        // A tridiagonal chain of 100 (the envelope route), a skew G with a wrong sign, and
+        // a mass matrix that stops being positive definite at coordinate 70.
+        let (n, r) = (100, 1);
+        let mut entries = Vec::new();
+        let mut values = Vec::new();
+        for i in 0..n {
+            for (kind, v) in [(MatrixKind::Mass, 1.0), (MatrixKind::Stiffness, 2.0)] {
+                entries.push((kind, i, i));
+                values.push(v);
+            }
+            if i > 0 {
+                entries.extend([
+                    (MatrixKind::Stiffness, i, i - 1),
+                    (MatrixKind::Stiffness, i - 1, i),
+                ]);
+                values.extend([-1.0, -1.0]);
+            }
+        }
+        entries.push((MatrixKind::Input, n - 1, 0));
+        values.push(1.0);
+        let names = |k: usize, p: &str| (0..k).map(|i| format!("{p}{i}")).collect::<Vec<_>>();
+        let built = LinearModel::from_entries(&entries, &values, names(n, "x"), names(r, "u"));
+        let dense = from_dense(dense_of(&entries, &values, n, r), n, r);
+        assert_eq!(built, dense);
+        let built = built.unwrap_or_else(|e| panic!("{e}"));
+        assert!(built.is_zero(MatrixKind::Damping) && !built.is_zero(MatrixKind::Stiffness));
+        assert!(built.matrices[MatrixKind::Gyroscopic].entries() == Some(&[]));
+
+        let mut bad = (entries.clone(), values.clone());
+        bad.0.extend([
+            (MatrixKind::Gyroscopic, 3, 4),
+            (MatrixKind::Gyroscopic, 4, 3),
+        ]);
+        bad.1.extend([2.0, 2.0]);
+        let err = LinearModel::from_entries(&bad.0, &bad.1, names(n, "x"), names(r, "u"));
+        assert_eq!(err, from_dense(dense_of(&bad.0, &bad.1, n, r), n, r));
+        assert!(matches!(
+            err,
+            Err(Error::NotSymmetric {
+                matrix: "gyroscopic",
+                row: 3,
+                col: 4,
+                ..
+            })
+        ));
+
+        let mut singular = (entries, values);
+        singular.0.push((MatrixKind::Mass, 70, 70));
+        singular.1.push(-1.0);
+        let err = LinearModel::from_entries(&singular.0, &singular.1, names(n, "x"), names(r, "u"));
+        assert_eq!(
+            err,
+            from_dense(dense_of(&singular.0, &singular.1, n, r), n, r)
+        );
+        assert!(
+            matches!(&err, Err(Error::NotPositiveDefinite { coordinate, .. }) if coordinate == "x70")
+        );
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(96))]
+        /// A model from entries and the same model from dense matrices: the same verdict, the
+        /// same error, the same matrices. Random banded symmetric M (sometimes indefinite, so
+        /// the envelope and the dense routes both decide), random symmetric, skew and
+        /// asymmetric entries near the tolerance, positions given twice, NaNs and infinities.
+        #[test]
+        fn entries_decide_as_the_builder(
+            n in 1usize..90,
+            r in 0usize..3,
+            band in 0usize..4,
+            mass_shift in proptest::prop_oneof![proptest::prelude::Just(10.0f64), -1.0f64..3.0],
+            raw in proptest::collection::vec((0usize..6, 0usize..90, 0usize..90, -1e3f64..1e3), 0..60),
+            perturbation in proptest::prop_oneof![
+                3 => proptest::prelude::Just(0.0f64),
+                1 => 1e-12f64..1e-6,
+                1 => proptest::prelude::Just(f64::NAN),
+                1 => proptest::prelude::Just(f64::INFINITY),
+            ],
+        ) {
+            let mut entries = Vec::new();
+            let mut values = Vec::new();
+            // M: shift on the diagonal, a band of ±0.3 coupling.
+            for i in 0..n {
+                entries.push((MatrixKind::Mass, i, i));
+                values.push(mass_shift + 0.1 * i as f64);
+                for d in 1..=band.min(i) {
+                    entries.extend([(MatrixKind::Mass, i, i - d), (MatrixKind::Mass, i - d, i)]);
+                    let v = 0.3 / d as f64;
+                    values.extend([v, v]);
+                }
+            }
+            for (k, &(kind, i, j, v)) in raw.iter().enumerate() {
+                let kind = MatrixKind::ALL[kind];
+                let (rows, cols) = kind.shape(n, r);
+                if cols == 0 {
+                    continue;
+                }
+                let (i, j) = (i % rows, j % cols);
+                entries.push((kind, i, j));
+                values.push(v);
+                if kind != MatrixKind::Input {
+                    // Mostly the mirror entry too, with the kind's sign, sometimes perturbed.
+                    let sign = f64::from(kind.symmetry());
+                    let mirror = if k == 0 { sign * v + perturbation * v.abs().max(1.0) } else { sign * v };
+                    if k % 7 != 3 {
+                        entries.push((kind, j, i));
+                        values.push(if i == j { v } else { mirror });
+                    }
+                }
+            }
+            let names = |k: usize, p: &str| (0..k).map(|i| format!("{p}{i}")).collect::<Vec<_>>();
+            let built = LinearModel::from_entries(&entries, &values, names(n, "x"), names(r, "u"));
+            let dense = from_dense(dense_of(&entries, &values, n, r), n, r);
+            // NaN entries make `PartialEq` false on both sides; compare the errors' text then.
+            match (&built, &dense) {
+                (Err(a), Err(b)) => proptest::prop_assert_eq!(format!("{a:?}"), format!("{b:?}")),
+                _ => proptest::prop_assert_eq!(&built, &dense),
+            }
+        }
     }
 
     proptest::proptest! {

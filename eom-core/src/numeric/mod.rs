@@ -41,6 +41,7 @@ mod nearest_modes;
 mod response;
 mod rigid_body;
 mod state_space;
+mod stored_matrix;
 mod sweep;
 mod tracking;
 mod with_matrix;

@@ -3,6 +3,7 @@
 //! without validating the unchanged matrices again.
 use crate::numeric::LinearModel;
 use crate::numeric::linear::{check_finite, check_positive_definite, check_symmetry};
+use crate::numeric::stored_matrix::StoredMatrix;
 use crate::{Error, MatrixKind};
 use nalgebra::DMatrix;
 
@@ -34,7 +35,7 @@ impl LinearModel {
         let mut model: Option<LinearModel> = None;
         for (kind, matrix) in replacements {
             self.check_replacement(kind, &matrix)?;
-            model.get_or_insert_with(|| self.clone()).matrices[kind] = matrix;
+            model.get_or_insert_with(|| self.clone()).matrices[kind] = StoredMatrix::dense(matrix);
         }
         Ok(model.unwrap_or_else(|| self.clone()))
     }

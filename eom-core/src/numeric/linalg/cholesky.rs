@@ -25,6 +25,39 @@ pub(crate) struct Cholesky {
     lower: DMatrix<f64>,
 }
 
+/// Whether the envelope route of [`Cholesky::check`] proves A positive definite: its envelope
+/// is narrow enough to be worth it, and every pivot clears the dense threshold with the
+/// rounding margin (`scale = max_i |a_ii|`; `a(i, j)` reads A inside the envelope).
+fn envelope_decides(
+    n: usize,
+    envelope: &Envelope,
+    scale: f64,
+    a: impl Fn(usize, usize) -> f64,
+) -> bool {
+    let dense_work = (n as f64).powi(3) / 6.0;
+    if ENVELOPE_ADVANTAGE * envelope.work() > dense_work {
+        return false;
+    }
+    let w = envelope.bandwidth() as f64;
+    let rounding = 8.0 * (w + 2.0) * f64::EPSILON * scale;
+    let dense_threshold = f64::EPSILON * n as f64 * scale;
+    let Ok(factor) = envelope_pivots(a, envelope, dense_threshold + rounding) else {
+        return false;
+    };
+    // Pivots clear of the threshold are not enough when A is ill-conditioned: rounding in
+    // the off-diagonal l_ij can then grow without bound, and the dense factorization of the
+    // same A may meet a negative pivot. Decide only when A is certainly positive definite
+    // far enough from singular that the dense route succeeds too. Both factorizations are
+    // backward stable, `L̂ L̂ᵀ = A + E` with `‖E‖₂ ≤ γ_k ‖L̂‖_F²` (k = w + 2 inside the
+    // envelope, n + 1 dense); so `λ_min(A) ≥ 1 / (‖L̂⁻¹‖₁ ‖L̂⁻¹‖_∞) − γ_{w+2} ‖L̂‖_F²`, and
+    // every dense pivot is at least `λ_min(A) − γ_{n+1} ‖L̂‖_F²`, which must exceed the dense
+    // threshold. γ_k is taken as 2 k ε, ‖L̂‖_F² with a factor 2 (it is trace(A) to rounding).
+    let trace = 2.0 * factor.frobenius_squared();
+    let smallest_eigenvalue = 1.0 / factor.inverse_norms_bound();
+    let margin = 2.0 * f64::EPSILON * ((w + 2.0) + (n as f64 + 1.0)) * trace + dense_threshold;
+    smallest_eigenvalue > margin
+}
+
 /// Block size of [`Cholesky::reduce_to_standard`].
 const REDUCTION_BLOCK: usize = 64;
 
@@ -77,17 +110,39 @@ impl Cholesky {
         let n = a.nrows();
         if n >= ENVELOPE_MIN_ORDER {
             let envelope = Envelope::of(a);
-            let dense_work = (n as f64).powi(3) / 6.0;
-            if ENVELOPE_ADVANTAGE * envelope.work() <= dense_work {
-                let scale = (0..n).map(|i| a[(i, i)].abs()).fold(0.0, f64::max);
-                let rounding = 8.0 * (envelope.bandwidth() + 2) as f64 * f64::EPSILON * scale;
-                let threshold = f64::EPSILON * n as f64 * scale + rounding;
-                if envelope_pivots(a, &envelope, threshold).is_ok() {
+            let scale = (0..n).map(|i| a[(i, i)].abs()).fold(0.0, f64::max);
+            if envelope_decides(n, &envelope, scale, |i, j| a[(i, j)]) {
+                return Ok(());
+            }
+        }
+        Self::factor(a).map(|_| ())
+    }
+
+    /// [`Cholesky::check`] of the symmetric `n × n` matrix with these structural entries
+    /// `(i, j, a_ij)` (each position at most once; zeros elsewhere), with the same verdict and
+    /// the same failing pivot: the envelope comes from the entries and the envelope route reads
+    /// only them, so a banded or sparse-profiled A costs O(entries + n w²); `dense` makes the
+    /// dense A for the dense route (a wide envelope, or a failing or marginal pivot).
+    pub(crate) fn check_entries<'a>(
+        n: usize,
+        entries: &[(usize, usize, f64)],
+        dense: impl FnOnce() -> &'a DMatrix<f64>,
+    ) -> Result<(), NonPositivePivot> {
+        if n >= ENVELOPE_MIN_ORDER {
+            let envelope = Envelope::of_entries(n, entries);
+            let scale = entries
+                .iter()
+                .filter(|&&(i, j, _)| i == j)
+                .map(|&(_, _, v)| v.abs())
+                .fold(0.0, f64::max);
+            if ENVELOPE_ADVANTAGE * envelope.work() <= (n as f64).powi(3) / 6.0 {
+                let packed = envelope.pack(entries);
+                if envelope_decides(n, &envelope, scale, |i, j| packed.at(i, j)) {
                     return Ok(());
                 }
             }
         }
-        Self::factor(a).map(|_| ())
+        Self::factor(dense()).map(|_| ())
     }
 
     /// `L`.
@@ -452,7 +507,13 @@ mod tests {
         let envelope = Envelope::of(&a);
         assert_eq!(envelope.bandwidth(), 2);
         assert!(ENVELOPE_ADVANTAGE * envelope.work() <= 200f64.powi(3) / 6.0);
-        assert!(envelope_pivots(&a, &envelope, 0.0).is_ok());
+        assert!(envelope_pivots(|i, j| a[(i, j)], &envelope, 0.0).is_ok());
+        // Well conditioned: the envelope route decides (certified far from singular).
+        let scale = (0..200).map(|i| a[(i, i)].abs()).fold(0.0, f64::max);
+        assert!(envelope_decides(200, &envelope, scale, |i, j| a[(i, j)]));
+        // A diagonal mass matrix of order 1600 (a chain's) is decided there too.
+        let m = DMatrix::from_diagonal_element(1600, 1600, 1.25);
+        assert!(envelope_decides(1600, &Envelope::of(&m), 1.25, |i, j| m[(i, j)]));
         let (m, _) = pencil(200);
         assert!(ENVELOPE_ADVANTAGE * Envelope::of(&m).work() > 200f64.powi(3) / 6.0);
     }
