@@ -660,48 +660,78 @@ impl Derivation {
         let a = &mut self.arena;
         let f_still = a.substitute_all(&forcing, &at_rest_velocity);
         let f_rest = a.substitute_all(&f_still, &rest);
-        // Differentiate everything, then substitute the operating point once for all entries
-        // (one memo: shared subexpressions are substituted once). Row i holds
-        // `∂f_i/∂q_0, ∂f_i/∂q̇_0, …, ∂f_i/∂q_{n−1}, ∂f_i/∂q̇_{n−1}, ∂f_i/∂u_0, …, ∂f_i/∂u_{r−1}`.
-        let row = 2 * n + r;
-        let mut derivatives = Vec::with_capacity(n * row);
+        // Differentiate the structurally present entries only (row i of ∂f/∂q, ∂f/∂q̇, ∂f/∂u
+        // is zero at every symbol f_i does not contain: one walk of f_i's DAG finds them; the
+        // velocities and inputs substituted away only make the sets smaller), then substitute
+        // the operating point once for all of them (one memo: shared subexpressions are
+        // substituted once). The derivatives are taken in the order `∂f_i/∂q_0, ∂f_i/∂q̇_0, …,
+        // ∂f_i/∂q_{n−1}, ∂f_i/∂q̇_{n−1}, ∂f_i/∂u_0, …` of the dense loop this replaces, the
+        // absent ones skipped (they create no node), so the arena numbers nodes as before.
+        let mut positions: Vec<(usize, Wrt)> = Vec::new();
+        let mut derivatives = Vec::new();
+        let mut take = |position: (usize, Wrt), d: ExprId| {
+            if d != zero {
+                positions.push(position);
+                derivatives.push(d);
+            }
+        };
         for i in 0..n {
+            let present = symbols_in(a, [forcing[i]]);
             for j in 0..n {
-                derivatives.push(a.diff(f_rest[i], qs[j]));
-                derivatives.push(a.diff(forcing[i], vs[j]));
+                if present.contains(&qs[j]) {
+                    take((i, Wrt::Coordinate(j)), a.diff(f_rest[i], qs[j]));
+                }
+                if present.contains(&vs[j]) {
+                    take((i, Wrt::Velocity(j)), a.diff(forcing[i], vs[j]));
+                }
             }
             for k in 0..r {
-                derivatives.push(a.diff(f_still[i], us[k]));
+                if present.contains(&us[k]) {
+                    take((i, Wrt::Input(k)), a.diff(f_still[i], us[k]));
+                }
             }
         }
-        // `substitute_all` returns one expression per input, so every index below is in range.
+        // `substitute_all` returns one expression per input: `positions` and `jacobians` pair
+        // up.
         let jacobians = a.substitute_all(&derivatives, &at);
-        let jq: ExprMatrix = (0..n)
-            .map(|i| (0..n).map(|j| jacobians[i * row + 2 * j]).collect())
-            .collect();
-        let jv: ExprMatrix = (0..n)
-            .map(|i| (0..n).map(|j| jacobians[i * row + 2 * j + 1]).collect())
-            .collect();
-        let ju: ExprMatrix = (0..n)
-            .map(|i| (0..r).map(|k| jacobians[i * row + 2 * n + k]).collect())
-            .collect();
+        let mut jq: ExprMatrix = vec![vec![zero; n]; n];
+        let mut jv: ExprMatrix = vec![vec![zero; n]; n];
+        let mut ju: ExprMatrix = vec![vec![zero; r]; n];
+        // Where `jq` and `jv` or their transposes are nonzero, sorted row-major below (the
+        // order of the dense loop over (i, j) they stand for).
+        let (mut pattern_q, mut pattern_v) = (Vec::new(), Vec::new());
+        for (&(i, wrt), &d) in positions.iter().zip(&jacobians) {
+            if d == zero {
+                continue;
+            }
+            match wrt {
+                Wrt::Coordinate(j) => {
+                    jq[i][j] = d;
+                    pattern_q.extend([(i, j), (j, i)]);
+                }
+                Wrt::Velocity(j) => {
+                    jv[i][j] = d;
+                    pattern_v.extend([(i, j), (j, i)]);
+                }
+                Wrt::Input(k) => ju[i][k] = d,
+            }
+        }
+        for pattern in [&mut pattern_q, &mut pattern_v] {
+            pattern.sort_unstable();
+            pattern.dedup();
+        }
         // The symmetric part `(A + Aᵀ)/2` or the skew part `(A − Aᵀ)/2` of `−A`.
         let minus_half = match Rational::new(-1, 2) {
             Some(h) => h,
             None => unreachable!("−1/2 has a nonzero denominator"),
         };
-        let part = |m: &ExprMatrix, skew: bool, a: &mut Arena| -> ExprMatrix {
+        let part = |m: &ExprMatrix, pattern: &[(usize, usize)], skew: bool, a: &mut Arena| {
             let mut out = vec![vec![zero; n]; n];
-            for i in 0..n {
-                for j in 0..n {
-                    if m[i][j] == zero && m[j][i] == zero {
-                        continue;
-                    }
-                    let other = if skew { a.neg(m[j][i]) } else { m[j][i] };
-                    let s = a.add2(m[i][j], other);
-                    let s = a.scale(s, minus_half);
-                    out[i][j] = if expand { a.expand(s) } else { s };
-                }
+            for &(i, j) in pattern {
+                let other = if skew { a.neg(m[j][i]) } else { m[j][i] };
+                let s = a.add2(m[i][j], other);
+                let s = a.scale(s, minus_half);
+                out[i][j] = if expand { a.expand(s) } else { s };
             }
             out
         };
@@ -711,9 +741,11 @@ impl Derivation {
         for kind in MatrixKind::ALL {
             matrices[kind] = match kind {
                 MatrixKind::Mass => continue,
-                MatrixKind::Damping | MatrixKind::Gyroscopic => part(&jv, kind.symmetry() < 0, a),
+                MatrixKind::Damping | MatrixKind::Gyroscopic => {
+                    part(&jv, &pattern_v, kind.symmetry() < 0, a)
+                }
                 MatrixKind::Stiffness | MatrixKind::Circulatory => {
-                    part(&jq, kind.symmetry() < 0, a)
+                    part(&jq, &pattern_q, kind.symmetry() < 0, a)
                 }
                 MatrixKind::Input => ju
                     .iter()
@@ -725,16 +757,28 @@ impl Derivation {
                     .collect(),
             };
         }
-        // M and the residual at the operating point, in one substitution (one memo).
-        let mut flat: Vec<ExprId> = mass_matrix.iter().flatten().copied().collect();
+        // M's nonzeros and the residual at the operating point, in one substitution (one
+        // memo); M's zeros stay zero (and substituting them would create no node).
+        let mass_nonzeros: Vec<(usize, usize)> = (0..n)
+            .flat_map(|i| (0..n).map(move |j| (i, j)))
+            .filter(|&(i, j)| mass_matrix[i][j] != zero)
+            .collect();
+        let mut flat: Vec<ExprId> = mass_nonzeros
+            .iter()
+            .map(|&(i, j)| mass_matrix[i][j])
+            .collect();
         flat.extend(&f_rest);
         let flat: Vec<ExprId> = a
             .substitute_all(&flat, &at)
             .into_iter()
             .map(|s| if expand { a.expand(s) } else { s })
             .collect();
-        let (mass, residual) = flat.split_at(n * n);
-        matrices[MatrixKind::Mass] = mass.chunks(n.max(1)).map(<[ExprId]>::to_vec).collect();
+        let (mass, residual) = flat.split_at(mass_nonzeros.len());
+        let mut mass_at: ExprMatrix = vec![vec![zero; n]; n];
+        for (&(i, j), &m) in mass_nonzeros.iter().zip(mass) {
+            mass_at[i][j] = m;
+        }
+        matrices[MatrixKind::Mass] = mass_at;
         let residual = residual.to_vec();
         let residual_scale = residual.iter().map(|&e| magnitude(a, e)).collect();
         LinearizedMatrices {
@@ -849,6 +893,14 @@ fn dissipation_without_velocities(
             "the dissipation function depends on no velocity `dot(q)`: Rayleigh's D enters the equations only through ∂D/∂q̇, so this one would add no force; write it in the velocities, as in `dissipation = c / 2.0 * dot(x).powi(2)`",
         )
     })
+}
+
+/// What a derivative of the linearization is taken with respect to.
+#[derive(Clone, Copy)]
+enum Wrt {
+    Coordinate(usize),
+    Velocity(usize),
+    Input(usize),
 }
 
 /// The symbols that occur in any of `roots`, in one walk of the shared DAG (each node once).
