@@ -553,14 +553,21 @@ impl Emitter<'_> {
     /// release build crawl).
     fn symbolic(&self) -> TokenStream {
         let text = SymbolicText::of(self.d);
-        let flat = text.to_flat();
+        // Only the nonzero entries: the n × n matrices' zeros would make the constant, and the
+        // user's build, grow as n² (960 000 strings for a chain of 400).
+        let (len, at, texts) = text.to_sparse_flat();
+        let at = at.into_iter().map(Literal::u32_unsuffixed);
+        let len = index(len);
         let n = index(self.d.coordinates.len());
         let r = index(self.d.inputs.len());
         let has_equilibrium = !text.equilibrium().is_empty();
         let has_linear = self.d.linearized.is_some();
         quote! {
-            const __TEXT: &[&str] = &[#(#flat),*];
-            __eom::SymbolicText::from_flat(#n, #r, #has_equilibrium, #has_linear, __TEXT)
+            const __TEXT: &[&str] = &[#(#texts),*];
+            const __AT: &[u32] = &[#(#at),*];
+            __eom::SymbolicText::from_sparse_flat(
+                #n, #r, #has_equilibrium, #has_linear, #len, __AT, __TEXT,
+            )
         }
     }
 }

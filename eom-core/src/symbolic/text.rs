@@ -188,6 +188,43 @@ impl SymbolicText {
         out
     }
 
+    /// [`SymbolicText::to_flat`] without its zeros, the form the generated code stores: the
+    /// length of the flat list, the positions in it of the strings other than `"0"`, and those
+    /// strings. A model's matrices hold n² entries each and mostly zeros; this keeps the
+    /// generated constant (and the user's build) proportional to the nonzeros.
+    pub fn to_sparse_flat(&self) -> (usize, Vec<u32>, Vec<String>) {
+        let flat = self.to_flat();
+        let len = flat.len();
+        let (at, texts) = flat
+            .into_iter()
+            .enumerate()
+            .filter(|(_, text)| text != "0")
+            .map(|(k, text)| (u32::try_from(k).unwrap_or(u32::MAX), text))
+            .unzip();
+        (len, at, texts)
+    }
+
+    /// The inverse of [`SymbolicText::to_sparse_flat`]: `texts[k]` at position `at[k]` of a
+    /// flat list of `len` strings, `"0"` elsewhere, read as [`SymbolicText::from_flat`] reads
+    /// it. Positions are in range (the generated code stores what `to_sparse_flat` gave).
+    pub fn from_sparse_flat(
+        n: usize,
+        r: usize,
+        has_equilibrium: bool,
+        has_linear: bool,
+        len: usize,
+        at: &[u32],
+        texts: &[&str],
+    ) -> SymbolicText {
+        let mut flat = vec!["0"; len];
+        for (&k, &text) in at.iter().zip(texts) {
+            if let Some(slot) = usize::try_from(k).ok().and_then(|k| flat.get_mut(k)) {
+                *slot = text;
+            }
+        }
+        Self::from_flat(n, r, has_equilibrium, has_linear, &flat)
+    }
+
     /// The inverse of [`SymbolicText::to_flat`] for `n` coordinates and `r` inputs.
     pub fn from_flat(
         n: usize,
@@ -282,5 +319,33 @@ impl fmt::Display for SymbolicText {
             writeln!(f, "equilibrium: {}", eq.join(", "))?;
         }
         f.write_str(&self.linear_matrices())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The generated code's sparse constant reads back as the whole text: a three-mass chain
+    /// with an input (tridiagonal M, C, K; G and H zero; B one column) and its equilibrium.
+    #[test]
+    fn sparse_flat_round_trips_and_drops_the_zeros() {
+        let attribute = "coordinates(x1, x2, x3), inputs(f), \
+            kinetic = m / 2.0 * (dot(x1).powi(2) + dot(x2).powi(2) + dot(x3).powi(2)), \
+            potential = k / 2.0 * (x1.powi(2) + (x2 - x1).powi(2) + (x3 - x2).powi(2)), \
+            dissipation = c / 2.0 * dot(x1).powi(2), force(f, along = x3)";
+        let parameters = ["m".to_string(), "k".to_string(), "c".to_string()];
+        let derivation = crate::symbolic::front::text_parser::derive(attribute, &parameters)
+            .unwrap_or_else(|| panic!("the chain derives"));
+        let text = SymbolicText::of(&derivation);
+        let (len, at, texts) = text.to_sparse_flat();
+        assert_eq!(len, text.to_flat().len());
+        assert!(texts.iter().all(|t| t != "0"));
+        // M (3 of 9), C (1 of 9) and K (7 of 9) are sparse; G and H vanish.
+        assert!(texts.len() < len / 2, "{} of {len}", texts.len());
+        let texts: Vec<&str> = texts.iter().map(String::as_str).collect();
+        let has_equilibrium = !text.equilibrium().is_empty();
+        let back = SymbolicText::from_sparse_flat(3, 1, has_equilibrium, true, len, &at, &texts);
+        assert_eq!(back, text);
     }
 }
