@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# What `#[eom::lagrangian]` adds to `cargo build` of a crate holding the 50-mass chain.
+# What `#[eom::lagrangian]` adds to `cargo build` of a crate holding the N-mass chain (N = 50
+# unless `N=400 scripts/macro_build_time.sh`; LIMIT, default 1 s, is the target printed).
 #
 # Generates two throwaway crates under ${WORK:-/tmp/eom-macro-build-time} (never inside the repo),
 # both depending on eom by path (the repo root, found from this script's location, or $EOM_PATH):
@@ -23,7 +24,8 @@ REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 EOM_PATH="${EOM_PATH:-$REPO}" # e.g. a `git archive HEAD` snapshot, to measure a fixed commit
 WORK="${WORK:-/tmp/eom-macro-build-time}"
 RUNS="${RUNS:-5}"
-N=50
+N="${N:-50}"
+LIMIT="${LIMIT:-1}"
 TARGET="$WORK/target"
 export CARGO_TARGET_DIR="$TARGET"
 
@@ -31,7 +33,7 @@ case "$WORK" in
 "$REPO"*) echo "WORK must be outside the repo" >&2; exit 1 ;;
 esac
 
-# --- chain_50's attribute text, exactly as in benches/derivation.rs -------------------------
+# --- chain_N's attribute text, exactly as in benches/derivation.rs -------------------------
 coords="" kinetic="" potential="" dissipation=""
 for ((i = 1; i <= N; i++)); do
     sep=$([[ $i -gt 1 ]] && echo ", " || true)
@@ -140,4 +142,4 @@ echo "crates in $WORK (eom at $EOM_PATH, target $TARGET, runs $RUNS${BUILD_OVERR
 
 # shellcheck source=scripts/build_time_common.sh
 source "$REPO/scripts/build_time_common.sh"
-compare_builds "chain_50" 1
+compare_builds "chain_$N" "$LIMIT"

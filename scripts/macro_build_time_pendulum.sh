@@ -29,6 +29,8 @@ REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 EOM="${EOM:-$REPO}"
 WORK="${WORK:-/tmp/eom-macro-build-time-pendulum}"
 RUNS="${RUNS:-5}"
+LINKS="${LINKS:-8}" # `LINKS=16 scripts/macro_build_time_pendulum.sh`
+LIMIT="${LIMIT:-2}"
 TARGET="$WORK/target"
 export CARGO_TARGET_DIR="$TARGET"
 
@@ -36,7 +38,7 @@ case "$WORK" in
 "$REPO"*) echo "WORK must be outside the repo" >&2; exit 1 ;;
 esac
 
-DECLARATION="$(python3 "$REPO/scripts/gen_pendulum.py" --only 8)"
+DECLARATION="$(python3 "$REPO/scripts/gen_pendulum.py" --only "$LINKS")"
 
 manifest() { # name
     cat <<EOF
@@ -58,14 +60,14 @@ EOF
 }
 
 mkdir -p "$WORK/macro/src" "$WORK/hand/src"
-manifest pendulum8_macro >"$WORK/macro/Cargo.toml"
-manifest pendulum8_hand >"$WORK/hand/Cargo.toml"
+manifest pendulum${LINKS}_macro >"$WORK/macro/Cargo.toml"
+manifest pendulum${LINKS}_hand >"$WORK/hand/Cargo.toml"
 
-MAIN='
+MAIN=$(cat <<EOF
 fn main() {
-    let p = Pendulum8 { m: 1.25, l: 0.75, g: 9.81 };
-    let q: Vec<f64> = (0..8).map(|i| 0.3 * (i as f64 + 1.0).sin()).collect();
-    let dq: Vec<f64> = (0..8).map(|i| 0.5 * (i as f64 + 2.0).cos()).collect();
+    let p = Pendulum$LINKS { m: 1.25, l: 0.75, g: 9.81 };
+    let q: Vec<f64> = (0..$LINKS).map(|i| 0.3 * (i as f64 + 1.0).sin()).collect();
+    let dq: Vec<f64> = (0..$LINKS).map(|i| 0.5 * (i as f64 + 2.0).cos()).collect();
     match p.accelerations(0.0, &q, &dq, &[]) {
         Ok(a) => {
             let s: Vec<String> = a.iter().map(|x| format!("{x:.8e}")).collect();
@@ -76,7 +78,9 @@ fn main() {
             std::process::exit(1);
         }
     }
-}'
+}
+EOF
+)
 
 cat >"$WORK/macro/src/main.rs" <<EOF
 #![allow(missing_docs)]
@@ -91,7 +95,7 @@ cat >"$WORK/hand/src/main.rs" <<EOF
 use eom::nalgebra::DVector;
 
 #[derive(Debug, Clone, Copy)]
-pub struct Pendulum8 {
+pub struct Pendulum$LINKS {
     pub m: f64,
     pub l: f64,
     pub g: f64,
@@ -99,12 +103,12 @@ pub struct Pendulum8 {
 
 include!("$EOM/benches/common/hand.rs");
 
-impl Pendulum8 {
+impl Pendulum$LINKS {
     fn accelerations(&self, _t: f64, q: &[f64], dq: &[f64], _u: &[f64]) -> Result<DVector<f64>, String> {
-        if q.len() != 8 || dq.len() != 8 {
+        if q.len() != $LINKS || dq.len() != $LINKS {
             return Err("dimensions".to_string());
         }
-        Ok(hand_accelerations::<8, 64>(Trig::Differences, self.m, self.l, self.g, q, dq))
+        Ok(hand_accelerations::<$LINKS, $((LINKS * LINKS))>(Trig::Differences, self.m, self.l, self.g, q, dq))
     }
 }
 $MAIN
@@ -114,4 +118,4 @@ echo "crates in $WORK (eom at $EOM, target $TARGET, runs $RUNS${BUILD_OVERRIDE_O
 
 # shellcheck source=scripts/build_time_common.sh
 source "$REPO/scripts/build_time_common.sh"
-compare_builds "8-link pendulum" 2
+compare_builds "$LINKS-link pendulum" "$LIMIT"
