@@ -667,6 +667,7 @@ impl Derivation {
         // substituted once). The derivatives are taken in the order `∂f_i/∂q_0, ∂f_i/∂q̇_0, …,
         // ∂f_i/∂q_{n−1}, ∂f_i/∂q̇_{n−1}, ∂f_i/∂u_0, …` of the dense loop this replaces, the
         // absent ones skipped (they create no node), so the arena numbers nodes as before.
+        let row = 2 * n + r;
         let mut positions: Vec<(usize, Wrt)> = Vec::new();
         let mut derivatives = Vec::new();
         let mut take = |position: (usize, Wrt), d: ExprId| {
@@ -676,17 +677,21 @@ impl Derivation {
             }
         };
         for i in 0..n {
-            let present = symbols_in(a, [forcing[i]]);
+            // The walk pays when f_i is small beside the 2n + r derivatives it can save (a
+            // chain's f_i holds a handful of nodes); a large f_i (a pendulum's holds every
+            // coordinate) is differentiated in full, as before.
+            let present = symbols_within(a, forcing[i], row);
+            let has = |x: &SymbolId| present.as_ref().is_none_or(|p| p.contains(x));
             for j in 0..n {
-                if present.contains(&qs[j]) {
+                if has(&qs[j]) {
                     take((i, Wrt::Coordinate(j)), a.diff(f_rest[i], qs[j]));
                 }
-                if present.contains(&vs[j]) {
+                if has(&vs[j]) {
                     take((i, Wrt::Velocity(j)), a.diff(forcing[i], vs[j]));
                 }
             }
             for k in 0..r {
-                if present.contains(&us[k]) {
+                if has(&us[k]) {
                     take((i, Wrt::Input(k)), a.diff(f_still[i], us[k]));
                 }
             }
@@ -920,6 +925,29 @@ fn symbols_in(a: &Arena, roots: impl IntoIterator<Item = ExprId>) -> FxHashSet<S
         }
     }
     symbols
+}
+
+/// The symbols that occur in `root`, or `None` when its DAG has more than `budget` nodes (the
+/// walk stops there).
+fn symbols_within(a: &Arena, root: ExprId, budget: usize) -> Option<FxHashSet<SymbolId>> {
+    let mut seen = FxHashSet::default();
+    let mut symbols = FxHashSet::default();
+    let mut stack = vec![root];
+    while let Some(e) = stack.pop() {
+        if !seen.insert(e) {
+            continue;
+        }
+        if seen.len() > budget {
+            return None;
+        }
+        match a.node(e) {
+            Node::Symbol(x) => {
+                symbols.insert(*x);
+            }
+            _ => stack.extend(a.children(e)),
+        }
+    }
+    Some(symbols)
 }
 
 /// A bound on the size of the terms of `e`: sums of absolute values, |sin|, |cos|, |tanh| ≤ 1.
