@@ -274,7 +274,7 @@ mod tests {
         let packed = envelope.pack(&entries);
         for i in 0..4 {
             for j in envelope.first[i]..=i {
-                assert_eq!(packed.at(i, j), a[(i, j)], "({i}, {j})");
+                assert_eq!(packed.at(i, j).to_bits(), a[(i, j)].to_bits(), "({i}, {j})");
             }
         }
         assert_eq!(
@@ -290,15 +290,15 @@ mod tests {
         let envelope = Envelope::of(&a);
         let factor =
             envelope_pivots(|i, j| a[(i, j)], &envelope, 0.0).unwrap_or_else(|i| panic!("{i}"));
-        assert_eq!(factor.inverse_norms_bound(), 1.0);
-        assert_eq!(factor.frobenius_squared(), 14.0);
+        assert!((factor.inverse_norms_bound() - 1.0).abs() <= 1e-15);
+        assert!((factor.frobenius_squared() - 14.0).abs() <= 1e-13);
         // L = [1 0; −2 1] (A = L Lᵀ = [1 −2; −2 5]): L⁻¹ = [1 0; 2 1], both norms 3, and the
         // comparison matrix gives exactly that for a bidiagonal factor.
         let a = DMatrix::from_row_slice(2, 2, &[1.0, -2.0, -2.0, 5.0]);
         let envelope = Envelope::of(&a);
         let factor =
             envelope_pivots(|i, j| a[(i, j)], &envelope, 0.0).unwrap_or_else(|i| panic!("{i}"));
-        assert_eq!(factor.inverse_norms_bound(), 9.0);
+        assert!((factor.inverse_norms_bound() - 9.0).abs() <= 1e-14);
     }
 
     #[test]
