@@ -3,6 +3,7 @@
 //! without validating the unchanged matrices again.
 use crate::numeric::LinearModel;
 use crate::numeric::linear::{Survey, check_finite, check_positive_definite, check_symmetry};
+use crate::numeric::stored_matrix::StoredMatrix;
 use crate::{Error, Matrices, MatrixKind};
 use nalgebra::DMatrix;
 
@@ -39,7 +40,10 @@ impl LinearModel {
         // Only the matrices kept are copied.
         Ok(LinearModel {
             matrices: replaced
-                .map(|kind, matrix| matrix.unwrap_or_else(|| self.matrices[kind].clone())),
+                .map(|kind, matrix| match matrix {
+                    Some(m) => StoredMatrix::dense(m),
+                    None => self.matrices[kind].clone(),
+                }),
             coordinates: self.coordinates.clone(),
             inputs: self.inputs.clone(),
         })

@@ -279,7 +279,7 @@ pub(crate) fn linearization_at(
         &names,
     )?;
     let model = reduce_linear_model(
-        point.model.matrices(),
+        &point.model.matrices().map(|_, m| m.clone()),
         &stiffness,
         &basis,
         &coordinates,
