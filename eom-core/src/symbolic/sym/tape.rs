@@ -59,6 +59,57 @@ impl Op {
         }
     }
 
+    /// The operation and its operands as words, equal exactly when the operations are.
+    fn key(&self) -> Vec<u64> {
+        let operand = |o: &Operand| match *o {
+            Operand::Const(c) => [0, c.to_bits()],
+            Operand::Symbol(s) => [1, s as u64],
+            Operand::Slot(k) => [2, k as u64],
+        };
+        let mut key = Vec::with_capacity(8);
+        match self {
+            Op::Add(c, terms) => {
+                key.extend([0, c.to_bits()]);
+                for (k, x) in terms {
+                    key.push(k.to_bits());
+                    key.extend(operand(x));
+                }
+            }
+            Op::Mul(c, factors) => {
+                key.extend([1, c.to_bits()]);
+                for x in factors {
+                    key.extend(operand(x));
+                }
+            }
+            Op::Powi(x, n) => {
+                key.extend([2, *n as u64]);
+                key.extend(operand(x));
+            }
+            Op::Recip(x) => {
+                key.push(3);
+                key.extend(operand(x));
+            }
+            Op::Sqrt(x) => {
+                key.push(4);
+                key.extend(operand(x));
+            }
+            Op::RecipSqrt(x) => {
+                key.push(5);
+                key.extend(operand(x));
+            }
+            Op::Powf(x, y) => {
+                key.push(6);
+                key.extend(operand(x));
+                key.extend(operand(y));
+            }
+            Op::Func(f, x) => {
+                key.extend([7, *f as u64]);
+                key.extend(operand(x));
+            }
+        }
+        key
+    }
+
     /// The same operation on operands mapped by `f`.
     fn map_operands(self, f: impl Fn(Operand) -> Operand) -> Op {
         match self {
@@ -167,7 +218,146 @@ impl Tape {
             .iter()
             .map(|r| *slot_of.get(r).expect("every root is compiled"))
             .collect();
-        Tape { ops, roots }.without_dead_operations()
+        Tape { ops, roots }
+            .without_repeated_operations()
+            .with_shared_pairs()
+            .without_dead_operations()
+    }
+
+    /// The tape with every pair of factors that occurs in two or more products computed once:
+    /// `a·b·c` and `a·b·d` become `p = a·b`, `p·c`, `p·d` (the products of trigonometric
+    /// factors of nested rotations share most of their pairs). Pairs are taken most frequent
+    /// first; each new product is placed just before its first use. Only products are
+    /// regrouped: a product's rounding error stays a few units in the last place whatever its
+    /// order, unlike a sum's.
+    fn with_shared_pairs(self) -> Tape {
+        type Key = (u8, u64);
+        let key = |o: Operand| -> Key {
+            match o {
+                Operand::Const(c) => (0, c.to_bits()),
+                Operand::Symbol(s) => (1, s as u64),
+                Operand::Slot(k) => (2, k as u64),
+            }
+        };
+        let pair = |x: Operand, y: Operand| {
+            let (kx, ky) = (key(x), key(y));
+            if kx <= ky { (kx, ky) } else { (ky, kx) }
+        };
+        let Tape { ops, roots } = self;
+        let mut count: FxHashMap<(Key, Key), usize> = FxHashMap::default();
+        for op in &ops {
+            if let Op::Mul(_, factors) = op
+                && factors.len() >= 2
+            {
+                let mut seen: Vec<(Key, Key)> = Vec::new();
+                for i in 0..factors.len() {
+                    for j in i + 1..factors.len() {
+                        let p = pair(factors[i], factors[j]);
+                        if !seen.contains(&p) {
+                            seen.push(p);
+                            *count.entry(p).or_insert(0) += 1;
+                        }
+                    }
+                }
+            }
+        }
+        count.retain(|_, c| *c >= 2);
+        if count.is_empty() {
+            return Tape { ops, roots };
+        }
+        let mut new_slot = vec![0usize; ops.len()];
+        let mut made: FxHashMap<(Key, Key), usize> = FxHashMap::default();
+        let mut out: Vec<Op> = Vec::with_capacity(ops.len());
+        let remap = |o: Operand, new_slot: &[usize]| match o {
+            Operand::Slot(k) => Operand::Slot(new_slot[k]),
+            other => other,
+        };
+        for (k, op) in ops.into_iter().enumerate() {
+            let op = op.map_operands(|o| remap(o, &new_slot));
+            let Op::Mul(coeff, mut factors) = op else {
+                new_slot[k] = out.len();
+                out.push(op);
+                continue;
+            };
+            if factors.len() == 2 && coeff == 1.0 {
+                let p = pair(factors[0], factors[1]);
+                if let Some(&slot) = made.get(&p) {
+                    new_slot[k] = slot;
+                } else {
+                    if count.contains_key(&p) {
+                        made.insert(p, out.len());
+                    }
+                    new_slot[k] = out.len();
+                    out.push(Op::Mul(coeff, factors));
+                }
+                continue;
+            }
+            // Replace the most frequent shared pair while one is left.
+            while factors.len() >= 2 {
+                let mut best: Option<(usize, usize, usize)> = None;
+                for i in 0..factors.len() {
+                    for j in i + 1..factors.len() {
+                        if let Some(&c) = count.get(&pair(factors[i], factors[j]))
+                            && best.is_none_or(|(_, _, b)| c > b)
+                        {
+                            best = Some((i, j, c));
+                        }
+                    }
+                }
+                let Some((i, j, _)) = best else {
+                    break;
+                };
+                if factors.len() == 2 && coeff == 1.0 {
+                    break;
+                }
+                let p = pair(factors[i], factors[j]);
+                let slot = match made.get(&p) {
+                    Some(&slot) => slot,
+                    None => {
+                        out.push(Op::Mul(1.0, vec![factors[i], factors[j]]));
+                        made.insert(p, out.len() - 1);
+                        out.len() - 1
+                    }
+                };
+                factors.remove(j);
+                factors.remove(i);
+                factors.insert(0, Operand::Slot(slot));
+                if factors.len() == 1 {
+                    break;
+                }
+            }
+            new_slot[k] = out.len();
+            out.push(Op::Mul(coeff, factors));
+        }
+        let roots = roots.into_iter().map(|o| remap(o, &new_slot)).collect();
+        Tape { ops: out, roots }
+    }
+
+    /// The tape with each operation that repeats an earlier one (the same operation on the same
+    /// operands, in the same order) replaced by the earlier one's result: the hash-consed arena
+    /// never builds a node twice, but the reduced terms of factored sums are built per sum
+    /// (`cos a · sin b` in two sums that share it). The values are the same bit for bit.
+    fn without_repeated_operations(self) -> Tape {
+        let Tape { mut ops, roots } = self;
+        let mut first: FxHashMap<Vec<u64>, usize> = FxHashMap::default();
+        let mut same_as: Vec<usize> = (0..ops.len()).collect();
+        let remap = |o: Operand, same_as: &[usize]| match o {
+            Operand::Slot(k) => Operand::Slot(same_as[k]),
+            other => other,
+        };
+        for k in 0..ops.len() {
+            let op = std::mem::replace(&mut ops[k], Op::Recip(Operand::Const(0.0)));
+            let op = op.map_operands(|o| remap(o, &same_as));
+            match first.entry(op.key()) {
+                std::collections::hash_map::Entry::Occupied(e) => same_as[k] = *e.get(),
+                std::collections::hash_map::Entry::Vacant(e) => {
+                    e.insert(k);
+                }
+            }
+            ops[k] = op;
+        }
+        let roots = roots.into_iter().map(|o| remap(o, &same_as)).collect();
+        Tape { ops, roots }
     }
 
     /// The tape without the operations no root needs (the products a factored sum replaced).
