@@ -327,6 +327,7 @@ impl Derivation {
             }
         }
         let has_mechanism = mechanism.is_some(keys);
+        let user_kinetic = kinetic;
         let (kinetic, potential, dissipation) = mechanism.add_to(
             &mut arena,
             kinetic,
@@ -334,6 +335,13 @@ impl Derivation {
             dissipation,
             &mut generalized_forces,
         );
+        // The structured route's inputs: the hand-written T, the loads' Q (prescribed motion
+        // enters it through the bodies' accelerations) and the particles and bodies.
+        let structured_parts = Structured {
+            kinetic: user_kinetic,
+            forces: generalized_forces.clone(),
+            inertial: mechanism.inertial.clone(),
+        };
         kinematics::equations::prescribed_motion(
             &mut arena,
             kinetic,
@@ -442,12 +450,15 @@ impl Derivation {
             mechanism: has_mechanism,
         };
         d.p = d.parameters.iter().map(|p| d.arena.symbol(p)).collect();
-        let structured =
-            Contributions::has_inertia(keys) && d.q.len() > kinematics::equations::EXPANDED_UP_TO;
+        let has_inertia = Contributions::has_inertia(keys);
+        let structured = has_inertia && d.q.len() > kinematics::equations::EXPANDED_UP_TO;
         if structured {
-            d.derive_structured();
+            d.derive_structured(&structured_parts);
         } else {
             d.derive_equations();
+            if has_inertia {
+                d.evaluate_the_smaller(&structured_parts);
+            }
         }
         // M = ∂²T/∂q̇∂q̇ must not depend on the velocities; the error points at the kinetic energy.
         if let Err(message) = d.check_mass_matrix() {
@@ -563,25 +574,105 @@ impl Derivation {
         self.evaluated.forcing = f.to_vec();
     }
 
-    /// `M(q)` and `f` of a mechanism kept in its structure (see
+    /// `M(q)` and `f` of a mechanism kept in its structure: Lagrange's equations of the
+    /// hand-written T, V, D and Q, and Kane's form of the particles and bodies (see
     /// [`kinematics::equations`](crate::symbolic::kinematics::equations)).
-    fn derive_structured(&mut self) {
+    fn structured_equations(&mut self, parts: &Structured) -> (ExprMatrix, Vec<ExprId>) {
         let qs: Vec<_> = self.q.iter().map(|&e| self.sym(e)).collect();
         let vs: Vec<_> = self.dq.iter().map(|&e| (self.sym(e), e)).collect();
-        let (mass, forcing) = kinematics::equations::structured(
+        let (mut mass, mut forcing) = kinematics::equations::structured(
             &mut self.arena,
             &qs,
             &vs,
-            self.kinetic,
+            parts.kinetic,
             self.potential,
             self.dissipation,
-            &self.generalized_forces,
+            &parts.forces,
         );
+        let time = self.arena.as_symbol(self.t);
+        kinematics::equations::inertial(
+            &mut self.arena,
+            &qs,
+            &vs,
+            time,
+            &parts.inertial,
+            &mut mass,
+            &mut forcing,
+        );
+        (mass, forcing)
+    }
+
+    /// `M(q)` and `f` of a mechanism kept in its structure, printed and evaluated.
+    fn derive_structured(&mut self, parts: &Structured) {
+        let (mass, forcing) = self.structured_equations(parts);
         // Kept in its structure, never expanded: the printed and the evaluated forms are one.
         self.evaluated.mass_matrix = mass.clone();
         self.evaluated.forcing = forcing.clone();
         self.mass_matrix = mass;
         self.forcing = forcing;
+    }
+
+    /// A mechanism small enough to be printed expanded: each of M(q) and f is evaluated in
+    /// the form whose compiled code has the fewest arithmetic operations — as differentiated
+    /// from the expanded T (the default), in the structured form (Kane's, for nested
+    /// rotations), or as printed (expanded, sin² + cos² = 1 applied) and nested
+    /// ([`horner`](kinematics::horner): the monomials' shared factors taken out). On a tie the
+    /// earlier. Entries the printed form shows to be zero stay zero.
+    fn evaluate_the_smaller(&mut self, parts: &Structured) {
+        let (mass, forcing) = self.structured_equations(parts);
+        let zero = self.arena.zero();
+        let keep_zeros = |printed: &[ExprId], candidate: &[ExprId]| -> Vec<ExprId> {
+            printed
+                .iter()
+                .zip(candidate)
+                .map(|(&p, &c)| if p == zero { zero } else { c })
+                .collect()
+        };
+        let mass: ExprMatrix = self
+            .mass_matrix
+            .iter()
+            .zip(&mass)
+            .map(|(p, c)| keep_zeros(p, c))
+            .collect();
+        let forcing = keep_zeros(&self.forcing, &forcing);
+        let cost = |a: &Arena, roots: &[ExprId]| {
+            crate::symbolic::sym::Tape::new(a, roots).arithmetic_operations()
+        };
+        let upper = |m: &ExprMatrix| -> Vec<ExprId> {
+            (0..m.len())
+                .flat_map(|i| m[i][i..].iter().copied())
+                .collect()
+        };
+        let nested = |a: &mut Arena, m: &[ExprId]| -> Vec<ExprId> {
+            m.iter()
+                .map(|&e| kinematics::horner::nested(a, e))
+                .collect()
+        };
+        let printed_mass: ExprMatrix = self
+            .mass_matrix
+            .clone()
+            .iter()
+            .map(|row| nested(&mut self.arena, row))
+            .collect();
+        let printed_forcing = nested(&mut self.arena, &self.forcing.clone());
+        let candidates = [
+            self.evaluated.mass_matrix.clone(),
+            mass,
+            printed_mass,
+        ];
+        if let Some(best) = candidates
+            .into_iter()
+            .min_by_key(|m| cost(&self.arena, &upper(m)))
+        {
+            self.evaluated.mass_matrix = best;
+        }
+        let candidates = [self.evaluated.forcing.clone(), forcing, printed_forcing];
+        if let Some(best) = candidates
+            .into_iter()
+            .min_by_key(|f| cost(&self.arena, f))
+        {
+            self.evaluated.forcing = best;
+        }
     }
 
     /// The substitution `q → q_e, q̇ → 0, t → 0`, and `u → 0` unless `keep_inputs`.
@@ -813,6 +904,15 @@ impl Derivation {
         }
         (k, c, g)
     }
+}
+
+/// What the structured route derives from besides the derivation's V and D: the hand-written
+/// T, Q without the prescribed-motion term `−∂²T/∂q̇∂t` (the bodies' accelerations carry it)
+/// and the particles' and bodies' parts.
+struct Structured {
+    kinetic: ExprId,
+    forces: Vec<ExprId>,
+    inertial: Vec<kinematics::inertia::Inertial>,
 }
 
 /// Which forms of M and f an operation reads.

@@ -12,6 +12,9 @@
 //! The velocity-product term `(∂²T/∂q̇_i∂q) q̇` is the total derivative of the momentum
 //! `p_i = ∂T/∂q̇_i` at fixed q̇ (`Σ_j ∂p_i/∂q_j q̇_j`).
 
+use super::inertia::Inertial;
+use super::rate::Rates;
+use super::value;
 use crate::symbolic::derive::ExprMatrix;
 use crate::symbolic::sym::{Arena, ExprId, SymbolId};
 
@@ -108,4 +111,121 @@ pub(crate) fn free_of_time<const N: usize>(
         *e = simplified;
     }
     Ok(out)
+}
+
+/// The particles' and bodies' part of `M(q)` and `f` in Kane's form, which is Lagrange's
+/// equations for `T = Σ ½ m |ċ|² + ½ Ωᵀ I Ω` with the cancelling terms cancelled by hand:
+///
+/// ```text
+/// M_ij += m ∂c/∂q_i · ∂c/∂q_j + W_iᵀ I W_j,
+/// f_i  −= m ∂c/∂q_i · a + W_i · (I α + Ω × I Ω),
+/// ```
+///
+/// with `W_i = ∂Ω/∂q̇_i`, `a = c̈ − Σ_j ∂c/∂q_j q̈_j` and `α = Ω̇ − Σ_j W_j q̈_j` the parts of
+/// the accelerations free of q̈ (including `∂/∂t` of prescribed motion), both taken as
+/// forward total derivatives ([`rate`](super::rate)) of the velocities with q̇ held. (For the
+/// translation, `∂T/∂q_i = m ċ · ∂ċ/∂q_i` equals the part `m ċ · d/dt(∂c/∂q_i)` of
+/// `d/dt(∂T/∂q̇_i)`, because `∂ċ/∂q_i = d/dt(∂c/∂q_i)`; what remains is `m c̈ · ∂c/∂q_i`. For the
+/// rotation, the same reduction with body axes gives Euler's `I Ω̇ + Ω × I Ω` projected on
+/// `W_i`.) A planar body has one Ω component and no gyroscopic term. Adds to `mass` and
+/// `forcing` (n × n and n).
+pub(crate) fn inertial(
+    a: &mut Arena,
+    q: &[SymbolId],
+    dq: &[(SymbolId, ExprId)],
+    time: Option<SymbolId>,
+    parts: &[Inertial],
+    mass: &mut ExprMatrix,
+    forcing: &mut [ExprId],
+) {
+    let n = q.len();
+    // The positions' rates: each coordinate moves with its velocity, time with rate 1. The
+    // accelerations' q̈-free parts: the same rates applied to the velocities, q̇ held.
+    let mut moving: Vec<(SymbolId, ExprId)> = q.iter().zip(dq).map(|(&s, &(_, v))| (s, v)).collect();
+    if let Some(t) = time {
+        moving.push((t, a.one()));
+    }
+    let mut rates = Rates::new(moving);
+    let mut mass_terms: Vec<Vec<Vec<ExprId>>> = vec![vec![Vec::new(); n]; n];
+    let mut force_terms: Vec<Vec<ExprId>> = vec![Vec::new(); n];
+    for part in parts {
+        // `columns[i]` = ∂x/∂q̇_i of the velocity (a vector), `load` = what each column is
+        // projected on in f, `weight` the matrix between two columns in M.
+        let (columns, load, weight): (Vec<Vec<ExprId>>, Vec<ExprId>, Weight) = match part {
+            Inertial::Translation { mass: m, at } => {
+                let columns: Vec<Vec<ExprId>> = q
+                    .iter()
+                    .map(|&s| at.iter().map(|&x| a.diff(x, s)).collect())
+                    .collect();
+                let velocity = rates.of_all(a, at);
+                let acceleration = rates.of_all(a, &velocity);
+                let load = acceleration.iter().map(|&x| a.mul2(*m, x)).collect();
+                (columns, load, Weight::Scalar(*m))
+            }
+            Inertial::Rotation { inertia, omega } => {
+                let columns: Vec<Vec<ExprId>> = dq
+                    .iter()
+                    .map(|&(v, _)| omega.iter().map(|&w| a.diff(w, v)).collect())
+                    .collect();
+                let alpha = rates.of_all(a, omega);
+                let load = if omega.len() == 1 {
+                    vec![a.mul2(inertia[0], alpha[0])]
+                } else {
+                    let turned = value::apply(a, inertia, &alpha);
+                    let momentum = value::apply(a, inertia, omega);
+                    let gyroscopic = value::cross(a, omega, &momentum);
+                    turned
+                        .iter()
+                        .zip(&gyroscopic)
+                        .map(|(&x, &y)| a.add2(x, y))
+                        .collect()
+                };
+                (columns, load, Weight::Matrix(inertia.clone()))
+            }
+        };
+        let zero = a.zero();
+        let present: Vec<bool> = columns
+            .iter()
+            .map(|c| c.iter().any(|&x| x != zero))
+            .collect();
+        for i in 0..n {
+            if !present[i] {
+                continue;
+            }
+            force_terms[i].push(value::inner(a, &columns[i], &load));
+            let weighted = match &weight {
+                Weight::Scalar(m) => columns[i].iter().map(|&x| a.mul2(*m, x)).collect(),
+                Weight::Matrix(inertia) => value::apply(a, inertia, &columns[i]),
+            };
+            for j in i..n {
+                if present[j] {
+                    mass_terms[i][j].push(value::inner(a, &weighted, &columns[j]));
+                }
+            }
+        }
+    }
+    for i in 0..n {
+        for j in i..n {
+            if mass_terms[i][j].is_empty() {
+                continue;
+            }
+            let mut all = vec![mass[i][j]];
+            all.append(&mut mass_terms[i][j]);
+            let m = a.add(&all);
+            mass[i][j] = m;
+            mass[j][i] = m;
+        }
+        if !force_terms[i].is_empty() {
+            let inertia_force = a.add(&force_terms[i]);
+            forcing[i] = a.sub(forcing[i], inertia_force);
+        }
+    }
+}
+
+/// How two velocity columns of one inertial part combine in M.
+enum Weight {
+    /// `m x·y`.
+    Scalar(ExprId),
+    /// `xᵀ I y`.
+    Matrix(Vec<ExprId>),
 }

@@ -24,6 +24,27 @@ pub(crate) struct Mass {
     pub at: Vec<ExprId>,
 }
 
+/// What one particle or body contributes to T, kept in its parts for the equations of motion
+/// in the structured form (see [`equations::inertial`](super::equations::inertial)).
+#[derive(Clone, Debug)]
+pub(crate) enum Inertial {
+    /// `½ m |ċ|²`: the mass m and the position c(q, t).
+    Translation {
+        /// m.
+        mass: ExprId,
+        /// c(q, t).
+        at: Vec<ExprId>,
+    },
+    /// `½ Ωᵀ I Ω`: I in body axes (row-major 3 × 3, or one entry for a planar body) and the
+    /// body-frame angular velocity Ω (three components, or θ̇ for a planar body).
+    Rotation {
+        /// I.
+        inertia: Vec<ExprId>,
+        /// Ω, linear in the velocities.
+        omega: Vec<ExprId>,
+    },
+}
+
 /// ½ m |ṗ|², the translational kinetic energy of a mass m at p.
 fn translational(m: &mut Mechanism, mass: ExprId, at: &[ExprId]) -> ExprId {
     let velocity: Vec<ExprId> = at
@@ -48,6 +69,10 @@ pub(crate) fn lower(m: &mut Mechanism, keys: &Keys) -> Vec<Mass> {
         };
         let t = translational(m, mass, &at);
         m.out.kinetic.push(t);
+        m.out.inertial.push(Inertial::Translation {
+            mass,
+            at: at.clone(),
+        });
         masses.push(Mass { mass, at });
     }
     for b in &keys.bodies {
@@ -72,12 +97,22 @@ pub(crate) fn lower(m: &mut Mechanism, keys: &Keys) -> Vec<Mass> {
             );
             continue;
         }
-        let Some(rotational) = rotational(m, &rotation, inertia, b.inertia) else {
+        let Some(rotational) = rotational(m, &rotation, inertia.clone(), b.inertia) else {
             continue;
         };
         let t = translational(m, mass, &at);
         m.out.kinetic.push(t);
         m.out.kinetic.push(rotational);
+        m.out.inertial.push(Inertial::Translation {
+            mass,
+            at: at.clone(),
+        });
+        if let Some(inertia) = inertia_matrix(m, &inertia) {
+            m.out.inertial.push(Inertial::Rotation {
+                inertia,
+                omega: rotation.omega.clone(),
+            });
+        }
         masses.push(Mass { mass, at });
     }
     masses
@@ -157,6 +192,24 @@ fn rotational(m: &mut Mechanism, r: &Rotation, inertia: Value, node: NodeId) -> 
         }
     };
     Some(energy)
+}
+
+/// The inertia of a body whose `rotational` energy was accepted, as a row-major matrix (one
+/// entry for a planar body; principal moments on the diagonal).
+fn inertia_matrix(m: &mut Mechanism, inertia: &Value) -> Option<Vec<ExprId>> {
+    match inertia {
+        Value::Scalar(i) => Some(vec![*i]),
+        Value::Vector(principal) if principal.len() == 3 => {
+            let zero = m.arena.zero();
+            let mut full = vec![zero; 9];
+            for (k, &i) in principal.iter().enumerate() {
+                full[k * 3 + k] = i;
+            }
+            Some(full)
+        }
+        Value::Matrix(full) => Some(full.clone()),
+        _ => None,
+    }
 }
 
 /// `gravity = g`: `V += −Σ m g·c` over `masses`.

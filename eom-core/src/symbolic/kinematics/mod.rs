@@ -12,8 +12,10 @@
 pub(crate) mod defines;
 pub(crate) mod elements;
 pub(crate) mod equations;
+pub(crate) mod horner;
 pub(crate) mod inertia;
 pub(crate) mod loads;
+pub(crate) mod rate;
 pub(crate) mod value;
 
 #[cfg(test)]
@@ -53,6 +55,9 @@ pub(crate) struct Contributions {
     pub dissipation: Vec<ExprId>,
     /// Terms of each Q_i, one list per coordinate.
     pub forces: Vec<Vec<ExprId>>,
+    /// The particles' and bodies' terms of T in their parts (masses, positions, inertias,
+    /// angular velocities), for the equations in the structured form.
+    pub inertial: Vec<inertia::Inertial>,
 }
 
 impl Contributions {

@@ -1,0 +1,105 @@
+//! A sum of products in a greedy multivariate Horner form: the factor shared by the most terms
+//! is taken out, `x a + x b + c → x (a + b) + c`, and the same is done inside and outside the
+//! parentheses, until no factor is shared. An integer power counts as its base repeated
+//! (`x² a + x b → x (x a + b)`).
+//!
+//! The expanded, trigonometrically simplified M(q) and f of a small mechanism are sums of many
+//! monomials in the sines and cosines of the angles; evaluated as they stand, each monomial
+//! costs its own products, while the nested form shares them. The value is the same
+//! expression; only the order of the operations (and so the rounding) differs, and taking a
+//! factor out of terms adds no cancellation.
+
+use crate::symbolic::sym::{Arena, ExprId, Node, Rational};
+use rustc_hash::FxHashMap;
+
+/// One term: its coefficient and its factors (integer powers as repeated bases).
+type Term = (Rational, Vec<ExprId>);
+
+/// `e` in the nested form (unchanged unless it is a sum of at least two products).
+pub(crate) fn nested(a: &mut Arena, e: ExprId) -> ExprId {
+    let Node::Add { constant, terms } = a.node(e).clone() else {
+        return e;
+    };
+    let mut split: Vec<Term> = Vec::with_capacity(terms.len());
+    for &(t, c) in terms.iter() {
+        let (k, factors) = factors_of(a, t);
+        // A coefficient that would overflow keeps the term whole.
+        split.push(match c.checked_mul(k) {
+            Some(ck) => (ck, factors),
+            None => (c, vec![t]),
+        });
+    }
+    let body = build(a, split);
+    let constant = a.number(constant);
+    a.add(&[constant, body])
+}
+
+/// The factors of `t` with its coefficient (integer powers ≥ 2 as repeated bases).
+fn factors_of(a: &Arena, t: ExprId) -> (Rational, Vec<ExprId>) {
+    let mut out = Vec::new();
+    let (coeff, factors): (Rational, Vec<ExprId>) = match a.node(t) {
+        Node::Mul { coeff, factors } => (*coeff, factors.to_vec()),
+        _ => (Rational::ONE, vec![t]),
+    };
+    for f in factors {
+        match a.node(f) {
+            Node::Pow(b, n) => match a.as_number(*n) {
+                Some(r) if r.is_integer() && (2..=8).contains(&r.numer()) => {
+                    out.extend(std::iter::repeat_n(*b, r.numer() as usize));
+                }
+                _ => out.push(f),
+            },
+            _ => out.push(f),
+        }
+    }
+    (coeff, out)
+}
+
+/// `Σ c_k Π f_k` of `terms`, nested.
+fn build(a: &mut Arena, terms: Vec<Term>) -> ExprId {
+    if terms.len() < 2 {
+        return plain(a, terms);
+    }
+    let mut count: FxHashMap<ExprId, usize> = FxHashMap::default();
+    for (_, factors) in &terms {
+        let mut seen: Vec<ExprId> = Vec::with_capacity(factors.len());
+        for &f in factors {
+            if !seen.contains(&f) {
+                seen.push(f);
+                *count.entry(f).or_insert(0) += 1;
+            }
+        }
+    }
+    // The most shared factor; on a tie the earliest made (deterministic).
+    let best = count
+        .iter()
+        .filter(|&(_, &k)| k >= 2)
+        .max_by_key(|&(&f, &k)| (k, std::cmp::Reverse(f)))
+        .map(|(&f, _)| f);
+    let Some(best) = best else {
+        return plain(a, terms);
+    };
+    let (mut with, without): (Vec<Term>, Vec<Term>) =
+        terms.into_iter().partition(|(_, fs)| fs.contains(&best));
+    for (_, fs) in &mut with {
+        if let Some(k) = fs.iter().position(|&f| f == best) {
+            fs.remove(k);
+        }
+    }
+    let inner = build(a, with);
+    let taken = a.mul2(best, inner);
+    let rest = build(a, without);
+    a.add2(taken, rest)
+}
+
+/// `Σ c_k Π f_k` as it stands.
+fn plain(a: &mut Arena, terms: Vec<Term>) -> ExprId {
+    let parts: Vec<ExprId> = terms
+        .into_iter()
+        .map(|(c, fs)| {
+            let p = a.mul(&fs);
+            a.scale(p, c)
+        })
+        .collect();
+    a.add(&parts)
+}
