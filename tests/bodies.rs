@@ -169,3 +169,55 @@ fn the_hanging_furuta_pendulum_has_the_hand_derived_matrices() {
     }
     assert!(k[(0, 0)].abs() < 1e-12 && (k[(1, 1)] - p.m * p.g * p.l).abs() < 1e-12);
 }
+
+model!(
+    SidewaysShakenPendulum,
+    SIDEWAYS_SHAKEN_PENDULUM,
+    [m, l, g, a, w],
+    coordinates(theta),
+    define(support = [a * (w * t).sin(), 0.0]),
+    particle(mass = m, at = support + rot(theta) * [0.0, -l]),
+    gravity = [0.0, -g],
+);
+
+model!(
+    VerticallyShakenPendulum,
+    VERTICALLY_SHAKEN_PENDULUM,
+    [m, l, g, a, w],
+    coordinates(theta),
+    define(support = [0.0, a * (w * t).cos()]),
+    particle(mass = m, at = support + rot(theta) * [0.0, -l]),
+    gravity = [0.0, -g],
+);
+
+/// Prescribed motion through the macro: a support shaken sideways leaves the linearized
+/// matrices free of t (M = m l², K = m g l, by hand) and linearizes; shaken vertically, K
+/// depends on t and the generated `linearize` returns the run-time error naming K[0][0] (not
+/// a compile error: the model's nonlinear functions are valid, and simulation needs them).
+/// The runtime text gives the same numbers and the same error.
+#[test]
+fn prescribed_motion_linearizes_when_the_matrices_are_free_of_time() {
+    let (m, l, g, a, w) = (0.5, 0.8, 9.81, 0.05, 7.0);
+    let names = ["m", "l", "g", "a", "w"];
+    let sideways = SidewaysShakenPendulum { m, l, g, a, w };
+    let linear = sideways.linearize().unwrap();
+    assert!((linear.mass()[(0, 0)] - m * l * l).abs() <= 1e-14 * m * l * l);
+    assert!((linear.stiffness()[(0, 0)] - m * g * l).abs() <= 1e-14 * m * g * l);
+    let runtime = RuntimeModel::new(SIDEWAYS_SHAKEN_PENDULUM, &names).unwrap();
+    let nonlinear = runtime.nonlinear(&[m, l, g, a, w]).unwrap();
+    for t in [0.0, 0.4, 1.3] {
+        assert_eq!(
+            sideways.accelerations(t, &[0.3], &[1.1], &[]).unwrap(),
+            nonlinear.accelerations(t, &[0.3], &[1.1], &[]).unwrap()
+        );
+    }
+    let vertical = VerticallyShakenPendulum { m, l, g, a, w };
+    let error = vertical.linearize().unwrap_err();
+    assert!(error.to_string().starts_with("K[0][0] depends on t: "), "{error}");
+    let runtime = RuntimeModel::new(VERTICALLY_SHAKEN_PENDULUM, &names).unwrap();
+    assert_eq!(
+        runtime.linearize(&[m, l, g, a, w]).unwrap_err().to_string(),
+        error.to_string()
+    );
+    assert!(vertical.accelerations(0.2, &[0.3], &[0.0], &[]).is_ok());
+}

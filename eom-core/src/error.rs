@@ -80,6 +80,15 @@ pub enum Error {
         /// What failed, as a sentence.
         message: String,
     },
+    /// `linearize` of a model with prescribed motion whose linearized matrices depend on time
+    /// `t` even after simplification (sin² + cos² = 1, angle sums): an asymmetric body
+    /// spinning, a support shaken through a stiffness. The nonlinear functions still work.
+    TimeDependentMatrix {
+        /// The first such entry, `"K[0][1]"` (matrix, row, column).
+        entry: String,
+        /// Its canonical text.
+        expression: String,
+    },
     /// An iterative method stopped before it converged.
     NoConvergence {
         /// Which method (`"symmetric eigensolver"`, `"Newton's method"`, …).
@@ -309,6 +318,10 @@ impl fmt::Display for Error {
                 "the declared equilibrium is not an equilibrium: the generalized force on `{coordinate}` is {residual:e} there (its terms are of size {scale:e})"
             ),
             Error::Derivation { message } => write!(f, "the derivation failed: {message}"),
+            Error::TimeDependentMatrix { entry, expression } => write!(
+                f,
+                "{entry} depends on t: {expression} (linearize needs matrices free of time `t`; the prescribed motion does not drop out of this model's linearized matrices, so it has no time-invariant linear model; its nonlinear equations still hold)"
+            ),
             Error::NoConvergence {
                 method,
                 iterations,

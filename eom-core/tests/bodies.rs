@@ -3,6 +3,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+use eom_core::Error;
 use eom_core::bridge::RuntimeModel;
 
 /// The seed's double pendulum as energies: a rod of mass m and length l2 hanging from a
@@ -182,17 +183,71 @@ fn type_errors_name_the_types_that_met() {
     }
 }
 
-/// Prescribed motion that leaves T depending on time (an asymmetric body spinning) is an
-/// error naming the energy, not a linear model taken silently at t = 0.
+/// Prescribed motion that leaves the linearized matrices depending on time (an asymmetric
+/// body spinning: M = ia cos²(spin t) + ib sin²(spin t)) makes `linearize` an error naming the
+/// entry, not a linear model taken silently at t = 0; the nonlinear equations still work.
 #[test]
-fn a_spinning_asymmetric_body_is_an_error_naming_the_kinetic_energy() {
+fn a_spinning_asymmetric_body_cannot_be_linearized_and_the_error_names_the_entry() {
     let text = "coordinates(a),
         body(mass = m, at = [0.0, 0.0, 0.0], rotation = rot_x(a) * rot_z(spin * t), inertia = [ia, ib, ic]),";
-    let error = RuntimeModel::new(text, &["m", "ia", "ib", "ic", "spin"])
-        .unwrap_err()
-        .to_string();
+    let model = RuntimeModel::new(text, &["m", "ia", "ib", "ic", "spin"]).unwrap();
+    let values = [1.0, 2.0, 3.0, 0.5, 4.0];
+    let error = model.linearize(&values).unwrap_err();
     assert!(
-        error.contains("the kinetic energy depends on time `t`"),
+        matches!(&error, Error::TimeDependentMatrix { entry, .. } if entry == "M[0][0]"),
+        "{error}"
+    );
+    assert!(error.to_string().starts_with("M[0][0] depends on t: "), "{error}");
+    // M(q, t) = ia cos²(spin t) + ib sin²(spin t) (Ω = (ȧ cos spin t, −ȧ sin spin t, spin)).
+    let nonlinear = model.nonlinear(&values).unwrap();
+    let (t, q, dq) = (0.3, [0.2], [0.7]);
+    let (c, s) = ((4.0f64 * t).cos(), (4.0f64 * t).sin());
+    let m = 2.0 * c * c + 3.0 * s * s;
+    // T = ½ M ȧ² + ½ ic spin², so d/dt(M ȧ) = 0 without forces: M ä = −Ṁ ȧ,
+    // Ṁ = 2 (ib − ia) spin c s.
+    let expected = -(2.0 * (3.0 - 2.0) * 4.0 * c * s) * dq[0] / m;
+    let got = nonlinear.accelerations(t, &q, &dq, &[]).unwrap()[0];
+    assert!((got - expected).abs() <= 1e-12 * expected.abs().max(1.0), "{got} vs {expected}");
+}
+
+/// A pendulum whose support is shaken sideways, x_s = A sin(w t): T depends on t, but the
+/// linearized matrices do not (M = m l², K = m g l), so it linearizes; the support's motion
+/// is an excitation of f, `f = −m g l sin θ + m l A w² sin(w t) cos θ`.
+#[test]
+fn a_pendulum_on_a_support_shaken_sideways_linearizes() {
+    let text = "coordinates(theta),
+        define(support = [a * (w * t).sin(), 0.0]),
+        particle(mass = m, at = support + rot(theta) * [0.0, -l]),
+        gravity = [0.0, -g],";
+    let model = RuntimeModel::new(text, &["m", "l", "g", "a", "w"]).unwrap();
+    let (m, l, g, a, w) = (0.5, 0.8, 9.81, 0.05, 7.0);
+    let values = [m, l, g, a, w];
+    let linear = model.linearize(&values).unwrap();
+    let close = |x: f64, y: f64| (x - y).abs() <= 1e-14 * y.abs();
+    assert!(close(linear.mass()[(0, 0)], m * l * l));
+    assert!(close(linear.stiffness()[(0, 0)], m * g * l));
+    assert_eq!(linear.damping()[(0, 0)], 0.0);
+    let nonlinear = model.nonlinear(&values).unwrap();
+    let (t, theta) = (0.4, 0.3f64);
+    let expected = (-m * g * l * theta.sin() + m * l * a * w * w * (w * t).sin() * theta.cos())
+        / (m * l * l);
+    let got = nonlinear.accelerations(t, &[theta], &[1.1], &[]).unwrap()[0];
+    assert!((got - expected).abs() <= 1e-12 * expected.abs(), "{got} vs {expected}");
+}
+
+/// Shaken vertically, y_s = A cos(w t), the same pendulum's stiffness is
+/// `m l (g − A w² cos(w t))` (the parametric excitation of Kapitza's pendulum): no
+/// time-invariant linear model, and the error names K[0][0].
+#[test]
+fn a_pendulum_on_a_support_shaken_vertically_names_the_time_dependent_stiffness() {
+    let text = "coordinates(theta),
+        define(support = [0.0, a * (w * t).cos()]),
+        particle(mass = m, at = support + rot(theta) * [0.0, -l]),
+        gravity = [0.0, -g],";
+    let model = RuntimeModel::new(text, &["m", "l", "g", "a", "w"]).unwrap();
+    let error = model.linearize(&[0.5, 0.8, 9.81, 0.05, 7.0]).unwrap_err();
+    assert!(
+        matches!(&error, Error::TimeDependentMatrix { entry, expression } if entry == "K[0][0]" && expression.contains('t')),
         "{error}"
     );
 }

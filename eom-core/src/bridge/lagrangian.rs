@@ -92,7 +92,8 @@ pub trait Lagrangian {
     /// # Errors
     /// A non-finite parameter; a declared equilibrium that is not one
     /// ([`Error::NotAnEquilibrium`], naming the coordinate and the residual); the errors of
-    /// [`Lagrangian::equilibrium`]; a mass matrix that is not positive definite there, or other
+    /// [`Lagrangian::equilibrium`]; linearized matrices that depend on time
+    /// ([`Error::TimeDependentMatrix`]); a mass matrix that is not positive definite there, or other
     /// matrices that fail [`LinearModelBuilder::build`](crate::numeric::LinearModelBuilder::build).
     ///
     /// ```
@@ -128,7 +129,8 @@ pub trait Lagrangian {
     /// ```
     fn linearize_at(&self, q: &[f64], u: &[f64]) -> Result<OperatingPoint, Error>;
 
-    /// The mass matrix `M(q) = ∂²T/∂q̇∂q̇` at a configuration.
+    /// The mass matrix `M(q) = ∂²T/∂q̇∂q̇` at a configuration (at t = 0 when prescribed
+    /// motion leaves M depending on time; [`Lagrangian::accelerations`] uses M at its t).
     ///
     /// # Errors
     /// Wrong size or non-finite values of `q` or the parameters (named).
@@ -212,7 +214,8 @@ pub trait Lagrangian {
         u: &[f64],
     ) -> Result<DVector<f64>, Error>;
 
-    /// The energy `T + V` at `(q, q̇)` with the inputs at zero.
+    /// The energy `T + V` at `(q, q̇)` with the inputs at zero (at t = 0 when prescribed motion
+    /// leaves T or V depending on time).
     ///
     /// # Errors
     /// Wrong sizes or non-finite values of `q`, `dq` or the parameters (named).

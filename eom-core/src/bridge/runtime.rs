@@ -108,7 +108,9 @@ impl RuntimeModel {
     /// A parameter vector of the wrong length or with a non-finite value (named); a model whose
     /// equilibrium is solved for at run time ([`Error::Derivation`]: linearize it with
     /// [`NonlinearRuntime::linearize_at`] at the equilibrium, or with the generated code); a
-    /// declared equilibrium that is not one ([`Error::NotAnEquilibrium`]); matrices that fail
+    /// declared equilibrium that is not one ([`Error::NotAnEquilibrium`]); linearized matrices
+    /// that depend on time ([`Error::TimeDependentMatrix`], prescribed motion that does not drop
+    /// out); matrices that fail
     /// [`LinearModelBuilder::build`](crate::numeric::LinearModelBuilder::build).
     ///
     /// ```
@@ -129,6 +131,12 @@ impl RuntimeModel {
                 message: "this model's equilibrium is solved for at run time; linearize it with the generated code".to_string(),
             });
         };
+        if let Some((entry, expression)) = &d.time_dependence {
+            return Err(Error::TimeDependentMatrix {
+                entry: entry.clone(),
+                expression: expression.clone(),
+            });
+        }
         self.check_parameter_values(parameters)?;
         let symbols = symbol_values(&variables(d), parameters, 0.0, &[], &[], &[]);
         let values = program.tape.eval_vec(&symbols);

@@ -85,6 +85,9 @@ pub struct Derivation {
     pub(crate) evaluated: Evaluated,
     /// Whether T, V, D or Q came (partly) from the mechanism's keys (bodies, gravity, …).
     pub(crate) mechanism: bool,
+    /// The first linearized matrix entry at q_e that depends on time even after simplification
+    /// (prescribed motion that does not drop out), and its text: `linearize` is then an error.
+    pub(crate) time_dependence: Option<(String, String)>,
 }
 
 /// What the tapes evaluate: M(q), f and the linearization at q_e as the derivation produced them
@@ -349,26 +352,16 @@ impl Derivation {
             t,
             &mut generalized_forces,
         );
-        // T and V of prescribed motion (a spin `Omega * t`) must be free of t once simplified:
-        // the energy and the linear model are functions of the state alone.
+        // T and V of prescribed motion (a spin `Omega * t`) simplified (sin² + cos² = 1, angle
+        // sums) when they contain t: most lose it. What keeps t (an asymmetric body spinning, a
+        // shaken support) is a model of its own; only `linearize` needs matrices free of t,
+        // and says which entry is not (see `Derivation::time_dependence`).
         let (kinetic, potential) = match kinematics::equations::free_of_time(
             &mut arena,
             [kinetic, potential],
             t,
         ) {
-            Ok([kinetic, potential]) => (kinetic, potential),
-            Err(which) => {
-                let (what, node) = if which == 0 {
-                    ("kinetic", keys.kinetic)
-                } else {
-                    ("potential", keys.potential)
-                };
-                errors.push(Diagnostic::new(
-                        node.map_or(Spot::Attribute, Spot::node),
-                        format!("the {what} energy depends on time `t` even after simplification (sin² + cos² = 1, angle sums): eom needs T and V free of t (prescribed motion that leaves them invariant, such as the spin of an axisymmetric body)"),
-                    ));
-                (kinetic, potential)
-            }
+            Ok([kinetic, potential]) | Err([kinetic, potential]) => (kinetic, potential),
         };
         let (equilibrium_given, equilibrium_guess) = {
             let mut read = |list: &[Assignment],
@@ -448,6 +441,7 @@ impl Derivation {
             linearized: None,
             evaluated: Evaluated::default(),
             mechanism: has_mechanism,
+            time_dependence: None,
         };
         d.p = d.parameters.iter().map(|p| d.arena.symbol(p)).collect();
         let has_inertia = Contributions::has_inertia(keys);
@@ -466,7 +460,9 @@ impl Derivation {
             return Err(vec![Diagnostic::new(spot, message)]);
         }
         if let Some(qe) = d.equilibrium.clone() {
-            d.linearized = Some(d.linearize_at_symbolic(&qe));
+            let linearized = d.linearize_at_symbolic(&qe);
+            d.time_dependence = d.time_dependent_entry(&linearized);
+            d.linearized = Some(linearized);
             d.evaluated.linearized = if structured {
                 // The structured route never expands: what is printed is what is evaluated.
                 d.linearized.clone()
@@ -726,10 +722,12 @@ impl Derivation {
         let r = self.u.len();
         let at = self.operating_point_with(qe, keep_inputs);
         let zero = self.arena.zero();
-        // Velocities and time to zero first: ∂f/∂q and ∂f/∂u at q̇ = 0 only need f there; the
-        // inputs too for ∂f/∂q when they are set to 0 anyway.
+        // Velocities to zero first: ∂f/∂q and ∂f/∂u at q̇ = 0 only need f there; the inputs too
+        // for ∂f/∂q when they are set to 0 anyway. Time stays until the matrices are built
+        // (prescribed motion may leave t in them, which `time_dependent_entry` reports); the
+        // residual is taken at t = 0.
         let mut rest = Substitution::default();
-        for &v in self.dq.iter().chain(std::iter::once(&self.t)) {
+        for &v in &self.dq {
             rest.insert(self.sym(v), zero);
         }
         if !keep_inputs {
@@ -738,8 +736,18 @@ impl Derivation {
             }
         }
         let mut at_rest_velocity = Substitution::default();
-        for &v in self.dq.iter().chain(std::iter::once(&self.t)) {
+        for &v in &self.dq {
             at_rest_velocity.insert(self.sym(v), zero);
+        }
+        let time_symbol = self.sym(self.t);
+        let keeps_time = self
+            .forcing
+            .iter()
+            .chain(self.mass_matrix.iter().flatten())
+            .any(|&e| self.arena.may_contain(e, time_symbol));
+        let mut at_time = at.clone();
+        if keeps_time {
+            at_time.remove(&time_symbol);
         }
         let qs: Vec<_> = self.q.iter().map(|&e| self.sym(e)).collect();
         let vs: Vec<_> = self.dq.iter().map(|&e| self.sym(e)).collect();
@@ -766,7 +774,7 @@ impl Derivation {
             }
         }
         // `substitute_all` returns one expression per input, so every index below is in range.
-        let jacobians = a.substitute_all(&derivatives, &at);
+        let jacobians = a.substitute_all(&derivatives, &at_time);
         let jq: ExprMatrix = (0..n)
             .map(|i| (0..n).map(|j| jacobians[i * row + 2 * j]).collect())
             .collect();
@@ -820,19 +828,61 @@ impl Derivation {
         let mut flat: Vec<ExprId> = mass_matrix.iter().flatten().copied().collect();
         flat.extend(&f_rest);
         let flat: Vec<ExprId> = a
-            .substitute_all(&flat, &at)
+            .substitute_all(&flat, &at_time)
             .into_iter()
             .map(|s| if expand { a.expand(s) } else { s })
             .collect();
         let (mass, residual) = flat.split_at(n * n);
         matrices[MatrixKind::Mass] = mass.chunks(n.max(1)).map(<[ExprId]>::to_vec).collect();
-        let residual = residual.to_vec();
+        // The residual at t = 0 (an excitation by prescribed motion is not part of the matrices).
+        let residual = a.substitute_all(residual, &at);
+        if keeps_time {
+            // Entries with t: simplified (printed) or, when they depend on t only in form,
+            // evaluated at t = 0 (evaluated); `time_dependent_entry` reports what keeps t.
+            let mut at_zero = Substitution::default();
+            at_zero.insert(time_symbol, zero);
+            for kind in MatrixKind::ALL {
+                for row in matrices[kind].iter_mut() {
+                    for e in row.iter_mut() {
+                        if !a.may_contain(*e, time_symbol) {
+                            continue;
+                        }
+                        *e = if expand {
+                            a.simplify_trig(&[*e])[0]
+                        } else {
+                            a.substitute(*e, &at_zero)
+                        };
+                    }
+                }
+            }
+        }
         let residual_scale = residual.iter().map(|&e| magnitude(a, e)).collect();
         LinearizedMatrices {
             matrices,
             residual,
             residual_scale,
         }
+    }
+
+    /// The first entry (in the order M, C, G, K, H, B, row by row) of `linearized` that
+    /// depends on time, as `("K[0][1]", its text)`: prescribed motion whose t does not drop out
+    /// of the linearized matrices (sin² + cos² = 1 and the angle sums applied) leaves no
+    /// time-invariant linear model.
+    fn time_dependent_entry(&self, linearized: &LinearizedMatrices) -> Option<(String, String)> {
+        let time = self.arena.as_symbol(self.t)?;
+        for kind in MatrixKind::ALL {
+            for (i, row) in linearized.matrices[kind].iter().enumerate() {
+                for (j, &e) in row.iter().enumerate() {
+                    if kinematics::contains_symbol(&self.arena, e, time) {
+                        return Some((
+                            format!("{}[{i}][{j}]", kind.symbol()),
+                            self.arena.to_text(e),
+                        ));
+                    }
+                }
+            }
+        }
+        None
     }
 
     /// Checks that the mass matrix `M = ∂²T/∂q̇∂q̇` is free of the velocities, as it is when T

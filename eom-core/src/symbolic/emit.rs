@@ -355,6 +355,16 @@ impl Emitter<'_> {
                 ::core::result::Result::Ok(__point.model)
             });
         };
+        if let Some((entry, expression)) = &self.d.time_dependence {
+            // Prescribed motion that stays in the matrices: the model still has its nonlinear
+            // functions, so this is the run-time error of `linearize`, not a compile error.
+            return Ok(quote! {
+                ::core::result::Result::Err(__eom::Error::TimeDependentMatrix {
+                    entry: ::std::string::String::from(#entry),
+                    expression: ::std::string::String::from(#expression),
+                })
+            });
+        }
         let read = self.read_inputs(PARAMETERS_ONLY);
         let (code, roots) = self.tape(&program.tape, "__t")?;
         let values = self.linear_values(program, &roots);

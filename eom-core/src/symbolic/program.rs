@@ -172,13 +172,21 @@ impl NonlinearProgram {
                 no_inputs.insert(s, zero);
             }
         }
+        // `mass_matrix_at(q)`, `energy(q, q̇)` and Jacobi's integral take no time: with
+        // prescribed motion that stays in M, T or V (an asymmetric body spinning), they are
+        // taken at t = 0, as the runtime evaluates them.
+        let mut at_start = no_inputs.clone();
+        if let Some(t) = d.arena.as_symbol(d.t) {
+            at_start.insert(t, zero);
+        }
+        let mass_at_start = d.arena.substitute_all(&upper, &at_start);
         let total = d.arena.add2(d.kinetic, d.potential);
-        let total = d.arena.substitute(total, &no_inputs);
+        let total = d.arena.substitute(total, &at_start);
         let jacobi = jacobi_integral(d);
-        let jacobi = d.arena.substitute(jacobi, &no_inputs);
+        let jacobi = d.arena.substitute(jacobi, &at_start);
         let op = d.linearize_at_operating_point();
         NonlinearProgram {
-            mass: Tape::new(&d.arena, &upper),
+            mass: Tape::new(&d.arena, &mass_at_start),
             forcing: Tape::new(&d.arena, &forcing),
             accelerations: Tape::new(&d.arena, &both),
             energy: Tape::new(&d.arena, &[total]),

@@ -88,29 +88,29 @@ pub(crate) fn prescribed_motion(
     }
 }
 
-/// `exprs` free of time: each one that contains t is expanded and simplified (sin² + cos² = 1,
-/// angle sums); the index of the first that still contains t is the error.
+/// `exprs` free of time where they can be: each one that contains t is expanded and simplified
+/// (sin² + cos² = 1, angle sums); `Err` (with every expression simplified) when one still
+/// contains t.
 pub(crate) fn free_of_time<const N: usize>(
     a: &mut Arena,
     exprs: [ExprId; N],
     t: ExprId,
-) -> Result<[ExprId; N], usize> {
+) -> Result<[ExprId; N], [ExprId; N]> {
     let Some(time) = a.as_symbol(t) else {
         return Ok(exprs);
     };
     let mut out = exprs;
-    for (k, e) in out.iter_mut().enumerate() {
+    let mut free = true;
+    for e in out.iter_mut() {
         if !super::contains_symbol(a, *e, time) {
             continue;
         }
         let expanded = a.expand(*e);
         let simplified = a.simplify_trig(&[expanded])[0];
-        if super::contains_symbol(a, simplified, time) {
-            return Err(k);
-        }
+        free &= !super::contains_symbol(a, simplified, time);
         *e = simplified;
     }
-    Ok(out)
+    if free { Ok(out) } else { Err(out) }
 }
 
 /// The particles' and bodies' part of `M(q)` and `f` in Kane's form, which is Lagrange's
