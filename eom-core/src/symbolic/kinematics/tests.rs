@@ -159,6 +159,71 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// The forward-mode rate (one pass over the graph) of a rotated point's component, and the
+    /// rate of that rate with q̇ held (the q̈-free acceleration), match central differences
+    /// along the trajectory q(τ) = q + v τ at time t + τ (second differences for the
+    /// acceleration: q̈ = 0 on that trajectory).
+    #[test]
+    fn forward_rates_match_finite_differences(sequence in factors(), (q, v, t) in state(), component in 0usize..3) {
+        let mut s = setup();
+        let r = rotation(&mut s, &sequence);
+        let one = s.arena.one();
+        let point = value::apply(&mut s.arena, &r.matrix, &[one, s.q[1], s.q[0]]);
+        let wave = s.arena.func(Func::Cos, s.t);
+        let e = s.arena.mul2(point[component], wave);
+        let mut moving: Vec<(SymbolId, ExprId)> = s.motion.coordinates.clone();
+        moving.extend(s.motion.time.map(|t| (t, one)));
+        let mut rates = super::rate::Rates::new(moving);
+        let de = rates.of(&mut s.arena, e);
+        let dde = rates.of(&mut s.arena, de);
+        let h = 1e-4;
+        let at = |tau: f64| -> f64 {
+            let qt: Vec<f64> = q.iter().zip(&v).map(|(x, y)| x + y * tau).collect();
+            eval(&s, &[e], &qt, &v, t + tau)[0]
+        };
+        let (plus, minus, here) = (at(h), at(-h), at(0.0));
+        let first = (plus - minus) / (2.0 * h);
+        let second = (plus - 2.0 * here + minus) / (h * h);
+        let exact = eval(&s, &[de, dde], &q, &v, t);
+        prop_assert!((exact[0] - first).abs() < 1e-6 * (1.0 + first.abs()), "{} vs {first}", exact[0]);
+        prop_assert!((exact[1] - second).abs() < 1e-4 * (1.0 + second.abs()), "{} vs {second}", exact[1]);
+    }
+
+    /// The nested (Horner) form of an expanded trigonometric polynomial has the same value.
+    #[test]
+    fn the_nested_form_has_the_same_value(sequence in factors(), (q, v, t) in state()) {
+        let mut s = setup();
+        let r = rotation(&mut s, &sequence);
+        let sum = s.arena.add(&r.matrix);
+        let square = s.arena.powi(sum, 2);
+        let expanded = s.arena.expand(square);
+        let nested = super::horner::nested(&mut s.arena, expanded);
+        let values = eval(&s, &[expanded, nested], &q, &v, t);
+        prop_assert!((values[0] - values[1]).abs() < 1e-12 * (1.0 + values[0].abs()), "{values:?}");
+    }
+}
+
+/// The nested form takes the most shared factor out first: `x y + x z + w → x (y + z) + w`,
+/// `x² y + x z → x (x y + z)`.
+#[test]
+fn the_nested_form_takes_shared_factors_out() {
+    let mut a = Arena::new();
+    let (x, y, z, w) = (a.symbol("x"), a.symbol("y"), a.symbol("z"), a.symbol("w"));
+    let xy = a.mul2(x, y);
+    let xz = a.mul2(x, z);
+    let e = a.add(&[xy, xz, w]);
+    let nested = super::horner::nested(&mut a, e);
+    assert_eq!(a.to_text(nested), "w + x*(y + z)");
+    let x2 = a.powi(x, 2);
+    let x2y = a.mul2(x2, y);
+    let e = a.add2(x2y, xz);
+    let nested = super::horner::nested(&mut a, e);
+    assert_eq!(a.to_text(nested), "x*(x*y + z)");
+}
+
 /// Planar rotations compose by adding angles: `rot(a) * rot(b)` is `rot(a + b)`.
 #[test]
 fn planar_rotations_add_their_angles() {

@@ -224,3 +224,18 @@ fn an_overflowing_fraction_is_an_overflow_not_a_division_by_zero() {
         Some("division by zero in a number")
     );
 }
+
+/// Products sharing a pair of factors compute it once: `x y z` and `x y w` cost three
+/// multiplications (`p = x y`, `p z`, `p w`), not four; the values are unchanged.
+#[test]
+fn a_pair_of_factors_shared_by_two_products_is_computed_once() {
+    let mut a = Arena::new();
+    let (x, y, z, w) = (a.symbol("x"), a.symbol("y"), a.symbol("z"), a.symbol("w"));
+    let xyz = a.mul(&[x, y, z]);
+    let xyw = a.mul(&[x, y, w]);
+    let tape = Tape::new(&a, &[xyz, xyw]);
+    assert_eq!(tape.arithmetic_operations(), 3);
+    assert_eq!(tape.eval_vec(&[2.0, 3.0, 5.0, 7.0]), [30.0, 42.0]);
+    // Alone, a product is not regrouped.
+    assert_eq!(Tape::new(&a, &[xyz]).arithmetic_operations(), 2);
+}
