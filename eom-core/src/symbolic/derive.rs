@@ -601,6 +601,12 @@ impl Derivation {
     /// `M(q)` and `f` of a mechanism kept in its structure, printed and evaluated.
     fn derive_structured(&mut self, parts: &Structured) {
         let (mass, forcing) = self.structured_equations(parts);
+        // Every sum nested (its most shared factors taken out): fewer operations to emit.
+        let mass: ExprMatrix = mass
+            .iter()
+            .map(|row| kinematics::horner::nested_all(&mut self.arena, row))
+            .collect();
+        let forcing = kinematics::horner::nested_all(&mut self.arena, &forcing);
         // Kept in its structure, never expanded: the printed and the evaluated forms are one.
         self.evaluated.mass_matrix = mass.clone();
         self.evaluated.forcing = forcing.clone();
@@ -651,10 +657,15 @@ impl Derivation {
             .map(|row| nested(&mut self.arena, row))
             .collect();
         let printed_forcing = nested(&mut self.arena, &self.forcing.clone());
+        let mass_nested: ExprMatrix = mass
+            .iter()
+            .map(|row| kinematics::horner::nested_all(&mut self.arena, row))
+            .collect();
         let candidates = [
             self.evaluated.mass_matrix.clone(),
             mass,
             printed_mass,
+            mass_nested,
         ];
         if let Some(best) = candidates
             .into_iter()
@@ -662,7 +673,8 @@ impl Derivation {
         {
             self.evaluated.mass_matrix = best;
         }
-        let candidates = [self.evaluated.forcing.clone(), forcing, printed_forcing];
+        let forcing_nested = kinematics::horner::nested_all(&mut self.arena, &forcing);
+        let candidates = [self.evaluated.forcing.clone(), forcing, printed_forcing, forcing_nested];
         if let Some(best) = candidates
             .into_iter()
             .min_by_key(|f| cost(&self.arena, f))

@@ -103,3 +103,47 @@ fn plain(a: &mut Arena, terms: Vec<Term>) -> ExprId {
         .collect();
     a.add(&parts)
 }
+
+/// Every sum reachable from `roots` in the nested form (children first, each node once).
+pub(crate) fn nested_all(a: &mut Arena, roots: &[ExprId]) -> Vec<ExprId> {
+    let mut memo: FxHashMap<ExprId, ExprId> = FxHashMap::default();
+    roots.iter().map(|&e| nested_deep(a, e, &mut memo)).collect()
+}
+
+fn nested_deep(a: &mut Arena, e: ExprId, memo: &mut FxHashMap<ExprId, ExprId>) -> ExprId {
+    if let Some(&d) = memo.get(&e) {
+        return d;
+    }
+    let rebuilt = match a.node(e).clone() {
+        Node::Add { constant, terms } => {
+            let mut parts = Vec::with_capacity(terms.len() + 1);
+            parts.push(a.number(constant));
+            for &(t, c) in terms.iter() {
+                let t = nested_deep(a, t, memo);
+                parts.push(a.scale(t, c));
+            }
+            let sum = a.add(&parts);
+            nested(a, sum)
+        }
+        Node::Mul { coeff, factors } => {
+            let mut parts = Vec::with_capacity(factors.len() + 1);
+            parts.push(a.number(coeff));
+            for &f in factors.iter() {
+                parts.push(nested_deep(a, f, memo));
+            }
+            a.mul(&parts)
+        }
+        Node::Pow(b, x) => {
+            let b = nested_deep(a, b, memo);
+            let x = nested_deep(a, x, memo);
+            a.pow(b, x)
+        }
+        Node::Func(f, x) => {
+            let x = nested_deep(a, x, memo);
+            a.func(f, x)
+        }
+        _ => e,
+    };
+    memo.insert(e, rebuilt);
+    rebuilt
+}
