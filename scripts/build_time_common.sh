@@ -1,10 +1,10 @@
-# Shared by scripts/macro_build_time.sh and scripts/macro_build_time_pendulum.sh (sourced, not
+# Shared by scripts/macro_build_time*.sh (sourced, not
 # run): given $WORK/macro and $WORK/hand (two crates printing the same line), $WORK and $RUNS,
 #   compare_builds LABEL LIMIT
 # warms both crates' dependencies (dev and release), checks that both print the same, then
 # times `cargo build` (dev, then --release) after `touch src/main.rs`, median of RUNS (hyperfine
 # if installed, else `date +%s.%N`), and prints a Markdown table of what the macro adds against
-# LIMIT seconds.
+# LIMIT seconds. PROFILES="release" (default "dev release") times one profile only.
 
 median_of() { sort -g | awk '{a[NR] = $1} END {if (NR % 2) print a[(NR + 1) / 2]; else print (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
 
@@ -34,7 +34,7 @@ time_build() { # crate flag -> median seconds
 compare_builds() { # label limit-seconds
     local label="$1" limit="$2"
     # Warm builds of the dependencies, and a check that both print the same.
-    for profile in dev release; do
+    for profile in ${PROFILES:-dev release}; do
         local flag
         flag=$([[ $profile == release ]] && echo "--release" || true)
         for crate in macro hand; do
@@ -52,7 +52,7 @@ compare_builds() { # label limit-seconds
     fi
     echo "timer: $(command -v hyperfine >/dev/null && hyperfine --version || echo 'date +%s.%N')" >&2
     printf '| profile | with #[lagrangian] (%s) | by hand | macro adds |\n|---|---|---|---|\n' "$label"
-    for profile in dev release; do
+    for profile in ${PROFILES:-dev release}; do
         local flag tm th
         flag=$([[ $profile == release ]] && echo "--release" || true)
         tm=$(time_build macro "$flag")

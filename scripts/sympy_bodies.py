@@ -583,6 +583,9 @@ def main():
     ap.add_argument("--skip-oracle", action="store_true")
     ap.add_argument("--no-derive-only", action="store_true",
                     help="after a cut linearization, do not derive alone for M(q), f and op counts")
+    ap.add_argument("--derive-only-skipped", action="store_true",
+                    help="for the cases skipped after a smaller one was cut, derive alone (M(q), f "
+                         "at the states and the op counts of cse) instead of nothing")
     ap.add_argument("--eom-json", help="compare with eom's JSON of the same cases")
     args = ap.parse_args()
     only = [s for s in args.only.split(",") if s]
@@ -605,6 +608,16 @@ def main():
             print(f"{name:22} SymPy skipped (a smaller case exceeded {args.max_seconds:g} s)",
                   file=sys.stderr)
             res = dict(status="skipped", runs=[], results={}, errors=[], cut=None)
+            if args.derive_only_skipped:
+                d = ref.run_case(derive_only_work, (case, args.max_seconds, args.post_max_seconds),
+                                 args.post_max_seconds)
+                for e in d["errors"]:
+                    print(f"{name} (derive only): {e}", file=sys.stderr)
+                entry["derive_only"] = dict(cut=d["cut"], **{k: d["results"][k] for k in
+                                                            ("derive_only_s",) if k in d["results"]})
+                for k in ("states", "equilibrium_residual", "ops"):
+                    if k in d["results"]:
+                        entry[k] = d["results"][k]
         else:
             res = ref.run_case(sympy_work, (case, args.repeats, args.max_seconds,
                                             args.post_max_seconds), args.max_seconds)
