@@ -213,7 +213,10 @@ fn prescribed_motion_linearizes_when_the_matrices_are_free_of_time() {
     }
     let vertical = VerticallyShakenPendulum { m, l, g, a, w };
     let error = vertical.linearize().unwrap_err();
-    assert!(error.to_string().starts_with("K[0][0] depends on t: "), "{error}");
+    assert!(
+        error.to_string().starts_with("K[0][0] depends on t: "),
+        "{error}"
+    );
     let runtime = RuntimeModel::new(VERTICALLY_SHAKEN_PENDULUM, &names).unwrap();
     assert_eq!(
         runtime.linearize(&[m, l, g, a, w]).unwrap_err().to_string(),

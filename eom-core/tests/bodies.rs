@@ -197,7 +197,10 @@ fn a_spinning_asymmetric_body_cannot_be_linearized_and_the_error_names_the_entry
         matches!(&error, Error::TimeDependentMatrix { entry, .. } if entry == "M[0][0]"),
         "{error}"
     );
-    assert!(error.to_string().starts_with("M[0][0] depends on t: "), "{error}");
+    assert!(
+        error.to_string().starts_with("M[0][0] depends on t: "),
+        "{error}"
+    );
     // M(q, t) = ia cos²(spin t) + ib sin²(spin t) (Ω = (ȧ cos spin t, −ȧ sin spin t, spin)).
     let nonlinear = model.nonlinear(&values).unwrap();
     let (t, q, dq) = (0.3, [0.2], [0.7]);
@@ -207,7 +210,10 @@ fn a_spinning_asymmetric_body_cannot_be_linearized_and_the_error_names_the_entry
     // Ṁ = 2 (ib − ia) spin c s.
     let expected = -(2.0 * (3.0 - 2.0) * 4.0 * c * s) * dq[0] / m;
     let got = nonlinear.accelerations(t, &q, &dq, &[]).unwrap()[0];
-    assert!((got - expected).abs() <= 1e-12 * expected.abs().max(1.0), "{got} vs {expected}");
+    assert!(
+        (got - expected).abs() <= 1e-12 * expected.abs().max(1.0),
+        "{got} vs {expected}"
+    );
 }
 
 /// A pendulum whose support is shaken sideways, x_s = A sin(w t): T depends on t, but the
@@ -229,10 +235,13 @@ fn a_pendulum_on_a_support_shaken_sideways_linearizes() {
     assert_eq!(linear.damping()[(0, 0)], 0.0);
     let nonlinear = model.nonlinear(&values).unwrap();
     let (t, theta) = (0.4, 0.3f64);
-    let expected = (-m * g * l * theta.sin() + m * l * a * w * w * (w * t).sin() * theta.cos())
-        / (m * l * l);
+    let expected =
+        (-m * g * l * theta.sin() + m * l * a * w * w * (w * t).sin() * theta.cos()) / (m * l * l);
     let got = nonlinear.accelerations(t, &[theta], &[1.1], &[]).unwrap()[0];
-    assert!((got - expected).abs() <= 1e-12 * expected.abs(), "{got} vs {expected}");
+    assert!(
+        (got - expected).abs() <= 1e-12 * expected.abs(),
+        "{got} vs {expected}"
+    );
 }
 
 /// Shaken vertically, y_s = A cos(w t), the same pendulum's stiffness is

@@ -356,13 +356,10 @@ impl Derivation {
         // sums) when they contain t: most lose it. What keeps t (an asymmetric body spinning, a
         // shaken support) is a model of its own; only `linearize` needs matrices free of t,
         // and says which entry is not (see `Derivation::time_dependence`).
-        let (kinetic, potential) = match kinematics::equations::free_of_time(
-            &mut arena,
-            [kinetic, potential],
-            t,
-        ) {
-            Ok([kinetic, potential]) | Err([kinetic, potential]) => (kinetic, potential),
-        };
+        let (kinetic, potential) =
+            match kinematics::equations::free_of_time(&mut arena, [kinetic, potential], t) {
+                Ok([kinetic, potential]) | Err([kinetic, potential]) => (kinetic, potential),
+            };
         let (equilibrium_given, equilibrium_guess) = {
             let mut read = |list: &[Assignment],
                             what: &'static str,
@@ -674,11 +671,13 @@ impl Derivation {
             self.evaluated.mass_matrix = best;
         }
         let forcing_nested = kinematics::horner::nested_all(&mut self.arena, &forcing);
-        let candidates = [self.evaluated.forcing.clone(), forcing, printed_forcing, forcing_nested];
-        if let Some(best) = candidates
-            .into_iter()
-            .min_by_key(|f| cost(&self.arena, f))
-        {
+        let candidates = [
+            self.evaluated.forcing.clone(),
+            forcing,
+            printed_forcing,
+            forcing_nested,
+        ];
+        if let Some(best) = candidates.into_iter().min_by_key(|f| cost(&self.arena, f)) {
             self.evaluated.forcing = best;
         }
     }

@@ -141,7 +141,8 @@ pub(crate) fn inertial(
     let n = q.len();
     // The positions' rates: each coordinate moves with its velocity, time with rate 1. The
     // accelerations' q̈-free parts: the same rates applied to the velocities, q̇ held.
-    let mut moving: Vec<(SymbolId, ExprId)> = q.iter().zip(dq).map(|(&s, &(_, v))| (s, v)).collect();
+    let mut moving: Vec<(SymbolId, ExprId)> =
+        q.iter().zip(dq).map(|(&s, &(_, v))| (s, v)).collect();
     if let Some(t) = time {
         moving.push((t, a.one()));
     }

@@ -107,7 +107,10 @@ fn plain(a: &mut Arena, terms: Vec<Term>) -> ExprId {
 /// Every sum reachable from `roots` in the nested form (children first, each node once).
 pub(crate) fn nested_all(a: &mut Arena, roots: &[ExprId]) -> Vec<ExprId> {
     let mut memo: FxHashMap<ExprId, ExprId> = FxHashMap::default();
-    roots.iter().map(|&e| nested_deep(a, e, &mut memo)).collect()
+    roots
+        .iter()
+        .map(|&e| nested_deep(a, e, &mut memo))
+        .collect()
 }
 
 fn nested_deep(a: &mut Arena, e: ExprId, memo: &mut FxHashMap<ExprId, ExprId>) -> ExprId {
