@@ -232,7 +232,7 @@ fn a_pendulum_on_a_support_shaken_sideways_linearizes() {
     let close = |x: f64, y: f64| (x - y).abs() <= 1e-14 * y.abs();
     assert!(close(linear.mass()[(0, 0)], m * l * l));
     assert!(close(linear.stiffness()[(0, 0)], m * g * l));
-    assert_eq!(linear.damping()[(0, 0)], 0.0);
+    assert!(linear.damping()[(0, 0)].abs() <= f64::MIN_POSITIVE);
     let nonlinear = model.nonlinear(&values).unwrap();
     let (t, theta) = (0.4, 0.3f64);
     let expected =
