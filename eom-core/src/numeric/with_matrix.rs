@@ -39,11 +39,10 @@ impl LinearModel {
         }
         // Only the matrices kept are copied.
         Ok(LinearModel {
-            matrices: replaced
-                .map(|kind, matrix| match matrix {
-                    Some(m) => StoredMatrix::dense(m),
-                    None => self.matrices[kind].clone(),
-                }),
+            matrices: replaced.map(|kind, matrix| match matrix {
+                Some(m) => StoredMatrix::dense(m),
+                None => self.matrices[kind].clone(),
+            }),
             coordinates: self.coordinates.clone(),
             inputs: self.inputs.clone(),
         })

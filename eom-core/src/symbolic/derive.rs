@@ -88,6 +88,9 @@ pub struct Derivation {
     pub(crate) mechanism: bool,
     /// The holonomic constraints `φ(q) = 0` of `constraints(...)` (empty without).
     pub(crate) constraints: Constraints,
+    /// The first linearized matrix entry at q_e that depends on time even after simplification
+    /// (prescribed motion that does not drop out), and its text: `linearize` is then an error.
+    pub(crate) time_dependence: Option<(String, String)>,
 }
 
 /// What the tapes evaluate: M(q), f and the linearization at q_e as the derivation produced them
@@ -330,6 +333,7 @@ impl Derivation {
             }
         }
         let has_mechanism = mechanism.is_some(keys);
+        let user_kinetic = kinetic;
         let (kinetic, potential, dissipation) = mechanism.add_to(
             &mut arena,
             kinetic,
@@ -337,6 +341,13 @@ impl Derivation {
             dissipation,
             &mut generalized_forces,
         );
+        // The structured route's inputs: the hand-written T, the loads' Q (prescribed motion
+        // enters it through the bodies' accelerations) and the particles and bodies.
+        let structured_parts = Structured {
+            kinetic: user_kinetic,
+            forces: generalized_forces.clone(),
+            inertial: mechanism.inertial.clone(),
+        };
         kinematics::equations::prescribed_motion(
             &mut arena,
             kinetic,
@@ -344,27 +355,14 @@ impl Derivation {
             t,
             &mut generalized_forces,
         );
-        // T and V of prescribed motion (a spin `Omega * t`) must be free of t once simplified:
-        // the energy and the linear model are functions of the state alone.
-        let (kinetic, potential) = match kinematics::equations::free_of_time(
-            &mut arena,
-            [kinetic, potential],
-            t,
-        ) {
-            Ok([kinetic, potential]) => (kinetic, potential),
-            Err(which) => {
-                let (what, node) = if which == 0 {
-                    ("kinetic", keys.kinetic)
-                } else {
-                    ("potential", keys.potential)
-                };
-                errors.push(Diagnostic::new(
-                        node.map_or(Spot::Attribute, Spot::node),
-                        format!("the {what} energy depends on time `t` even after simplification (sin² + cos² = 1, angle sums): eom needs T and V free of t (prescribed motion that leaves them invariant, such as the spin of an axisymmetric body)"),
-                    ));
-                (kinetic, potential)
-            }
-        };
+        // T and V of prescribed motion (a spin `Omega * t`) simplified (sin² + cos² = 1, angle
+        // sums) when they contain t: most lose it. What keeps t (an asymmetric body spinning, a
+        // shaken support) is a model of its own; only `linearize` needs matrices free of t,
+        // and says which entry is not (see `Derivation::time_dependence`).
+        let (kinetic, potential) =
+            match kinematics::equations::free_of_time(&mut arena, [kinetic, potential], t) {
+                Ok([kinetic, potential]) | Err([kinetic, potential]) => (kinetic, potential),
+            };
         let (equilibrium_given, equilibrium_guess) = {
             let mut read = |list: &[Assignment],
                             what: &'static str,
@@ -453,14 +451,18 @@ impl Derivation {
             evaluated: Evaluated::default(),
             mechanism: has_mechanism,
             constraints,
+            time_dependence: None,
         };
         d.p = d.parameters.iter().map(|p| d.arena.symbol(p)).collect();
-        let structured =
-            Contributions::has_inertia(keys) && d.q.len() > kinematics::equations::EXPANDED_UP_TO;
+        let has_inertia = Contributions::has_inertia(keys);
+        let structured = has_inertia && d.q.len() > kinematics::equations::EXPANDED_UP_TO;
         if structured {
-            d.derive_structured();
+            d.derive_structured(&structured_parts);
         } else {
             d.derive_equations();
+            if has_inertia {
+                d.evaluate_the_smaller(&structured_parts);
+            }
         }
         // M = ∂²T/∂q̇∂q̇ must not depend on the velocities; the error points at the term of the
         // kinetic energy that makes it so.
@@ -483,16 +485,31 @@ impl Derivation {
             return Err(vec![Diagnostic::new(spot, message)]);
         }
         if let Some(qe) = d.equilibrium.clone() {
+            let time_symbol = d.sym(d.t);
+            let keeps_time = d
+                .forcing
+                .iter()
+                .chain(d.mass_matrix.iter().flatten())
+                .any(|&e| d.arena.may_contain(e, time_symbol));
             if structured {
                 // The structured route never expands: what is printed is what is evaluated.
                 d.linearized = Some(d.linearize_at_symbolic(&qe));
                 d.evaluated.linearized = d.linearized.clone();
+            } else if keeps_time {
+                // Prescribed motion: the printed matrices simplify the entries with t (which
+                // `time_dependent_entry` reads), the evaluated ones take them at t = 0.
+                d.linearized = Some(d.linearize_at_symbolic(&qe));
+                d.evaluated.linearized = Some(d.linearize_with(&qe, false, Form::Evaluated));
             } else {
                 // One linearization: the printed matrices are the evaluated ones expanded.
                 let evaluated = d.linearize_with(&qe, false, Form::Evaluated);
                 d.linearized = Some(d.printed_form(&evaluated));
                 d.evaluated.linearized = Some(evaluated);
             }
+            d.time_dependence = d
+                .linearized
+                .as_ref()
+                .and_then(|l| d.time_dependent_entry(l));
         }
         if let Some(problem) = d.arena.problems().first().cloned() {
             // At the term whose derivatives (or their values at the equilibrium) are undefined.
@@ -650,25 +667,119 @@ impl Derivation {
         self.evaluated.forcing = f.to_vec();
     }
 
-    /// `M(q)` and `f` of a mechanism kept in its structure (see
+    /// `M(q)` and `f` of a mechanism kept in its structure: Lagrange's equations of the
+    /// hand-written T, V, D and Q, and Kane's form of the particles and bodies (see
     /// [`kinematics::equations`](crate::symbolic::kinematics::equations)).
-    fn derive_structured(&mut self) {
+    fn structured_equations(&mut self, parts: &Structured) -> (ExprMatrix, Vec<ExprId>) {
         let qs: Vec<_> = self.q.iter().map(|&e| self.sym(e)).collect();
         let vs: Vec<_> = self.dq.iter().map(|&e| (self.sym(e), e)).collect();
-        let (mass, forcing) = kinematics::equations::structured(
+        let (mut mass, mut forcing) = kinematics::equations::structured(
             &mut self.arena,
             &qs,
             &vs,
-            self.kinetic,
+            parts.kinetic,
             self.potential,
             self.dissipation,
-            &self.generalized_forces,
+            &parts.forces,
         );
+        let time = self.arena.as_symbol(self.t);
+        kinematics::equations::inertial(
+            &mut self.arena,
+            &qs,
+            &vs,
+            time,
+            &parts.inertial,
+            &mut mass,
+            &mut forcing,
+        );
+        (mass, forcing)
+    }
+
+    /// `M(q)` and `f` of a mechanism kept in its structure, printed and evaluated.
+    fn derive_structured(&mut self, parts: &Structured) {
+        let (mass, forcing) = self.structured_equations(parts);
+        // Every sum nested (its most shared factors taken out): fewer operations to emit.
+        let mass: ExprMatrix = mass
+            .iter()
+            .map(|row| kinematics::horner::nested_all(&mut self.arena, row))
+            .collect();
+        let forcing = kinematics::horner::nested_all(&mut self.arena, &forcing);
         // Kept in its structure, never expanded: the printed and the evaluated forms are one.
         self.evaluated.mass_matrix = mass.clone();
         self.evaluated.forcing = forcing.clone();
         self.mass_matrix = mass;
         self.forcing = forcing;
+    }
+
+    /// A mechanism small enough to be printed expanded: each of M(q) and f is evaluated in
+    /// the form whose compiled code has the fewest arithmetic operations — as differentiated
+    /// from the expanded T (the default), in the structured form (Kane's, for nested
+    /// rotations), or as printed (expanded, sin² + cos² = 1 applied) and nested
+    /// ([`horner`](kinematics::horner): the monomials' shared factors taken out). On a tie the
+    /// earlier. Entries the printed form shows to be zero stay zero.
+    fn evaluate_the_smaller(&mut self, parts: &Structured) {
+        let (mass, forcing) = self.structured_equations(parts);
+        let zero = self.arena.zero();
+        let keep_zeros = |printed: &[ExprId], candidate: &[ExprId]| -> Vec<ExprId> {
+            printed
+                .iter()
+                .zip(candidate)
+                .map(|(&p, &c)| if p == zero { zero } else { c })
+                .collect()
+        };
+        let mass: ExprMatrix = self
+            .mass_matrix
+            .iter()
+            .zip(&mass)
+            .map(|(p, c)| keep_zeros(p, c))
+            .collect();
+        let forcing = keep_zeros(&self.forcing, &forcing);
+        let cost = |a: &Arena, roots: &[ExprId]| {
+            crate::symbolic::sym::Tape::new(a, roots).arithmetic_operations()
+        };
+        let upper = |m: &ExprMatrix| -> Vec<ExprId> {
+            (0..m.len())
+                .flat_map(|i| m[i][i..].iter().copied())
+                .collect()
+        };
+        let nested = |a: &mut Arena, m: &[ExprId]| -> Vec<ExprId> {
+            m.iter()
+                .map(|&e| kinematics::horner::nested(a, e))
+                .collect()
+        };
+        let printed_mass: ExprMatrix = self
+            .mass_matrix
+            .clone()
+            .iter()
+            .map(|row| nested(&mut self.arena, row))
+            .collect();
+        let printed_forcing = nested(&mut self.arena, &self.forcing.clone());
+        let mass_nested: ExprMatrix = mass
+            .iter()
+            .map(|row| kinematics::horner::nested_all(&mut self.arena, row))
+            .collect();
+        let candidates = [
+            self.evaluated.mass_matrix.clone(),
+            mass,
+            printed_mass,
+            mass_nested,
+        ];
+        if let Some(best) = candidates
+            .into_iter()
+            .min_by_key(|m| cost(&self.arena, &upper(m)))
+        {
+            self.evaluated.mass_matrix = best;
+        }
+        let forcing_nested = kinematics::horner::nested_all(&mut self.arena, &forcing);
+        let candidates = [
+            self.evaluated.forcing.clone(),
+            forcing,
+            printed_forcing,
+            forcing_nested,
+        ];
+        if let Some(best) = candidates.into_iter().min_by_key(|f| cost(&self.arena, f)) {
+            self.evaluated.forcing = best;
+        }
     }
 
     /// The substitution `q → q_e, q̇ → 0, t → 0`, and `u → 0` unless `keep_inputs`.
@@ -722,10 +833,12 @@ impl Derivation {
         let r = self.u.len();
         let at = self.operating_point_with(qe, keep_inputs);
         let zero = self.arena.zero();
-        // Velocities and time to zero first: ∂f/∂q and ∂f/∂u at q̇ = 0 only need f there; the
-        // inputs too for ∂f/∂q when they are set to 0 anyway.
+        // Velocities to zero first: ∂f/∂q and ∂f/∂u at q̇ = 0 only need f there; the inputs too
+        // for ∂f/∂q when they are set to 0 anyway. Time stays until the matrices are built
+        // (prescribed motion may leave t in them, which `time_dependent_entry` reports); the
+        // residual is taken at t = 0.
         let mut rest = Substitution::default();
-        for &v in self.dq.iter().chain(std::iter::once(&self.t)) {
+        for &v in &self.dq {
             rest.insert(self.sym(v), zero);
         }
         if !keep_inputs {
@@ -734,8 +847,18 @@ impl Derivation {
             }
         }
         let mut at_rest_velocity = Substitution::default();
-        for &v in self.dq.iter().chain(std::iter::once(&self.t)) {
+        for &v in &self.dq {
             at_rest_velocity.insert(self.sym(v), zero);
+        }
+        let time_symbol = self.sym(self.t);
+        let keeps_time = self
+            .forcing
+            .iter()
+            .chain(self.mass_matrix.iter().flatten())
+            .any(|&e| self.arena.may_contain(e, time_symbol));
+        let mut at_time = at.clone();
+        if keeps_time {
+            at_time.remove(&time_symbol);
         }
         let qs: Vec<_> = self.q.iter().map(|&e| self.sym(e)).collect();
         let vs: Vec<_> = self.dq.iter().map(|&e| self.sym(e)).collect();
@@ -785,7 +908,7 @@ impl Derivation {
         }
         // `substitute_all` returns one expression per input: `positions` and `jacobians` pair
         // up.
-        let jacobians = a.substitute_all(&derivatives, &at);
+        let jacobians = a.substitute_all(&derivatives, &at_time);
         let mut jq: ExprMatrix = vec![vec![zero; n]; n];
         let mut jv: ExprMatrix = vec![vec![zero; n]; n];
         let mut ju: ExprMatrix = vec![vec![zero; r]; n];
@@ -861,7 +984,7 @@ impl Derivation {
             .collect();
         flat.extend(&f_rest);
         let flat: Vec<ExprId> = a
-            .substitute_all(&flat, &at)
+            .substitute_all(&flat, &at_time)
             .into_iter()
             .map(|s| if expand { a.expand(s) } else { s })
             .collect();
@@ -871,7 +994,28 @@ impl Derivation {
             mass_at[i][j] = m;
         }
         matrices[MatrixKind::Mass] = mass_at;
-        let residual = residual.to_vec();
+        // The residual at t = 0 (an excitation by prescribed motion is not part of the matrices).
+        let residual = a.substitute_all(residual, &at);
+        if keeps_time {
+            // Entries with t: simplified (printed) or, when they depend on t only in form,
+            // evaluated at t = 0 (evaluated); `time_dependent_entry` reports what keeps t.
+            let mut at_zero = Substitution::default();
+            at_zero.insert(time_symbol, zero);
+            for kind in MatrixKind::ALL {
+                for row in matrices[kind].iter_mut() {
+                    for e in row.iter_mut() {
+                        if !a.may_contain(*e, time_symbol) {
+                            continue;
+                        }
+                        *e = if expand {
+                            a.simplify_trig(&[*e])[0]
+                        } else {
+                            a.substitute(*e, &at_zero)
+                        };
+                    }
+                }
+            }
+        }
         let residual_scale = residual.iter().map(|&e| magnitude(a, e)).collect();
         LinearizedMatrices {
             matrices,
@@ -910,6 +1054,27 @@ impl Derivation {
             residual,
             residual_scale,
         }
+    }
+
+    /// The first entry (in the order M, C, G, K, H, B, row by row) of `linearized` that
+    /// depends on time, as `("K[0][1]", its text)`: prescribed motion whose t does not drop out
+    /// of the linearized matrices (sin² + cos² = 1 and the angle sums applied) leaves no
+    /// time-invariant linear model.
+    fn time_dependent_entry(&self, linearized: &LinearizedMatrices) -> Option<(String, String)> {
+        let time = self.arena.as_symbol(self.t)?;
+        for kind in MatrixKind::ALL {
+            for (i, row) in linearized.matrices[kind].iter().enumerate() {
+                for (j, &e) in row.iter().enumerate() {
+                    if kinematics::contains_symbol(&self.arena, e, time) {
+                        return Some((
+                            format!("{}[{i}][{j}]", kind.symbol()),
+                            self.arena.to_text(e),
+                        ));
+                    }
+                }
+            }
+        }
+        None
     }
 
     /// Checks that the mass matrix `M = ∂²T/∂q̇∂q̇` is free of the velocities, as it is when T
@@ -981,6 +1146,15 @@ impl Derivation {
         }
         (k, c, g)
     }
+}
+
+/// What the structured route derives from besides the derivation's V and D: the hand-written
+/// T, Q without the prescribed-motion term `−∂²T/∂q̇∂t` (the bodies' accelerations carry it)
+/// and the particles' and bodies' parts.
+struct Structured {
+    kinetic: ExprId,
+    forces: Vec<ExprId>,
+    inertial: Vec<kinematics::inertia::Inertial>,
 }
 
 /// Which forms of M and f an operation reads.
