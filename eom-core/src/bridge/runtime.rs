@@ -221,6 +221,20 @@ impl NonlinearRuntime {
         )
     }
 
+    /// Checks the sizes and finiteness of `q` and `q̇` (named errors).
+    fn check_coordinates_and_velocities(&self, q: &[f64], dq: &[f64]) -> Result<(), Error> {
+        let (c, _) = self.names();
+        check_vector("coordinate", &c, q)?;
+        check_vector("velocity", &c, dq)
+    }
+
+    /// Checks `t`, `q`, `q̇` and `u` (named errors).
+    fn check_state(&self, t: f64, q: &[f64], dq: &[f64], u: &[f64]) -> Result<(), Error> {
+        check_time(t)?;
+        self.check_coordinates_and_velocities(q, dq)?;
+        check_vector("input", &self.names().1, u)
+    }
+
     /// The accelerations solving `M(q) q̈ = f(q, q̇, u, t)` (Cholesky, falling back to LU), as
     /// [`Lagrangian::accelerations`](crate::bridge::Lagrangian::accelerations) does.
     ///
@@ -264,11 +278,8 @@ impl NonlinearRuntime {
         dq: &[f64],
         u: &[f64],
     ) -> Result<DVector<f64>, Error> {
-        let (c, i) = self.names();
-        check_time(t)?;
-        check_vector("coordinate", &c, q)?;
-        check_vector("velocity", &c, dq)?;
-        check_vector("input", &i, u)?;
+        self.check_state(t, q, dq, u)?;
+        let c = self.names().0;
         let n = c.len();
         let symbols = symbol_values(&self.variables, &self.parameters, t, q, dq, u);
         let values = self.program.accelerations.eval_vec(&symbols);
@@ -297,9 +308,7 @@ impl NonlinearRuntime {
     /// # Errors
     /// Wrong sizes or non-finite values of `q`, `dq` (named).
     pub fn energy(&self, q: &[f64], dq: &[f64]) -> Result<f64, Error> {
-        let (c, _) = self.names();
-        check_vector("coordinate", &c, q)?;
-        check_vector("velocity", &c, dq)?;
+        self.check_coordinates_and_velocities(q, dq)?;
         let symbols = symbol_values(&self.variables, &self.parameters, 0.0, q, dq, &[]);
         Ok(self.program.energy.eval_vec(&symbols)[0])
     }
@@ -325,9 +334,7 @@ impl NonlinearRuntime {
     /// # Ok::<(), eom_core::Error>(())
     /// ```
     pub fn jacobi_integral(&self, q: &[f64], dq: &[f64]) -> Result<f64, Error> {
-        let (c, _) = self.names();
-        check_vector("coordinate", &c, q)?;
-        check_vector("velocity", &c, dq)?;
+        self.check_coordinates_and_velocities(q, dq)?;
         let symbols = symbol_values(&self.variables, &self.parameters, 0.0, q, dq, &[]);
         Ok(self.program.jacobi_integral.eval_vec(&symbols)[0])
     }

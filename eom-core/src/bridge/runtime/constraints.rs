@@ -4,7 +4,7 @@
 use super::{NonlinearRuntime, RuntimeModel};
 use crate::Error;
 use crate::bridge::OperatingPoint;
-use crate::bridge::checks::{check_time, check_vector};
+use crate::bridge::checks::check_vector;
 use crate::bridge::constrained::{
     self, ConstrainedLinearization, ConstraintValues, Holonomic, hessians_from_values,
 };
@@ -139,11 +139,8 @@ impl NonlinearRuntime {
         dq: &[f64],
         u: &[f64],
     ) -> Result<DVector<f64>, Error> {
-        let (c, i) = self.names();
-        check_time(t)?;
-        check_vector("coordinate", &c, q)?;
-        check_vector("velocity", &c, dq)?;
-        check_vector("input", &i, u)?;
+        self.check_state(t, q, dq, u)?;
+        let c = self.names().0;
         let f = self.program.forcing.eval_vec(&self.symbols(t, q, dq, u));
         if !super::all_finite(&f) {
             check_mass_and_forcing(None, &f, &c, t, q, dq)?;
@@ -175,9 +172,7 @@ impl NonlinearRuntime {
     /// # Errors
     /// Wrong sizes or non-finite values of `q`, `dq` (named).
     pub fn constraint_curvature(&self, q: &[f64], dq: &[f64]) -> Result<DVector<f64>, Error> {
-        let (c, _) = self.names();
-        check_vector("coordinate", &c, q)?;
-        check_vector("velocity", &c, dq)?;
+        self.check_coordinates_and_velocities(q, dq)?;
         Ok(match &self.constraints {
             None => DVector::zeros(0),
             Some(k) => {
@@ -245,9 +240,7 @@ impl NonlinearRuntime {
         q: &[f64],
         dq: &[f64],
     ) -> Result<(DVector<f64>, DVector<f64>), Error> {
-        let (c, _) = self.names();
-        check_vector("coordinate", &c, q)?;
-        check_vector("velocity", &c, dq)?;
+        self.check_coordinates_and_velocities(q, dq)?;
         constrained::consistent_state(self, q, dq)
     }
 }
