@@ -814,6 +814,58 @@ fn flatten(
     Ok(row)
 }
 
+/// One frequency's entries of `H`, row by row, as `[re, im]`.
+type FrfRow = Vec<[f64; 2]>;
+
+/// The frequency response rows and conditions of a modal superposition,
+/// `H(ω) = Σ_m shapes[0..n, m] inputs[m, :] / d_m(ω)` (the first `n` rows of the shapes: the
+/// displacements of state-space vectors), at every ω of `omegas`: `mode(m, ω)` gives
+/// the denominator `d_m(ω)` and the condition of the mode's term, the worst of which is the
+/// frequency's condition (both modal routes, with real or complex modes).
+///
+/// # Errors
+/// [`Error::InvalidArgument`] (naming ω) where that condition passes [`FRF_CONDITION_LIMIT`];
+/// [`Error::NonFiniteValue`] for an entry that overflows.
+fn superpose<S, B>(
+    omegas: &[f64],
+    kind: FrfKind,
+    n: usize,
+    shapes: &DMatrix<S>,
+    inputs: &DMatrix<B>,
+    mode: impl Fn(usize, f64) -> (Complex<f64>, f64),
+) -> Result<(Vec<FrfRow>, Vec<f64>), Error>
+where
+    S: nalgebra::Scalar + Copy,
+    B: nalgebra::Scalar + Copy,
+    Complex<f64>: std::ops::Mul<S, Output = Complex<f64>> + std::ops::Mul<B, Output = Complex<f64>>,
+{
+    let r = inputs.ncols();
+    let mut values = Vec::with_capacity(omegas.len());
+    let mut conditions = Vec::with_capacity(omegas.len());
+    let mut h = DMatrix::<Complex<f64>>::zeros(n, r);
+    for &w in omegas {
+        h.fill(Complex::new(0.0, 0.0));
+        let mut condition = 0.0_f64;
+        for m in 0..inputs.nrows() {
+            let (den, term_condition) = mode(m, w);
+            condition = worse(condition, term_condition);
+            if !acceptable(condition) {
+                return Err(singular_at(w));
+            }
+            let g = den.inv();
+            for j in 0..r {
+                let coef = g * inputs[(m, j)];
+                for i in 0..n {
+                    h[(i, j)] += coef * shapes[(i, m)];
+                }
+            }
+        }
+        values.push(flatten(&h, kind.factor(w), w)?);
+        conditions.push(condition);
+    }
+    Ok((values, conditions))
+}
+
 /// The larger of two condition numbers, NaN counting as infinite.
 fn worse(a: f64, b: f64) -> f64 {
     if b.is_nan() { f64::INFINITY } else { a.max(b) }
@@ -870,35 +922,16 @@ impl ModalSuperposition {
     ) -> Result<FrequencyResponse, Error> {
         check_frequencies(omegas)?;
         let u = self.mode_shapes();
-        let n = u.nrows();
         let modal_b = self.modal_input_matrix(); // n_modes × r
-        let r = modal_b.ncols();
         let k_r = self.modal_stiffness();
         let c_r = self.modal_damping();
-        let mut values = Vec::with_capacity(omegas.len());
-        let mut conditions = Vec::with_capacity(omegas.len());
-        let mut h = DMatrix::<Complex<f64>>::zeros(n, r);
-        for &w in omegas {
-            h.fill(Complex::new(0.0, 0.0));
-            let mut condition = 0.0_f64;
-            for m in 0..k_r.len() {
-                let den = Complex::new(k_r[m] - w * w, w * c_r[m]);
-                let terms = k_r[m].abs() + w * w + (w * c_r[m]).abs();
-                condition = worse(condition, terms / den.norm());
-                if !acceptable(condition) {
-                    return Err(singular_at(w));
-                }
-                let g = den.inv();
-                for j in 0..r {
-                    let coef = g * modal_b[(m, j)];
-                    for i in 0..n {
-                        h[(i, j)] += coef * u[(i, m)];
-                    }
-                }
-            }
-            values.push(flatten(&h, kind.factor(w), w)?);
-            conditions.push(condition);
-        }
+        let (values, conditions) = superpose(omegas, kind, u.nrows(), u, modal_b, |m, w| {
+            let den = Complex::new(k_r[m] - w * w, w * c_r[m]);
+            (
+                den,
+                (k_r[m].abs() + w * w + (w * c_r[m]).abs()) / den.norm(),
+            )
+        })?;
         Ok(FrequencyResponse {
             kind,
             coordinates: self.coordinates().to_vec(),
@@ -985,37 +1018,14 @@ pub fn frf_complex_modes(
     let ss = model.state_space()?;
     let modes = ss.complex_modes()?;
     let n = model.dof();
-    let r = ss.b().ncols();
     let x = modes.right_eigenvectors();
     let beta = modes.left_eigenvectors().transpose() * ss.b().map(|v| Complex::new(v, 0.0));
     let lambda = modes.eigenvalues();
     let kappa = modes.condition_numbers();
-    let mut values = Vec::with_capacity(omegas.len());
-    let mut conditions = Vec::with_capacity(omegas.len());
-    let mut h = DMatrix::<Complex<f64>>::zeros(n, r);
-    for &w in omegas {
-        h.fill(Complex::new(0.0, 0.0));
-        let mut condition = 0.0_f64;
-        for m in 0..lambda.len() {
-            let den = Complex::new(0.0, w) - lambda[m];
-            condition = worse(
-                condition,
-                kappa[m] * (w.abs() + lambda[m].norm()) / den.norm(),
-            );
-            if !acceptable(condition) {
-                return Err(singular_at(w));
-            }
-            let g = den.inv();
-            for j in 0..r {
-                let coef = g * beta[(m, j)];
-                for i in 0..n {
-                    h[(i, j)] += coef * x[(i, m)];
-                }
-            }
-        }
-        values.push(flatten(&h, kind.factor(w), w)?);
-        conditions.push(condition);
-    }
+    let (values, conditions) = superpose(omegas, kind, n, x, &beta, |m, w| {
+        let den = Complex::new(0.0, w) - lambda[m];
+        (den, kappa[m] * (w.abs() + lambda[m].norm()) / den.norm())
+    })?;
     Ok(FrequencyResponse {
         kind,
         coordinates: model.coordinates().to_vec(),
