@@ -12,7 +12,7 @@
 use super::checks::check_vector;
 use crate::Error;
 use crate::bridge::Lagrangian;
-use crate::numeric::{DormandPrince, OdeStats};
+use crate::numeric::{DormandPrince, OdeSolution, OdeStats};
 use nalgebra::DVector;
 use std::cell::RefCell;
 
@@ -97,25 +97,17 @@ pub fn simulate<M: Lagrangian>(
     };
     let mut y0 = q0.to_vec();
     y0.extend_from_slice(dq0);
-    let failure: RefCell<Option<Error>> = RefCell::new(None);
     let mut u = vec![0.0; M::INPUTS.len()];
-    let rhs = |t: f64, y: &[f64], dy: &mut [f64]| {
-        let (q, dq) = y.split_at(n);
-        dy[..n].copy_from_slice(dq);
-        inputs(t, &mut u);
-        match model.accelerations(t, q, dq, &u) {
-            Ok(a) => dy[n..].copy_from_slice(a.as_slice()),
-            Err(e) => {
-                failure.borrow_mut().get_or_insert(e);
-                dy[n..].fill(f64::NAN);
-            }
-        }
-    };
-    let solution = integrator.solve(rhs, t0, &y0, t_end, times);
-    if let Some(e) = failure.into_inner() {
-        return Err(e);
-    }
-    let solution = solution?;
+    let solution = integrate(
+        model,
+        integrator,
+        &mut inputs,
+        &mut u,
+        t0,
+        &y0,
+        t_end,
+        times,
+    )?;
     let mut sim = Simulation {
         times: solution.times.clone(),
         coordinates: Vec::with_capacity(solution.states.len()),
@@ -132,4 +124,43 @@ pub fn simulate<M: Lagrangian>(
         sim.velocities.push(DVector::from_column_slice(dq));
     }
     Ok(sim)
+}
+
+/// Integrates `M q̈ = f(t, q, q̇, u)` as the first-order system `y = (q, q̇)` from `(t0, y0)` to
+/// `t_end`, with output at `times` and `u(t)` written by `inputs` into `u`: the one right-hand
+/// side of the plain and the constrained simulations.
+///
+/// # Errors
+/// The first error the model returns during the run (it wins over the integrator's, which only
+/// sees the NaN written in its place), else the integrator's.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn integrate<M: Lagrangian>(
+    model: &M,
+    integrator: &DormandPrince,
+    inputs: &mut impl FnMut(f64, &mut [f64]),
+    u: &mut [f64],
+    t0: f64,
+    y0: &[f64],
+    t_end: f64,
+    times: &[f64],
+) -> Result<OdeSolution, Error> {
+    let n = M::DOF;
+    let failure: RefCell<Option<Error>> = RefCell::new(None);
+    let rhs = |t: f64, y: &[f64], dy: &mut [f64]| {
+        let (q, dq) = y.split_at(n);
+        dy[..n].copy_from_slice(dq);
+        inputs(t, u);
+        match model.accelerations(t, q, dq, u) {
+            Ok(a) => dy[n..].copy_from_slice(a.as_slice()),
+            Err(e) => {
+                failure.borrow_mut().get_or_insert(e);
+                dy[n..].fill(f64::NAN);
+            }
+        }
+    };
+    let solution = integrator.solve(rhs, t0, y0, t_end, times);
+    if let Some(e) = failure.into_inner() {
+        return Err(e);
+    }
+    solution
 }

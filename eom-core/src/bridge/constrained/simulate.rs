@@ -2,10 +2,10 @@
 
 use super::{Generated, Holonomic, consistent_state};
 use crate::Error;
+use crate::bridge::simulate::integrate;
 use crate::bridge::{Lagrangian, Simulation};
 use crate::numeric::{DormandPrince, OdeStats};
 use nalgebra::DVector;
-use std::cell::RefCell;
 
 /// How far from the constraints a simulation may start (`|φ_k(q₀)| ≤ START_TOLERANCE · s_k`
 /// and `|(Φ_q q̇₀)_k| ≤ START_TOLERANCE · Σ_j |Φ_kj q̇₀_j|`): a start within rounding of
@@ -58,24 +58,7 @@ pub(crate) fn simulate_constrained<M: Lagrangian>(
     let mut t = t0;
     let mut u = vec![0.0; M::INPUTS.len()];
     for &next in rest {
-        let failure: RefCell<Option<Error>> = RefCell::new(None);
-        let rhs = |t: f64, y: &[f64], dy: &mut [f64]| {
-            let (q, dq) = y.split_at(n);
-            dy[..n].copy_from_slice(dq);
-            inputs(t, &mut u);
-            match model.accelerations(t, q, dq, &u) {
-                Ok(a) => dy[n..].copy_from_slice(a.as_slice()),
-                Err(e) => {
-                    failure.borrow_mut().get_or_insert(e);
-                    dy[n..].fill(f64::NAN);
-                }
-            }
-        };
-        let solution = integrator.solve(rhs, t, &y, next, &[next]);
-        if let Some(e) = failure.into_inner() {
-            return Err(e);
-        }
-        let solution = solution?;
+        let solution = integrate(model, integrator, &mut inputs, &mut u, t, &y, next, &[next])?;
         sim.stats.accepted_steps += solution.stats.accepted_steps;
         sim.stats.rejected_steps += solution.stats.rejected_steps;
         sim.stats.rhs_evaluations += solution.stats.rhs_evaluations;
