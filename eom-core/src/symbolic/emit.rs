@@ -15,7 +15,10 @@
 //! generated code indexes `q`, `dq`, `u` only after their lengths are checked
 //! (`Emitter::read_inputs`).
 
+mod chunks;
 mod constraint_items;
+
+pub use chunks::CHUNK_OPERATIONS;
 
 use super::constraints::ConstraintProgram;
 use super::derive::Derivation;
@@ -204,19 +207,32 @@ impl Emitter<'_> {
     /// statements are printed and parsed once: measured on the 50-mass chain and the 8-link
     /// pendulum, that expands no slower than building each token (the tapes are the bulk of the
     /// generated code), while the short roots and everything around them are tokens.
+    ///
+    /// A tape of more than [`chunks::CHUNK_OPERATIONS`] operations is emitted as chunk
+    /// functions (see [`chunks`]), its roots read from the array they fill.
     fn tape(&self, tape: &Tape, prefix: &str) -> syn::Result<(TokenStream, Vec<TokenStream>)> {
         let vars = &self.vars;
-        let (text, _) = tape.emit_rust(prefix, &|s| match vars.get(s).copied().flatten() {
+        let (text, roots) = tape.emit_rust(prefix, &|s| match vars.get(s).copied().flatten() {
             Some(v) => v.rust_name(),
             None => "f64::NAN".to_string(),
         });
-        let code = text.parse::<TokenStream>().map_err(|e| {
+        let bug = |e: &dyn std::fmt::Display| {
             syn::Error::new(
                 Span::call_site(),
                 format!("eom generated invalid code (a bug in eom): {e}"),
             )
-        })?;
-        Ok((code, tape.root_tokens(prefix, &|s| self.symbol_tokens(s))))
+        };
+        let chunked = chunks::chunked(prefix, &text, &roots).map_err(|e| bug(&e))?;
+        let Some((text, roots)) = chunked else {
+            let code = text.parse::<TokenStream>().map_err(|e| bug(&e))?;
+            return Ok((code, tape.root_tokens(prefix, &|s| self.symbol_tokens(s))));
+        };
+        let code = text.parse::<TokenStream>().map_err(|e| bug(&e))?;
+        let roots = roots
+            .iter()
+            .map(|r| r.parse::<TokenStream>().map_err(|e| bug(&e)))
+            .collect::<syn::Result<_>>()?;
+        Ok((code, roots))
     }
 
     /// Binds the parameters and the `q`, `dq`, `u`, `t` asked for, after checking them: one

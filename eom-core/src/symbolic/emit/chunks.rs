@@ -1,0 +1,243 @@
+//! A big tape as a sequence of chunk functions of at most [`CHUNK_OPERATIONS`] operations each,
+//! so that the shape of the generated code stays bounded however big the model is.
+//!
+//! Every `let` opens a scope: one function with tens of thousands of `let`s nests that many
+//! scopes, which overflows rustc's stack when it writes the debug information of a dev build,
+//! and LLVM's passes over one huge function grow faster than its size. Chunked, a tape of `N`
+//! operations is `⌈N / CHUNK_OPERATIONS⌉` functions marked `#[inline(never)]`, each
+//!
+//! ```text
+//! #[inline(never)]
+//! fn __t_chunk{c}(__y: &[f64; S], __live: &mut [f64; L]) {
+//!     let __q0: f64 = __y[0];          // the symbols the chunk reads
+//!     let __t12: f64 = __live[3];      // the values of earlier chunks it reads
+//!     let __t1000: f64 = …;            // its operations, as the tape prints them
+//!     __live[5] = __t1000;             // its values read later (or a root)
+//! }
+//! ```
+//!
+//! called in order from the method's body, which binds `__t_symbols` (the symbols the tape
+//! reads) and `__t_live` (every value that crosses a chunk boundary or is a root), and reads the
+//! roots from `__t_live`. The operations are the tape's own text, unchanged and in order, and a
+//! value stored in an `f64` array reads back exactly: the numbers are those of the unchunked code
+//! (and of [`crate::symbolic::sym::Tape::eval`]), bit for bit. A tape of at most
+//! `CHUNK_OPERATIONS` operations is emitted as it stands, so small models keep the straight-line
+//! code of one function that the optimizer sees whole.
+
+use std::collections::HashMap;
+use std::fmt::Write;
+
+/// Operations per chunk function, and the size above which a tape is chunked.
+pub const CHUNK_OPERATIONS: usize = 1000;
+
+/// One statement of a printed tape: `let {prefix}{k}: f64 = {rhs};`.
+struct Statement<'a> {
+    line: &'a str,
+    /// The slots of the tape it reads.
+    slots: Vec<usize>,
+    /// The other locals it reads (the symbols: `__q0`, `__p1`, `__time`, …).
+    symbols: Vec<&'a str>,
+}
+
+/// The identifiers of `text` that start with `__`.
+fn locals(text: &str) -> impl Iterator<Item = &str> {
+    text.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+        .filter(|word| word.starts_with("__"))
+}
+
+/// The slot a local names, when it is `{prefix}{k}`.
+fn slot(prefix: &str, local: &str) -> Option<usize> {
+    let digits = local.strip_prefix(prefix)?;
+    if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    digits.parse().ok()
+}
+
+/// Reads the statements of `code` as [`Tape::emit_rust`](crate::symbolic::sym::Tape::emit_rust)
+/// prints them, statement `k` defining slot `k`.
+fn statements<'a>(prefix: &str, code: &'a str) -> Result<Vec<Statement<'a>>, String> {
+    code.lines()
+        .enumerate()
+        .map(|(k, line)| {
+            let head = format!("let {prefix}{k}: f64 = ");
+            let rhs = line
+                .strip_prefix(&head)
+                .filter(|rest| rest.ends_with(';'))
+                .ok_or_else(|| format!("statement {k} of a tape is not `{head}…;`: {line}"))?;
+            let (mut slots, mut symbols) = (Vec::new(), Vec::new());
+            for local in locals(rhs) {
+                match slot(prefix, local) {
+                    Some(j) if j < k => slots.push(j),
+                    Some(j) => {
+                        return Err(format!("statement {k} of a tape reads slot {j}: {line}"));
+                    }
+                    None => symbols.push(local),
+                }
+            }
+            Ok(Statement {
+                line,
+                slots,
+                symbols,
+            })
+        })
+        .collect()
+}
+
+/// The chunked form of a printed tape (`code`, its root expressions `roots`), or `None` when it
+/// has at most [`CHUNK_OPERATIONS`] operations and is emitted as it stands. Returns the code and
+/// the roots' new expressions.
+///
+/// # Errors
+/// Text that is not the tape's statements as printed (a bug of eom).
+pub fn chunked(
+    prefix: &str,
+    code: &str,
+    roots: &[String],
+) -> Result<Option<(String, Vec<String>)>, String> {
+    let statements = statements(prefix, code)?;
+    if statements.len() <= CHUNK_OPERATIONS {
+        return Ok(None);
+    }
+    let chunk_of = |k: usize| k / CHUNK_OPERATIONS;
+    // The places in `__live` of the values read outside their chunk, and of the roots.
+    let mut live: HashMap<usize, usize> = HashMap::new();
+    let place = |k: usize, live: &mut HashMap<usize, usize>| {
+        let next = live.len();
+        *live.entry(k).or_insert(next)
+    };
+    for (k, s) in statements.iter().enumerate() {
+        for &j in &s.slots {
+            if chunk_of(j) != chunk_of(k) {
+                place(j, &mut live);
+            }
+        }
+    }
+    let root_slots: Vec<Option<usize>> = roots.iter().map(|r| slot(prefix, r)).collect();
+    for &k in root_slots.iter().flatten() {
+        place(k, &mut live);
+    }
+    // The symbols, in the order they are first read.
+    let mut symbol_place: HashMap<&str, usize> = HashMap::new();
+    let mut symbols: Vec<&str> = Vec::new();
+    for s in &statements {
+        for &name in &s.symbols {
+            symbol_place.entry(name).or_insert_with(|| {
+                symbols.push(name);
+                symbols.len() - 1
+            });
+        }
+    }
+    let (symbol_count, live_count) = (symbols.len(), live.len());
+    let mut out = String::new();
+    let mut calls = String::new();
+    for (c, chunk) in statements.chunks(CHUNK_OPERATIONS).enumerate() {
+        let first = c * CHUNK_OPERATIONS;
+        let _ = writeln!(
+            out,
+            "#[inline(never)] fn {prefix}_chunk{c}(__y: &[f64; {symbol_count}], \
+             __live: &mut [f64; {live_count}]) {{"
+        );
+        let mut read_symbols: Vec<&str> = chunk.iter().flat_map(|s| s.symbols.clone()).collect();
+        read_symbols.sort_by_key(|name| symbol_place[name]);
+        read_symbols.dedup();
+        for name in read_symbols {
+            let _ = writeln!(out, "let {name}: f64 = __y[{}];", symbol_place[name]);
+        }
+        let mut read_slots: Vec<usize> = chunk
+            .iter()
+            .flat_map(|s| s.slots.iter().copied())
+            .filter(|&j| j < first)
+            .collect();
+        read_slots.sort_unstable();
+        read_slots.dedup();
+        for j in read_slots {
+            let _ = writeln!(out, "let {prefix}{j}: f64 = __live[{}];", live[&j]);
+        }
+        for s in chunk {
+            out.push_str(s.line);
+            out.push('\n');
+        }
+        for k in first..first + chunk.len() {
+            if let Some(at) = live.get(&k) {
+                let _ = writeln!(out, "__live[{at}] = {prefix}{k};");
+            }
+        }
+        out.push_str("}\n");
+        let _ = writeln!(
+            calls,
+            "{prefix}_chunk{c}(&{prefix}_symbols, &mut {prefix}_live);"
+        );
+    }
+    let _ = writeln!(
+        out,
+        "let {prefix}_symbols: [f64; {symbol_count}] = [{}];",
+        symbols.join(", ")
+    );
+    let _ = writeln!(
+        out,
+        "let mut {prefix}_live: [f64; {live_count}] = [0.0f64; {live_count}];"
+    );
+    out.push_str(&calls);
+    let roots = roots
+        .iter()
+        .zip(&root_slots)
+        .map(|(root, k)| match k {
+            Some(k) => format!("{prefix}_live[{}]", live[k]),
+            None => root.clone(),
+        })
+        .collect();
+    Ok(Some((out, roots)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{CHUNK_OPERATIONS, chunked};
+
+    /// `__t0 = __q0 + 1`, then each slot the previous one times `__q1`.
+    fn running_product(len: usize) -> String {
+        let mut code = String::from("let __t0: f64 = __q0 + 1.0f64;\n");
+        for k in 1..len {
+            code.push_str(&format!("let __t{k}: f64 = __t{} * __q1;\n", k - 1));
+        }
+        code
+    }
+
+    #[test]
+    fn small_tapes_are_emitted_as_they_stand() {
+        let code = running_product(CHUNK_OPERATIONS);
+        assert_eq!(chunked("__t", &code, &["__t0".into()]), Ok(None));
+    }
+
+    #[test]
+    fn values_cross_chunks_through_the_live_array() {
+        let len = CHUNK_OPERATIONS + 2;
+        let code = running_product(len);
+        let roots = vec![
+            format!("__t{}", len - 1),
+            "__q0".to_string(),
+            "2.0f64".into(),
+        ];
+        let (text, roots) = chunked("__t", &code, &roots).unwrap().unwrap();
+        // Two chunks; the last value of the first crosses, and the root is read back.
+        assert_eq!(text.matches("#[inline(never)] fn __t_chunk").count(), 2);
+        let last = CHUNK_OPERATIONS - 1;
+        assert!(text.contains(&format!("__live[0] = __t{last};")), "{text}");
+        assert!(
+            text.contains(&format!("let __t{last}: f64 = __live[0];")),
+            "{text}"
+        );
+        assert!(
+            text.contains("let __t_symbols: [f64; 2] = [__q0, __q1];"),
+            "{text}"
+        );
+        assert_eq!(roots, ["__t_live[1]", "__q0", "2.0f64"]);
+    }
+
+    #[test]
+    fn text_that_is_not_a_tape_is_an_error() {
+        let mut code = running_product(CHUNK_OPERATIONS + 1);
+        code.push_str("let __t7: f64 = 1.0f64;\n");
+        assert!(chunked("__t", &code, &[]).is_err());
+    }
+}
