@@ -622,33 +622,39 @@ pub fn emit_impl(d: &mut Derivation, ty: &Ident, krate: &syn::Path) -> syn::Resu
         vars: variables(d),
         d,
     };
-    let linear = LinearizationProgram::new(d);
+    // A constrained model has its own `linearize`, `accelerations` and (when it solves for
+    // its equilibrium) `equilibrium`: the unconstrained ones are not compiled at all.
+    let (equilibrium, linearize, accelerations) = if constraints.is_some() {
+        let equilibrium = match e.constrained_equilibrium(&nonlinear.equilibrium)? {
+            Some(body) => body,
+            None => e.equilibrium(&nonlinear.equilibrium)?,
+        };
+        (
+            equilibrium,
+            e.constrained_linearize(),
+            e.constrained_accelerations(),
+        )
+    } else {
+        let linear = LinearizationProgram::new(d);
+        (
+            e.equilibrium(&nonlinear.equilibrium)?,
+            e.linearize(linear.as_ref())?,
+            e.accelerations(&nonlinear.accelerations)?,
+        )
+    };
     let bodies = Bodies {
         parameter_values: e.parameter_values(),
-        equilibrium: e.equilibrium(&nonlinear.equilibrium)?,
-        linearize: e.linearize(linear.as_ref())?,
+        equilibrium,
+        linearize,
         linearize_at: e.linearize_at(&nonlinear.operating_point)?,
         mass_matrix_at: e.mass_matrix_at(&nonlinear.mass)?,
         forcing_at: e.vector_at_state(&nonlinear.forcing, true)?,
         generalized_forces: e.vector_at_state(&nonlinear.generalized_forces, false)?,
-        accelerations: e.accelerations(&nonlinear.accelerations)?,
+        accelerations,
         energy: e.energy(&nonlinear.energy)?,
         jacobi_integral: e.energy(&nonlinear.jacobi_integral)?,
         symbolic: e.symbolic(),
         constraint_items: e.constraint_items(constraints.as_ref())?,
-    };
-    let bodies = if constraints.is_some() {
-        Bodies {
-            equilibrium: match e.constrained_equilibrium(&nonlinear.equilibrium)? {
-                Some(body) => body,
-                None => bodies.equilibrium,
-            },
-            linearize: e.constrained_linearize(),
-            accelerations: e.constrained_accelerations(),
-            ..bodies
-        }
-    } else {
-        bodies
     };
     let names = Names {
         coordinates: &d.coordinates,
