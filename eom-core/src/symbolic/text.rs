@@ -49,6 +49,11 @@ pub const PRINTED_NODES: u64 = 20_000;
 /// The text of `e`, or, when it is too large to print (see [`PRINTED_NODES`]), a
 /// deterministic placeholder naming its size as a graph.
 fn printed(a: &Arena, e: ExprId) -> String {
+    // Most entries of a big model's matrices: without the walk below, whose table allocation
+    // per entry made the 400-mass chain's n² zeros the bulk of the macro's run time.
+    if a.is_zero(e) {
+        return "0".to_string();
+    }
     let mut tree_size: rustc_hash::FxHashMap<ExprId, u64> = rustc_hash::FxHashMap::default();
     let mut stack = vec![(e, false)];
     while let Some((x, done)) = stack.pop() {
