@@ -4,7 +4,8 @@
 # warms both crates' dependencies (dev and release), checks that both print the same, then
 # times `cargo build` (dev, then --release) after `touch src/main.rs`, median of RUNS (hyperfine
 # if installed, else `date +%s.%N`), and prints a Markdown table of what the macro adds against
-# LIMIT seconds. PROFILES="release" (default "dev release") times one profile only.
+# LIMIT seconds. PROFILES="release" (default "dev release") times one profile only;
+# GENERATE_ONLY=1 writes the two crates and stops (to read or expand the generated code).
 
 median_of() { sort -g | awk '{a[NR] = $1} END {if (NR % 2) print a[(NR + 1) / 2]; else print (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
 
@@ -33,6 +34,10 @@ time_build() { # crate flag -> median seconds
 
 compare_builds() { # label limit-seconds
     local label="$1" limit="$2"
+    if [[ -n "${GENERATE_ONLY:-}" ]]; then
+        echo "crates written (GENERATE_ONLY): $WORK/macro, $WORK/hand" >&2
+        return 0
+    fi
     # Warm builds of the dependencies, and a check that both print the same.
     for profile in ${PROFILES:-dev release}; do
         local flag

@@ -21,12 +21,12 @@
 set -euo pipefail
 
 REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-EOM_PATH="${EOM_PATH:-$REPO}" # e.g. a `git archive HEAD` snapshot, to measure a fixed commit
+EOM_PATH="${EOM_PATH:-${EOM:-$REPO}}" # EOM as in the other scripts; e.g. a `git archive HEAD` snapshot, to measure a fixed commit
 WORK="${WORK:-/tmp/eom-macro-build-time}"
 RUNS="${RUNS:-5}"
 N="${N:-50}"
 LIMIT="${LIMIT:-1}"
-TARGET="$WORK/target"
+TARGET="${TARGET:-$WORK/target}" # shared by several WORKs: their dependencies are built once
 export CARGO_TARGET_DIR="$TARGET"
 
 case "$WORK" in

@@ -17,7 +17,7 @@ REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 EOM="${EOM:-$REPO}"
 WORK="${WORK:-/tmp/eom-macro-build-time-chain}"
 RUNS="${RUNS:-3}"
-TARGET="$WORK/target"
+TARGET="${TARGET:-$WORK/target}" # shared by several WORKs: their dependencies are built once
 export CARGO_TARGET_DIR="$TARGET"
 
 case "$WORK" in

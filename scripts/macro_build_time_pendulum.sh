@@ -31,7 +31,7 @@ WORK="${WORK:-/tmp/eom-macro-build-time-pendulum}"
 RUNS="${RUNS:-5}"
 LINKS="${LINKS:-8}" # `LINKS=16 scripts/macro_build_time_pendulum.sh`
 LIMIT="${LIMIT:-2}"
-TARGET="$WORK/target"
+TARGET="${TARGET:-$WORK/target}" # shared by several WORKs: their dependencies are built once
 export CARGO_TARGET_DIR="$TARGET"
 
 case "$WORK" in
