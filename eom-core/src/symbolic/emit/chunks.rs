@@ -218,7 +218,9 @@ mod tests {
             "__q0".to_string(),
             "2.0f64".into(),
         ];
-        let (text, roots) = chunked("__t", &code, &roots).unwrap().unwrap();
+        let Ok(Some((text, roots))) = chunked("__t", &code, &roots) else {
+            panic!("a tape of {len} operations is chunked");
+        };
         // Two chunks; the last value of the first crosses, and the root is read back.
         assert_eq!(text.matches("#[inline(never)] fn __t_chunk").count(), 2);
         let last = CHUNK_OPERATIONS - 1;
