@@ -21,7 +21,9 @@ use super::front::keyword as kw;
 use super::front::{Diagnostic, LowerError, ModelSpec, NodeId, Spot, Tree};
 use crate::symbolic::kinematics::{self, Contributions};
 use crate::symbolic::lower::{Name, NameKind, Scope, culprit, lower_scalar};
-use crate::symbolic::sym::{Arena, ExprId, Func, Node, Rational, Substitution, SymbolId};
+use crate::symbolic::sym::{
+    Arena, ExprId, Func, Node, Partials, Rational, Substitution, SymbolId,
+};
 use crate::{Matrices, MatrixKind};
 use proc_macro2::Ident;
 use rustc_hash::{FxHashMap, FxHashSet};
@@ -610,34 +612,56 @@ impl Derivation {
     }
 
     /// `M(q)` and `f(q, q̇, u, t)`.
+    ///
+    /// Linear in the size of T, V, D and Q where each term holds a few coordinates (a chain):
+    /// the derivatives by a coordinate or a velocity are taken only of the terms that contain
+    /// it ([`Partials`]), and only the nonzero entries of M are simplified. The derivatives
+    /// are taken in the order of the dense loops this replaces (the absent ones create no
+    /// node), so the arena numbers nodes as they did.
     fn derive_equations(&mut self) {
         let n = self.q.len();
         let qs: Vec<_> = self.q.iter().map(|&e| self.sym(e)).collect();
         let vs: Vec<_> = self.dq.iter().map(|&e| self.sym(e)).collect();
         let a = &mut self.arena;
+        let slots = SymbolSlots::new(a, &qs, &vs, &[]);
         // T in its compact form first (expanded, cos² + sin² = 1, angle differences): every
         // derivative below is then taken of a few monomials instead of squares of long sums.
         let expanded = a.expand(self.kinetic);
         let kinetic = a.simplify_trig(&[expanded])[0];
-        let momenta: Vec<ExprId> = vs.iter().map(|&v| a.diff(kinetic, v)).collect();
-        let mut mass = vec![vec![a.zero(); n]; n];
+        let kinetic_terms = a.partials(kinetic);
+        let momenta: Vec<ExprId> = vs.iter().map(|&v| a.partial(&kinetic_terms, v)).collect();
+        let momentum_terms: Vec<Partials> = momenta.iter().map(|&p| a.partials(p)).collect();
+        let zero = a.zero();
+        // M's nonzero entries (i, j, M_ij), both triangles.
+        let mut mass = Vec::new();
         for i in 0..n {
-            for j in i..n {
-                let m = a.diff(momenta[i], vs[j]);
-                mass[i][j] = m;
-                mass[j][i] = m;
+            // M_ij = ∂p_i/∂q̇_j for j ≥ i, at the velocities p_i contains.
+            for j in slots.velocities_in(&momentum_terms[i]) {
+                if j >= i {
+                    let m = a.partial(&momentum_terms[i], vs[j]);
+                    if m != zero {
+                        mass.push((i, j, m));
+                        if j > i {
+                            mass.push((j, i, m));
+                        }
+                    }
+                }
             }
         }
+        mass.sort_unstable_by_key(|&(i, j, _)| (i, j));
+        let potential = a.partials(self.potential);
+        let dissipation = a.partials(self.dissipation);
         let mut forcing = Vec::with_capacity(n);
         for i in 0..n {
             let mut parts = vec![self.generalized_forces[i]];
-            let dv = a.diff(self.potential, qs[i]);
+            let dv = a.partial(&potential, qs[i]);
             parts.push(a.neg(dv));
-            let dd = a.diff(self.dissipation, vs[i]);
+            let dd = a.partial(&dissipation, vs[i]);
             parts.push(a.neg(dd));
-            parts.push(a.diff(kinetic, qs[i]));
-            for j in 0..n {
-                let dp = a.diff(momenta[i], qs[j]);
+            parts.push(a.partial(&kinetic_terms, qs[i]));
+            // −(∂p_i/∂q_j) q̇_j at the coordinates p_i contains.
+            for j in slots.coordinates_in(&momentum_terms[i]) {
+                let dp = a.partial(&momentum_terms[i], qs[j]);
                 let term = a.mul2(dp, self.dq[j]);
                 parts.push(a.neg(term));
             }
@@ -646,25 +670,29 @@ impl Derivation {
         // The compact trigonometric form (cos² + sin² = 1, angle sums) before anything else is
         // derived from them: smaller Jacobians, smaller generated code.
         // That form is printed; the unexpanded one is evaluated (see `Evaluated`), with the
-        // entries the printed form shows to be zero set to zero.
-        let mut flat: Vec<ExprId> = mass.iter().flatten().copied().collect();
+        // entries the printed form shows to be zero set to zero. M's zeros stay zero (their
+        // expanded and simplified forms are 0, and create no node), in row-major order.
+        let mut flat: Vec<ExprId> = mass.iter().map(|&(_, _, m)| m).collect();
         flat.extend(&forcing);
         let expanded: Vec<ExprId> = flat.iter().map(|&e| a.expand(e)).collect();
         let simplified = a.simplify_trig(&expanded);
-        let zero = a.zero();
         let evaluated: Vec<ExprId> = flat
             .iter()
             .zip(&simplified)
             .map(|(&raw, &printed)| if printed == zero { zero } else { raw })
             .collect();
-        let (m, f) = simplified.split_at(n * n);
-        self.mass_matrix = m.chunks(n.max(1)).map(<[ExprId]>::to_vec).collect();
-        self.mass_matrix.truncate(n);
-        self.forcing = f.to_vec();
-        let (m, f) = evaluated.split_at(n * n);
-        self.evaluated.mass_matrix = m.chunks(n.max(1)).map(<[ExprId]>::to_vec).collect();
-        self.evaluated.mass_matrix.truncate(n);
-        self.evaluated.forcing = f.to_vec();
+        let (printed_mass, printed_forcing) = simplified.split_at(mass.len());
+        let (evaluated_mass, evaluated_forcing) = evaluated.split_at(mass.len());
+        let mut printed = vec![vec![zero; n]; n];
+        let mut evaluated = vec![vec![zero; n]; n];
+        for ((&(i, j, _), &p), &e) in mass.iter().zip(printed_mass).zip(evaluated_mass) {
+            printed[i][j] = p;
+            evaluated[i][j] = e;
+        }
+        self.mass_matrix = printed;
+        self.forcing = printed_forcing.to_vec();
+        self.evaluated.mass_matrix = evaluated;
+        self.evaluated.forcing = evaluated_forcing.to_vec();
     }
 
     /// `M(q)` and `f` of a mechanism kept in its structure: Lagrange's equations of the
@@ -886,31 +914,32 @@ impl Derivation {
                 derivatives.push(d);
             }
         };
+        let slots = SymbolSlots::new(a, &qs, &vs, &us);
+        let every: Vec<Wrt> = (0..n)
+            .flat_map(|j| [Wrt::Coordinate(j), Wrt::Velocity(j)])
+            .chain((0..r).map(Wrt::Input))
+            .collect();
         for i in 0..n {
             // The walk pays when f_i is small beside the 2n + r derivatives it can save (a
-            // chain's f_i holds a handful of nodes); a large f_i (a pendulum's holds every
-            // coordinate) is differentiated in full, as before.
-            let present = symbols_within(a, forcing[i], row);
-            let has = |x: &SymbolId| present.as_ref().is_none_or(|p| p.contains(x));
-            for j in 0..n {
-                if has(&qs[j]) {
-                    take((i, Wrt::Coordinate(j)), a.diff(f_rest[i], qs[j]));
-                }
-                if has(&vs[j]) {
-                    take((i, Wrt::Velocity(j)), a.diff(forcing[i], vs[j]));
-                }
-            }
-            for k in 0..r {
-                if has(&us[k]) {
-                    take((i, Wrt::Input(k)), a.diff(f_still[i], us[k]));
-                }
+            // chain's f_i holds a handful of nodes): only the symbols it contains are visited,
+            // in the dense order. A large f_i (a pendulum's holds every coordinate) is
+            // differentiated by every symbol, as before.
+            let present = symbols_within(a, forcing[i], row).map(|p| slots.in_dense_order(p));
+            for &wrt in present.as_ref().unwrap_or(&every) {
+                let d = match wrt {
+                    Wrt::Coordinate(j) => a.diff(f_rest[i], qs[j]),
+                    Wrt::Velocity(j) => a.diff(forcing[i], vs[j]),
+                    Wrt::Input(k) => a.diff(f_still[i], us[k]),
+                };
+                take((i, wrt), d);
             }
         }
         // `substitute_all` returns one expression per input: `positions` and `jacobians` pair
         // up.
         let jacobians = a.substitute_all(&derivatives, &at_time);
-        let mut jq: ExprMatrix = vec![vec![zero; n]; n];
-        let mut jv: ExprMatrix = vec![vec![zero; n]; n];
+        // ∂f/∂q and ∂f/∂q̇ by their nonzero entries (i, j); ∂f/∂u is B itself.
+        let mut jq: FxHashMap<(usize, usize), ExprId> = FxHashMap::default();
+        let mut jv: FxHashMap<(usize, usize), ExprId> = FxHashMap::default();
         let mut ju: ExprMatrix = vec![vec![zero; r]; n];
         // Where `jq` and `jv` or their transposes are nonzero, sorted row-major below (the
         // order of the dense loop over (i, j) they stand for).
@@ -921,11 +950,11 @@ impl Derivation {
             }
             match wrt {
                 Wrt::Coordinate(j) => {
-                    jq[i][j] = d;
+                    jq.insert((i, j), d);
                     pattern_q.extend([(i, j), (j, i)]);
                 }
                 Wrt::Velocity(j) => {
-                    jv[i][j] = d;
+                    jv.insert((i, j), d);
                     pattern_v.extend([(i, j), (j, i)]);
                 }
                 Wrt::Input(k) => ju[i][k] = d,
@@ -940,11 +969,15 @@ impl Derivation {
             Some(h) => h,
             None => unreachable!("−1/2 has a nonzero denominator"),
         };
-        let part = |m: &ExprMatrix, pattern: &[(usize, usize)], skew: bool, a: &mut Arena| {
+        let part = |m: &FxHashMap<(usize, usize), ExprId>,
+                    pattern: &[(usize, usize)],
+                    skew: bool,
+                    a: &mut Arena| {
+            let at = |i: usize, j: usize| m.get(&(i, j)).copied().unwrap_or(zero);
             let mut out = vec![vec![zero; n]; n];
             for &(i, j) in pattern {
-                let other = if skew { a.neg(m[j][i]) } else { m[j][i] };
-                let s = a.add2(m[i][j], other);
+                let other = if skew { a.neg(at(j, i)) } else { at(j, i) };
+                let s = a.add2(at(i, j), other);
                 let s = a.scale(s, minus_half);
                 out[i][j] = if expand { a.expand(s) } else { s };
             }
@@ -1031,20 +1064,32 @@ impl Derivation {
     /// part of a small model's derivation).
     fn printed_form(&mut self, l: &LinearizedMatrices) -> LinearizedMatrices {
         let a = &mut self.arena;
+        let zero = a.zero();
+        // The nonzero entries only, in the order of the matrices (0 expands and simplifies to
+        // 0, creating no node).
         let mut flat: Vec<ExprId> = Vec::new();
         for (_, m) in l.matrices.iter() {
-            flat.extend(m.iter().flatten());
+            flat.extend(m.iter().flatten().filter(|&&e| e != zero));
         }
         flat.extend(&l.residual);
         let expanded: Vec<ExprId> = flat.iter().map(|&e| a.expand(e)).collect();
         let simplified = a.simplify_trig(&expanded);
-        let zero = a.zero();
         let mut entries = simplified.into_iter();
         let mut matrices: Matrices<ExprMatrix> = Matrices::default();
         for (kind, m) in l.matrices.iter() {
             matrices[kind] = m
                 .iter()
-                .map(|row| row.iter().map(|_| entries.next().unwrap_or(zero)).collect())
+                .map(|row| {
+                    row.iter()
+                        .map(|&e| {
+                            if e == zero {
+                                zero
+                            } else {
+                                entries.next().unwrap_or(zero)
+                            }
+                        })
+                        .collect()
+                })
                 .collect();
         }
         let residual: Vec<ExprId> = entries.collect();
@@ -1065,7 +1110,10 @@ impl Derivation {
         for kind in MatrixKind::ALL {
             for (i, row) in linearized.matrices[kind].iter().enumerate() {
                 for (j, &e) in row.iter().enumerate() {
-                    if kinematics::contains_symbol(&self.arena, e, time) {
+                    // The mask proves most entries (every zero) free of t without a walk.
+                    if self.arena.may_contain(e, time)
+                        && kinematics::contains_symbol(&self.arena, e, time)
+                    {
                         return Some((
                             format!("{}[{i}][{j}]", kind.symbol()),
                             self.arena.to_text(e),
@@ -1085,7 +1133,20 @@ impl Derivation {
     /// A sentence naming the first velocity M depends on (a term such as `dot(x).powi(4)`).
     pub fn check_mass_matrix(&self) -> Result<(), String> {
         let a = &self.arena;
-        let present = symbols_in(a, self.mass_matrix.iter().flatten().copied());
+        // Only the entries whose masks hold a velocity's bit can contain one.
+        let velocity_bits = self
+            .dq
+            .iter()
+            .filter_map(|&v| a.as_symbol(v))
+            .fold(0, |bits, v| bits | crate::symbolic::sym::symbol_bit(v));
+        let present = symbols_in(
+            a,
+            self.mass_matrix
+                .iter()
+                .flatten()
+                .copied()
+                .filter(|&e| a.symbol_mask(e) & velocity_bits != 0),
+        );
         for &v in &self.dq {
             let Some(velocity) = a.as_symbol(v) else {
                 continue;
@@ -1191,6 +1252,81 @@ fn dissipation_without_velocities(
             "the dissipation function depends on no velocity `dot(q)`: Rayleigh's D enters the equations only through ∂D/∂q̇, so this one would add no force; write it in the velocities, as in `dissipation = c / 2.0 * dot(x).powi(2)`",
         )
     })
+}
+
+/// Which coordinate, velocity or input each symbol is (indexed by symbol): the positions of
+/// the symbols an expression contains, without a loop over every coordinate.
+struct SymbolSlots {
+    slots: Vec<Option<Wrt>>,
+}
+
+impl SymbolSlots {
+    fn new(a: &Arena, qs: &[SymbolId], vs: &[SymbolId], us: &[SymbolId]) -> SymbolSlots {
+        let mut slots = vec![None; a.symbols().count()];
+        let named = qs
+            .iter()
+            .enumerate()
+            .map(|(j, &s)| (s, Wrt::Coordinate(j)))
+            .chain(vs.iter().enumerate().map(|(j, &s)| (s, Wrt::Velocity(j))))
+            .chain(us.iter().enumerate().map(|(k, &s)| (s, Wrt::Input(k))));
+        for (s, wrt) in named {
+            if let Some(slot) = slots.get_mut(s.index()) {
+                *slot = Some(wrt);
+            }
+        }
+        SymbolSlots { slots }
+    }
+
+    /// What the symbol `s` is (None for a parameter or time).
+    fn of(&self, s: SymbolId) -> Option<Wrt> {
+        self.slots.get(s.index()).copied().flatten()
+    }
+
+    /// The positions of the coordinates `symbols` holds, ascending.
+    fn coordinates(&self, symbols: impl Iterator<Item = SymbolId>) -> Vec<usize> {
+        let mut js: Vec<usize> = symbols
+            .filter_map(|s| match self.of(s) {
+                Some(Wrt::Coordinate(j)) => Some(j),
+                _ => None,
+            })
+            .collect();
+        js.sort_unstable();
+        js
+    }
+
+    /// The positions of the velocities `symbols` holds, ascending.
+    fn velocities(&self, symbols: impl Iterator<Item = SymbolId>) -> Vec<usize> {
+        let mut js: Vec<usize> = symbols
+            .filter_map(|s| match self.of(s) {
+                Some(Wrt::Velocity(j)) => Some(j),
+                _ => None,
+            })
+            .collect();
+        js.sort_unstable();
+        js
+    }
+
+    /// The coordinates, velocities and inputs among `symbols`, in the order
+    /// `q_0, q̇_0, q_1, q̇_1, …, q_{n−1}, q̇_{n−1}, u_0, …`.
+    fn in_dense_order(&self, symbols: FxHashSet<SymbolId>) -> Vec<Wrt> {
+        let mut wrt: Vec<Wrt> = symbols.into_iter().filter_map(|s| self.of(s)).collect();
+        wrt.sort_unstable_by_key(|w| match *w {
+            Wrt::Coordinate(j) => (0, 2 * j),
+            Wrt::Velocity(j) => (0, 2 * j + 1),
+            Wrt::Input(k) => (1, k),
+        });
+        wrt
+    }
+
+    /// The positions of the coordinates `p`'s expression contains, ascending.
+    fn coordinates_in(&self, p: &Partials) -> Vec<usize> {
+        self.coordinates(p.symbols())
+    }
+
+    /// The positions of the velocities `p`'s expression contains, ascending.
+    fn velocities_in(&self, p: &Partials) -> Vec<usize> {
+        self.velocities(p.symbols())
+    }
 }
 
 /// What a derivative of the linearization is taken with respect to.
@@ -1310,5 +1446,75 @@ pub(crate) fn magnitude(a: &mut Arena, e: ExprId) -> ExprId {
             a.pow(m, x)
         }
         _ => a.func(Func::Abs, e),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::symbolic::text_parser;
+
+    /// `chain_N` of the benchmarks: N masses, springs and dashpots in a line from a wall.
+    fn chain(n: usize) -> String {
+        let coordinates: Vec<String> = (1..=n).map(|i| format!("x{i}")).collect();
+        let term = |i: usize, energy: &str, q: &dyn Fn(usize) -> String| {
+            if i == 1 {
+                format!("{energy} / 2.0 * {}.powi(2)", q(1))
+            } else {
+                format!("{energy} / 2.0 * ({} - {}).powi(2)", q(i), q(i - 1))
+            }
+        };
+        let sum = |energy: &str, q: &dyn Fn(usize) -> String| -> String {
+            (1..=n)
+                .map(|i| term(i, energy, q))
+                .collect::<Vec<_>>()
+                .join(" + ")
+        };
+        let kinetic: Vec<String> = (1..=n)
+            .map(|i| format!("m / 2.0 * dot(x{i}).powi(2)"))
+            .collect();
+        format!(
+            "coordinates({}), kinetic = {}, potential = {}, dissipation = {}",
+            coordinates.join(", "),
+            kinetic.join(" + "),
+            sum("k", &|i| format!("x{i}")),
+            sum("c", &|i| format!("dot(x{i})")),
+        )
+    }
+
+    /// The work of deriving `text`: derivatives asked, nodes made, references they hold.
+    fn work(text: &str, parameters: &[&str]) -> [u64; 3] {
+        let parameters: Vec<String> = parameters.iter().map(ToString::to_string).collect();
+        let Some(d) = text_parser::derive(text, &parameters) else {
+            panic!("the model derives: {text}")
+        };
+        let a = d.arena();
+        [a.derivative_calls(), a.len() as u64, a.references() as u64]
+    }
+
+    /// Every doubling of a chain at most doubles the derivation's work (with a little
+    /// margin): each coordinate's derivatives are taken of the few terms that hold it, not of
+    /// every term and every entry of M. A dense loop over n² entries or n sums of n terms
+    /// each would quadruple it.
+    #[test]
+    fn chain_derivation_work_grows_linearly() {
+        let sizes = [100, 200, 400];
+        let counts: Vec<[u64; 3]> = sizes
+            .iter()
+            .map(|&n| work(&chain(n), &["m", "k", "c"]))
+            .collect();
+        for (pair, size) in counts.windows(2).zip(sizes.windows(2)) {
+            for (what, (small, large)) in ["derivatives", "nodes", "references"]
+                .iter()
+                .zip(pair[0].iter().zip(&pair[1]))
+            {
+                let ratio = *large as f64 / *small as f64;
+                assert!(
+                    ratio <= 2.3,
+                    "{what}: chain_{} {small}, chain_{} {large} ({ratio:.2}×)",
+                    size[0],
+                    size[1]
+                );
+            }
+        }
     }
 }

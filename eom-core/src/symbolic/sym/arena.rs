@@ -52,6 +52,9 @@ pub struct Arena {
     symbol_exprs: Vec<ExprId>,
     problems: Vec<String>,
     pub(crate) diff_cache: FxHashMap<(ExprId, SymbolId), ExprId>,
+    /// How many times [`Arena::diff`] and [`Arena::partial`] were called (the work of a
+    /// derivation, counted; see [`Arena::derivative_calls`]).
+    pub(super) derivative_calls: u64,
     /// Whether sums apply the trigonometric identities of [`Arena::simplify_trig`] (off during
     /// ordinary construction: they cost more than they save inside the derivation).
     pub(super) combine_trig: bool,
@@ -91,6 +94,7 @@ impl Arena {
             symbol_exprs: Vec::new(),
             problems: Vec::new(),
             diff_cache: FxHashMap::default(),
+            derivative_calls: 0,
             combine_trig: false,
             zero: ExprId(0),
             one: ExprId(0),
@@ -237,6 +241,12 @@ impl Arena {
                 Node::Number(_) | Node::Pi | Node::Symbol(_) | Node::Undefined => 0,
             })
             .sum()
+    }
+    /// How many derivatives were asked of the arena ([`Arena::diff`] and [`Arena::partial`]
+    /// calls, the recursive ones and those answered from the memo or the symbol masks
+    /// included): a count of the derivation's work that does not depend on the machine.
+    pub fn derivative_calls(&self) -> u64 {
+        self.derivative_calls
     }
     /// True when the arena holds only its five built-in constants.
     pub fn is_empty(&self) -> bool {

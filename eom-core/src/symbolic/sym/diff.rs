@@ -1,13 +1,126 @@
 //! Differentiation `∂e/∂x`, memoized per arena: a node is differentiated once per symbol, and
 //! branches free of the symbol are pruned to 0 before any product rule is built.
+//!
+//! The pruning reads the nodes' 64-bit symbol masks, exact up to 64 symbols. Beyond, a mask
+//! bit stands for several symbols, and a sum of n terms differentiated by each of n symbols
+//! tests its n terms n times. [`Partials`] holds, once, which terms of a sum contain which
+//! symbol: [`Arena::partial`] then differentiates only those (`∂e/∂x` for every x of a model
+//! with n coordinates costs the size of e, not n times it).
 
 use super::arena::Arena;
 use super::node::{ExprId, Func, Node, SymbolId};
 use super::rational::Rational;
+use rustc_hash::{FxHashMap, FxHashSet};
+
+/// The symbols of an expression e and, when e is a sum, the terms that contain each: what
+/// [`Arena::partial`] reads to take `∂e/∂x` for many x. Building it creates no node.
+#[derive(Debug, Clone)]
+pub struct Partials {
+    root: ExprId,
+    /// Whether `root` is a sum (then `terms` lists term positions).
+    sum: bool,
+    /// Per symbol of `root`, the positions (ascending) of the sum's terms that contain it
+    /// (empty when `root` is not a sum).
+    terms: FxHashMap<SymbolId, Vec<u32>>,
+}
+
+impl Partials {
+    /// The expression the partial derivatives are of.
+    pub fn root(&self) -> ExprId {
+        self.root
+    }
+    /// Every symbol the expression contains, in no particular order.
+    pub fn symbols(&self) -> impl Iterator<Item = SymbolId> + '_ {
+        self.terms.keys().copied()
+    }
+    /// True when the expression contains the symbol `x` (exactly, not by its mask).
+    pub fn contains(&self, x: SymbolId) -> bool {
+        self.terms.contains_key(&x)
+    }
+}
 
 impl Arena {
+    /// The symbols of `e` and, for a sum, of each of its terms (one walk of each term's DAG),
+    /// for [`Arena::partial`].
+    pub fn partials(&self, e: ExprId) -> Partials {
+        let mut terms: FxHashMap<SymbolId, Vec<u32>> = FxHashMap::default();
+        let mut seen = FxHashSet::default();
+        let mut stack = Vec::new();
+        let mut walk = |root: ExprId, found: &mut dyn FnMut(SymbolId)| {
+            seen.clear();
+            stack.push(root);
+            while let Some(e) = stack.pop() {
+                if !seen.insert(e) {
+                    continue;
+                }
+                match self.node(e) {
+                    Node::Symbol(x) => found(*x),
+                    Node::Add { terms, .. } => stack.extend(terms.iter().map(|(t, _)| *t)),
+                    Node::Mul { factors, .. } => stack.extend(factors.iter().copied()),
+                    Node::Pow(b, x) => stack.extend([*b, *x]),
+                    Node::Func(_, a) => stack.push(*a),
+                    Node::Number(_) | Node::Pi | Node::Undefined => {}
+                }
+            }
+        };
+        let sum = match self.node(e) {
+            Node::Add { terms: summands, .. } => {
+                for (k, &(t, _)) in summands.iter().enumerate() {
+                    // Positions fit: a node holds fewer than 2³² references.
+                    let k = k as u32;
+                    walk(t, &mut |x| terms.entry(x).or_default().push(k));
+                }
+                true
+            }
+            _ => {
+                walk(e, &mut |x| {
+                    terms.entry(x).or_default();
+                });
+                false
+            }
+        };
+        Partials {
+            root: e,
+            sum,
+            terms,
+        }
+    }
+
+    /// `∂e/∂x` for the `e` of `p` ([`Arena::partials`]): the same expression as
+    /// [`Arena::diff`]`(e, x)`, differentiating only the terms of a sum that contain x.
+    pub fn partial(&mut self, p: &Partials, x: SymbolId) -> ExprId {
+        self.derivative_calls += 1;
+        let e = p.root;
+        let Some(positions) = p.terms.get(&x) else {
+            return self.zero();
+        };
+        if !p.sum {
+            return self.diff(e, x);
+        }
+        if let Some(&d) = self.diff_cache.get(&(e, x)) {
+            return d;
+        }
+        let Node::Add { terms, .. } = self.node(e).clone() else {
+            unreachable!("`Partials::sum` is set for sums only")
+        };
+        // `diff`'s sum rule, over the terms that contain x (the others' derivatives are 0).
+        let mut parts: smallvec::SmallVec<[ExprId; 8]> =
+            smallvec::SmallVec::with_capacity(positions.len());
+        for &k in positions {
+            let (t, c) = terms[k as usize];
+            let dt = self.diff(t, x);
+            if !self.is_zero(dt) {
+                parts.push(self.scale(dt, c));
+            }
+        }
+        let d = self.add(&parts);
+        self.diff_cache.insert((e, x), d);
+        d
+    }
+
     /// `∂e/∂x` in canonical form.
     pub fn diff(&mut self, e: ExprId, x: SymbolId) -> ExprId {
+        self.derivative_calls += 1;
         if !self.may_contain(e, x) {
             return self.zero();
         }

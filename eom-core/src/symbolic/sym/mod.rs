@@ -18,6 +18,8 @@ mod tape;
 mod trig;
 
 pub use arena::Arena;
+pub(crate) use arena::symbol_bit;
+pub use diff::Partials;
 pub use node::{ExprId, Func, Node, SymbolId};
 pub use rational::Rational;
 pub use subs::Substitution;

@@ -311,3 +311,36 @@ fn a_pair_of_factors_shared_by_two_products_is_computed_once() {
     // Alone, a product is not regrouped.
     assert_eq!(Tape::new(&a, &[xyz]).arithmetic_operations(), 2);
 }
+
+/// `partial` by way of `partials` is `diff`, term for term, also where the symbol masks
+/// collide (200 symbols share 64 bits): a sum of products, powers and functions of pairs of
+/// neighbours, and one expression that is not a sum.
+#[test]
+fn partial_is_diff() {
+    let mut a = Arena::new();
+    let xs: Vec<ExprId> = (0..200).map(|i| a.symbol(&format!("x{i}"))).collect();
+    let mut terms = Vec::new();
+    for w in xs.windows(2) {
+        let s = a.func(Func::Sin, w[0]);
+        let p = a.mul2(s, w[1]);
+        terms.push(p);
+        let d = a.sub(w[1], w[0]);
+        terms.push(a.powi(d, 3));
+    }
+    let sum = a.add(&terms);
+    let product = a.mul2(terms[0], terms[3]);
+    let one = a.one();
+    // Differentiated apart (a fresh memo each), compared as text.
+    let mut b = a.clone();
+    for e in [sum, product, xs[7], one] {
+        let p = a.partials(e);
+        for &x in &xs {
+            let Some(s) = a.as_symbol(x) else {
+                panic!("a symbol")
+            };
+            let by_partials = a.partial(&p, s);
+            let by_diff = b.diff(e, s);
+            assert_eq!(a.to_text(by_partials), b.to_text(by_diff));
+        }
+    }
+}
