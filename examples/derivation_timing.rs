@@ -9,9 +9,11 @@
 //! cargo run --release --example derivation_timing -- --json  # JSON with M, C, K (for scripts/compare_derivation.py)
 //! ```
 //!
-//! Options: `--min-time SECONDS` (per case, default 1), `--max-runs N` (default 1000),
-//! `--only chain_10,pendulum_8`. Each case runs at least 3 times (after one warm-up run) and
-//! the medians are reported. The systems' text is generated exactly as in
+//! Options: `--min-time SECONDS` (per case, default 1), `--max-runs N` (default: no cap),
+//! `--only chain_10,pendulum_8`. Each case runs for `--min-time` seconds and at least 3 times
+//! (after one warm-up run), and the medians are reported: a time budget, so that a case of
+//! 100 µs is sampled over the whole second as one of 100 ms is (a cap of 1000 runs sampled
+//! it over a tenth of it, and one burst of load moved its median). The systems' text is generated exactly as in
 //! `benches/derivation.rs` and `scripts/compare_derivation.py`.
 
 use std::fmt::Write as _;
@@ -139,7 +141,7 @@ fn measure(
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut json = false;
     let mut min_time = 1.0_f64;
-    let mut max_runs = 1000_usize;
+    let mut max_runs = usize::MAX;
     let mut only: Option<Vec<String>> = None;
     let mut args = std::env::args().skip(1);
     while let Some(arg) = args.next() {

@@ -9,7 +9,10 @@ Systems (generated identically in examples/derivation_timing.rs and benches/deri
                from the downward vertical, gravity g (N = 2, 4, 8, 16).
 Equilibrium: all coordinates 0.
 
-What is timed (wall clock, median of --repeats runs; one run when the first run takes > 5 s):
+What is timed (wall clock, the median of the runs of a time budget: each backend runs a case
+for --min-time seconds and at least --repeats times, once when the first run takes > 5 s; a
+budget rather than a count, so that a case of 100 µs is sampled over a second as one of 100 ms
+is, and a burst of load moves no median):
   eom        RuntimeModel::new(text, params) + model.linearize(values): parse the attribute text,
              lower, symbolic Lagrange derivation, Jacobians, simplification, and numeric
              evaluation of M, C, G, K, H, B (with the equilibrium check). From
@@ -215,16 +218,21 @@ def symengine_run(system, values):
 # Running a case in a child process, with a per-run timeout.
 
 
-def _child(backend, system, values, repeats, conn):
+def _child(backend, system, values, repeats, min_seconds, conn):
     import traceback
 
     try:
         fn = sympy_run if backend == "sympy" else symengine_run
         num = None
-        for _ in range(repeats):
+        started = time.perf_counter()
+        runs = 0
+        while True:
             elapsed, num = fn(system, values)
+            runs += 1
             conn.send(("run", elapsed))
             if elapsed > ONE_RUN_ABOVE_S:
+                break
+            if runs >= repeats and time.perf_counter() - started >= min_seconds:
                 break
     except Exception:
         conn.send(("error", traceback.format_exc()))
@@ -237,11 +245,12 @@ def _child(backend, system, values, repeats, conn):
     conn.send(("done", None))
 
 
-def run_case(backend, system, values, repeats, max_seconds):
+def run_case(backend, system, values, repeats, min_seconds, max_seconds):
     """Median time (s), run times, matrices, status ('ok', 'timeout' or 'error')."""
     ctx = mp.get_context("fork")
     parent, child = ctx.Pipe()
-    proc = ctx.Process(target=_child, args=(backend, system, values, repeats, child))
+    proc = ctx.Process(target=_child,
+                       args=(backend, system, values, repeats, min_seconds, child))
     proc.start()
     times, matrices, status = [], None, "ok"
     deadline = time.monotonic() + max_seconds
@@ -336,7 +345,10 @@ def main():
     ap.add_argument("--sympy-max-seconds", type=float, default=120.0,
                     help="per-run limit for SymPy; a case over it is cut, its bigger siblings skipped")
     ap.add_argument("--symengine-max-seconds", type=float, default=120.0)
-    ap.add_argument("--repeats", type=int, default=5, help="runs per case (1 when a run is > 5 s)")
+    ap.add_argument("--repeats", type=int, default=5,
+                    help="at least this many runs per case (1 when a run is > 5 s)")
+    ap.add_argument("--min-time", type=float, default=1.0,
+                    help="seconds of SymPy and SymEngine runs per case (after --repeats runs)")
     ap.add_argument("--eom-min-time", type=float, default=1.0, help="seconds of eom runs per case")
     ap.add_argument("--only", default="", help="comma-separated case names")
     ap.add_argument("--skip-sympy", action="store_true")
@@ -382,7 +394,8 @@ def main():
                 results[key] = dict(status="skipped", median=None, times=[])
                 print(f"{backend:9} {c['name']:12} skipped (> {limit:g} s)", file=sys.stderr)
                 continue
-            med, times, matrices, status = run_case(backend, c, r["parameters"], args.repeats, limit)
+            med, times, matrices, status = run_case(backend, c, r["parameters"], args.repeats,
+                                                    args.min_time, limit)
             check = None
             if matrices is not None:
                 check = max(max_rel_diff(matrices[m], r[m]) for m in ("mass", "damping", "stiffness"))
@@ -391,8 +404,10 @@ def main():
             if status == "timeout":
                 exceeded[backend].add(c["family"])
             results[key] = dict(status=status, median=med, times=times, check=check)
+            spread = (f"{len(times)} runs, {fmt_time(min(times))} … {fmt_time(max(times))}"
+                      if times else "no run")
             print(f"{backend:9} {c['name']:12} {status:8} median {fmt_time(med):>10} "
-                  f"runs {[round(t, 4) for t in times]}  max rel diff vs eom (M, C, K): "
+                  f"({spread})  max rel diff vs eom (M, C, K): "
                   f"{'-' if check is None else f'{check:.1e}'}", file=sys.stderr)
         loads[c["name"]] = os.getloadavg()[0]
 
