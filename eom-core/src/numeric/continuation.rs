@@ -97,6 +97,11 @@ pub(crate) fn band(model: &LinearModel) -> (usize, usize, bool) {
             model.circulatory(),
         ],
     );
+    band_of(n, (kl, ku))
+}
+
+/// The band `(kl, ku)` of an n × n `P(λ)` and whether it is factored banded.
+pub(crate) fn band_of(n: usize, (kl, ku): (usize, usize)) -> (usize, usize, bool) {
     (kl, ku, BANDED_FRACTION * (2 * kl + ku + 1) <= n)
 }
 

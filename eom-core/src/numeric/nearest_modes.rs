@@ -2,7 +2,7 @@
 //! solve of all 2n. The conventions are documented on [`NearestModes`].
 use crate::Error;
 use crate::numeric::LinearModel;
-use crate::numeric::linalg::shift_invert::{self, Pencil};
+use crate::numeric::linalg::shift_invert::{self, SparsePencil};
 use nalgebra::{Complex, DMatrix, DVector};
 
 type C64 = Complex<f64>;
@@ -63,6 +63,19 @@ pub(crate) fn nearest_modes(
     count: usize,
     start: Option<&DMatrix<C64>>,
 ) -> Result<NearestModes, Error> {
+    nearest_modes_of(&SparsePencil::of(model), shift, count, start)
+}
+
+/// As [`nearest_modes`], for the pencil of a model already read into compressed columns.
+///
+/// # Errors
+/// As [`nearest_modes`].
+pub(crate) fn nearest_modes_of(
+    pencil: &SparsePencil,
+    shift: C64,
+    count: usize,
+    start: Option<&DMatrix<C64>>,
+) -> Result<NearestModes, Error> {
     if !(shift.re.is_finite() && shift.im.is_finite()) {
         return Err(Error::NonFiniteValue {
             name: "the shift".into(),
@@ -73,13 +86,6 @@ pub(crate) fn nearest_modes(
             },
         });
     }
-    let velocity = model.velocity_matrix();
-    let displacement = model.displacement_matrix();
-    let pencil = Pencil {
-        mass: model.mass(),
-        velocity: &velocity,
-        displacement: &displacement,
-    };
     let found = shift_invert::nearest_eigenpairs(pencil, shift, count, start)?;
     Ok(NearestModes {
         shift,

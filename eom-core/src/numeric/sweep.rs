@@ -3,10 +3,10 @@
 //! documented on [`Sweep`].
 use crate::Error;
 use crate::numeric::continuation::{
-    Chain, MAX_SUBDIVIDED_ADVANCES, QuadraticPencil, band, guard, krylov_cost, newton_cost,
+    Chain, MAX_SUBDIVIDED_ADVANCES, QuadraticPencil, band_of, guard, krylov_cost, newton_cost,
 };
-use crate::numeric::linalg::shift_invert::normalize;
-use crate::numeric::nearest_modes::nearest_modes;
+use crate::numeric::linalg::shift_invert::{SparsePencil, normalize};
+use crate::numeric::nearest_modes::{nearest_modes, nearest_modes_of};
 use crate::numeric::tracking::Tracking;
 use crate::numeric::{LinearModel, Modes};
 use nalgebra::{Complex, DMatrix, DMatrixView, DVector};
@@ -331,15 +331,19 @@ fn solve_in_run(
     } else {
         total
     };
-    let band = band(model);
+    // One read of the model's matrices gives the band and, on the Krylov route, the operator.
+    let sparse = SparsePencil::of(model);
+    let band = band_of(model.dof(), sparse.bandwidths());
     if newton_cost(model.dof(), band, followed) >= krylov_cost(model.dof(), count) {
-        let (set, vectors) = solve_point(
-            model,
-            solver,
-            state.previous.as_ref(),
-            min_natural_frequency,
-        )?;
-        state.previous = Some(vectors);
+        let near = nearest_modes_of(&sparse, shift, count, state.previous.as_ref())?;
+        let x = near.right_eigenvectors();
+        let pairs = near
+            .eigenvalues()
+            .iter()
+            .enumerate()
+            .map(|(j, l)| (*l, x.column(j).iter().copied().collect::<Vec<_>>()));
+        let set = ModeSet::from_pairs(pairs, size, min_natural_frequency);
+        state.previous = Some(x.clone());
         return Ok(set);
     }
     let pencil = QuadraticPencil::new(model, band);
@@ -366,7 +370,7 @@ fn solve_in_run(
         .as_ref()
         .map(Chain::state_vectors)
         .filter(|v| v.nrows() == size);
-    let near = nearest_modes(model, shift, total, start.as_ref())?;
+    let near = nearest_modes_of(&sparse, shift, total, start.as_ref())?;
     let x = near.right_eigenvectors();
     state.chain = Some(Chain::seed(
         shift,

@@ -19,8 +19,11 @@
 //! (the previous solution's eigenvectors in a sweep) or a fixed pseudo-random one.
 
 use crate::Error;
-use crate::numeric::linalg::banded_lu::{BandedLu, bandwidths};
+use crate::MatrixKind;
+use crate::numeric::LinearModel;
+use crate::numeric::linalg::banded_lu::BandedLu;
 use crate::numeric::linalg::scalar::Scalar;
+use crate::numeric::stored_matrix::StoredMatrix;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::solvers::{PartialPivLu, Solve};
 use faer::matrix_free::LinOp;
@@ -45,15 +48,102 @@ pub(crate) const SINGULAR_SHIFT: f64 = 1e-14;
 /// Banded factorization is used when the band `2 kl + ku + 1` is at most this fraction of n.
 const BANDED_FRACTION: usize = 4;
 
-/// The second-order pencil `P(λ) = λ² M + λ C̃ + K̃` as borrowed dense matrices.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Pencil<'a> {
+/// The second-order pencil `P(λ) = λ² M + λ C̃ + K̃` as compressed columns, with its band.
+///
+/// Built once per model from the stored matrices: a matrix that came as structural entries is
+/// read from them, a dense one column by column, and `C̃ = C + G`, `K̃ = K + H` are summed column
+/// by column (the same sums, entry for entry, as the dense `C + G`, `K + H`), so neither sum
+/// is formed dense and no matrix is read twice.
+#[derive(Debug, Clone)]
+pub(crate) struct SparsePencil {
+    n: usize,
     /// M (symmetric positive definite).
-    pub mass: &'a DMatrix<f64>,
+    mass: SparseColumns,
     /// `C̃ = C + G`.
-    pub velocity: &'a DMatrix<f64>,
+    velocity: SparseColumns,
     /// `K̃ = K + H`.
-    pub displacement: &'a DMatrix<f64>,
+    displacement: SparseColumns,
+    /// The lower and upper bandwidths of the union of the three patterns.
+    kl: usize,
+    ku: usize,
+}
+
+impl SparsePencil {
+    /// The pencil of `M`, `C + G`, `K + H`.
+    pub(crate) fn new(
+        mass: &StoredMatrix,
+        [damping, gyroscopic]: [&StoredMatrix; 2],
+        [stiffness, circulatory]: [&StoredMatrix; 2],
+    ) -> Self {
+        let n = mass.shape().0;
+        let mass = SparseColumns::sum(n, [mass]);
+        let velocity = SparseColumns::sum(n, [damping, gyroscopic]);
+        let displacement = SparseColumns::sum(n, [stiffness, circulatory]);
+        let (mut kl, mut ku) = (0, 0);
+        for m in [&mass, &velocity, &displacement] {
+            let (l, u) = m.bandwidths();
+            kl = kl.max(l);
+            ku = ku.max(u);
+        }
+        SparsePencil {
+            n,
+            mass,
+            velocity,
+            displacement,
+            kl,
+            ku,
+        }
+    }
+
+    /// The pencil of a model: `M`, `C + G`, `K + H`.
+    pub(crate) fn of(model: &LinearModel) -> Self {
+        let m = &model.matrices;
+        SparsePencil::new(
+            &m[MatrixKind::Mass],
+            [&m[MatrixKind::Damping], &m[MatrixKind::Gyroscopic]],
+            [&m[MatrixKind::Stiffness], &m[MatrixKind::Circulatory]],
+        )
+    }
+
+    /// The lower and upper bandwidths `(kl, ku)`: `P(λ)_ij ≠ 0` only for `−ku ≤ i − j ≤ kl`.
+    pub(crate) fn bandwidths(&self) -> (usize, usize) {
+        (self.kl, self.ku)
+    }
+
+    /// `(M, C̃, K̃)` at every position, column-major.
+    fn dense_entries(&self) -> Vec<[f64; 3]> {
+        let n = self.n;
+        let mut entries = vec![[0.0; 3]; n * n];
+        for (part, m) in [&self.mass, &self.velocity, &self.displacement]
+            .into_iter()
+            .enumerate()
+        {
+            for j in 0..n {
+                for k in m.starts[j]..m.starts[j + 1] {
+                    entries[j * n + m.rows[k]][part] = m.values[k];
+                }
+            }
+        }
+        entries
+    }
+
+    /// `(M, C̃, K̃)` at every position of the band `−ku ≤ i − j ≤ kl` (zeros where a matrix has
+    /// no entry), column j at `j · (kl + ku + 1)`, row i at offset `i + ku − j`.
+    fn band_entries(&self, kl: usize, ku: usize) -> Vec<[f64; 3]> {
+        let width = kl + ku + 1;
+        let mut entries = vec![[0.0; 3]; width * self.n];
+        for (part, m) in [&self.mass, &self.velocity, &self.displacement]
+            .into_iter()
+            .enumerate()
+        {
+            for j in 0..self.n {
+                for k in m.starts[j]..m.starts[j + 1] {
+                    entries[j * width + m.rows[k] + ku - j][part] = m.values[k];
+                }
+            }
+        }
+        entries
+    }
 }
 
 /// A real matrix as compressed columns (exact zeros skipped).
@@ -66,13 +156,83 @@ struct SparseColumns {
     norm: f64,
 }
 
+/// The nonzeros of column j of a stored matrix, in row order, appended to `out`; `cursor`
+/// walks a matrix given as column-major entries.
+fn column_of(m: &StoredMatrix, j: usize, cursor: &mut usize, out: &mut Vec<(usize, f64)>) {
+    match m.entries() {
+        Some(entries) => {
+            while let Some(&(i, jj, v)) = entries.get(*cursor) {
+                if jj != j {
+                    break;
+                }
+                if v != 0.0 {
+                    out.push((i, v));
+                }
+                *cursor += 1;
+            }
+        }
+        None => {
+            let dense = m.get();
+            let n = dense.nrows();
+            let column = &dense.as_slice()[j * n..(j + 1) * n];
+            out.extend(
+                column
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, v)| **v != 0.0)
+                    .map(|(i, v)| (i, *v)),
+            );
+        }
+    }
+}
+
 impl SparseColumns {
-    fn new(m: &DMatrix<f64>) -> Self {
-        let mut starts = Vec::with_capacity(m.ncols() + 1);
+    /// The sum of one or two stored n × n matrices, column by column (a matrix given as
+    /// entries is not made dense).
+    fn sum<const K: usize>(n: usize, parts: [&StoredMatrix; K]) -> Self {
+        let mut starts = Vec::with_capacity(n + 1);
         let (mut rows, mut values) = (Vec::new(), Vec::new());
+        let mut cursors = [0_usize; K];
+        let (mut a, mut b) = (Vec::new(), Vec::new());
         starts.push(0);
-        for column in m.as_slice().chunks_exact(m.nrows().max(1)).take(m.ncols()) {
-            for (i, &v) in column.iter().enumerate() {
+        for j in 0..n {
+            a.clear();
+            b.clear();
+            // Entries of columns before j that a cursor has not passed (none in sorted input).
+            for (part, cursor) in parts.iter().zip(cursors.iter_mut()) {
+                if let Some(entries) = part.entries() {
+                    while entries.get(*cursor).is_some_and(|e| e.1 < j) {
+                        *cursor += 1;
+                    }
+                }
+            }
+            column_of(parts[0], j, &mut cursors[0], &mut a);
+            if K > 1 {
+                column_of(parts[1], j, &mut cursors[1], &mut b);
+            }
+            // Merge by row: `a_ij + b_ij` where both have an entry, as the dense sum.
+            let (mut p, mut q) = (0, 0);
+            while p < a.len() || q < b.len() {
+                let (i, v) = match (a.get(p), b.get(q)) {
+                    (Some(&(ia, va)), Some(&(ib, vb))) if ia == ib => {
+                        p += 1;
+                        q += 1;
+                        (ia, va + vb)
+                    }
+                    (Some(&(ia, va)), Some(&(ib, _))) if ia < ib => {
+                        p += 1;
+                        (ia, va)
+                    }
+                    (Some(&(ia, va)), None) => {
+                        p += 1;
+                        (ia, va)
+                    }
+                    (_, Some(&(ib, vb))) => {
+                        q += 1;
+                        (ib, vb)
+                    }
+                    (None, None) => break,
+                };
                 if v != 0.0 {
                     rows.push(i);
                     values.push(v);
@@ -87,6 +247,19 @@ impl SparseColumns {
             values,
             norm,
         }
+    }
+
+    /// The lower and upper bandwidths of the pattern.
+    fn bandwidths(&self) -> (usize, usize) {
+        let (mut kl, mut ku) = (0, 0);
+        for j in 0..self.starts.len().saturating_sub(1) {
+            let (first, last) = (self.starts[j], self.starts[j + 1]);
+            if first < last {
+                ku = ku.max(j.saturating_sub(self.rows[first]));
+                kl = kl.max(self.rows[last - 1].saturating_sub(j));
+            }
+        }
+        (kl, ku)
     }
 
     /// `y += α A x`.
@@ -127,15 +300,22 @@ impl<T: Scalar> ShiftInvertOperator<T> {
     /// # Errors
     /// [`Error::SingularMatrix`] when `P(σ)` is singular (σ is an eigenvalue, e.g. σ = 0
     /// with rigid-body modes).
-    pub(crate) fn new(pencil: Pencil<'_>, shift: T) -> Result<Self, Error> {
-        let n = pencil.mass.nrows();
-        let entry = |i: usize, j: usize| {
-            shift * shift * T::real(pencil.mass[(i, j)])
-                + shift * T::real(pencil.velocity[(i, j)])
-                + T::real(pencil.displacement[(i, j)])
+    pub(crate) fn new(pencil: &SparsePencil, shift: T) -> Result<Self, Error> {
+        let n = pencil.n;
+        let (kl, ku) = pencil.bandwidths();
+        let banded = BANDED_FRACTION * (2 * kl + ku + 1) <= n;
+        // (M, C̃, K̃) on the band of P(σ), or at every position for the dense factorization
+        // (column-major, `kl = ku = n − 1` would store twice as much).
+        let (entries, offset, width) = if banded {
+            (pencil.band_entries(kl, ku), ku, kl + ku + 1)
+        } else {
+            (pencil.dense_entries(), 0, n)
         };
-        let (kl, ku) = bandwidths(n, [pencil.mass, pencil.velocity, pencil.displacement]);
-        let (factor, relative_pivot) = if BANDED_FRACTION * (2 * kl + ku + 1) <= n {
+        let entry = |i: usize, j: usize| {
+            let [m, c, k] = entries[j * width + i + offset - j * usize::from(banded)];
+            shift * shift * T::real(m) + shift * T::real(c) + T::real(k)
+        };
+        let (factor, relative_pivot) = if banded {
             let (lu, relative) = BandedLu::factor(n, kl, ku, entry);
             (Factor::Banded(lu), relative)
         } else {
@@ -164,9 +344,9 @@ impl<T: Scalar> ShiftInvertOperator<T> {
             n,
             shift,
             factor,
-            mass: SparseColumns::new(pencil.mass),
-            velocity: SparseColumns::new(pencil.velocity),
-            displacement: SparseColumns::new(pencil.displacement),
+            mass: pencil.mass.clone(),
+            velocity: pencil.velocity.clone(),
+            displacement: pencil.displacement.clone(),
         })
     }
 
@@ -277,7 +457,7 @@ pub(crate) struct Nearest {
 /// [`Error::SingularMatrix`] for a shift at an eigenvalue, [`Error::NoConvergence`]
 /// when Krylov–Schur does not lock `count` pairs within [`MAX_RESTARTS`] restarts.
 pub(crate) fn nearest_eigenpairs(
-    pencil: Pencil<'_>,
+    pencil: &SparsePencil,
     shift: C64,
     count: usize,
     start: Option<&DMatrix<C64>>,
@@ -304,12 +484,12 @@ fn pseudo_random(len: usize) -> Vec<f64> {
 }
 
 fn solve<T: Scalar>(
-    pencil: Pencil<'_>,
+    pencil: &SparsePencil,
     shift: C64,
     count: usize,
     start: Option<&DMatrix<C64>>,
 ) -> Result<Nearest, Error> {
-    let n = pencil.mass.nrows();
+    let n = pencil.n;
     let size = 2 * n;
     let count = count.min(size);
     if count == 0 {
@@ -439,18 +619,139 @@ fn solve<T: Scalar>(
 
 /// Unit 2-norm, largest-magnitude component real and positive (the first such on ties).
 pub(crate) fn normalize(x: &mut [C64]) {
-    let norm = x.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+    let squares = x.iter().map(|z| z.norm_sqr());
+    let norm = squares.clone().sum::<f64>().sqrt();
     if norm == 0.0 {
         return;
     }
-    let largest = x.iter().fold(0.0_f64, |m, z| m.max(z.norm()));
+    // Compared as squares (no square root per component): |z| ≥ (1 − 10⁻⁸) max |z|.
+    let largest = squares.fold(0.0_f64, f64::max);
+    let threshold = (1.0 - 1e-8) * (1.0 - 1e-8) * largest;
     let pivot = x
         .iter()
         .copied()
-        .find(|z| z.norm() >= (1.0 - 1e-8) * largest)
+        .find(|z| z.norm_sqr() >= threshold)
         .unwrap_or(C64::new(1.0, 0.0));
     let phase = pivot.conj() / pivot.norm() / C64::new(norm, 0.0);
     for z in x.iter_mut() {
         *z *= phase;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::numeric::linalg::banded_lu::bandwidths;
+    use crate::numeric::stored_matrix::column_major_unique;
+    use proptest::prelude::*;
+
+    /// A matrix of `n × n` with the given nonzeros (the rest zero), dense.
+    fn dense(n: usize, entries: &[(usize, usize, f64)]) -> DMatrix<f64> {
+        let mut m = DMatrix::zeros(n, n);
+        for &(i, j, v) in entries {
+            m[(i, j)] = v;
+        }
+        m
+    }
+
+    /// The same matrix stored dense or as column-major entries.
+    fn stored(n: usize, entries: &[(usize, usize, f64)], as_entries: bool) -> StoredMatrix {
+        if as_entries {
+            let unique = column_major_unique(
+                dense(n, entries)
+                    .column_iter()
+                    .enumerate()
+                    .flat_map(|(j, c)| {
+                        c.iter()
+                            .enumerate()
+                            .map(move |(i, &v)| (i, j, v))
+                            .collect::<Vec<_>>()
+                    })
+                    .filter(|&(_, _, v)| v != 0.0)
+                    .collect(),
+            );
+            StoredMatrix::from_entries((n, n), unique)
+        } else {
+            StoredMatrix::dense(dense(n, entries))
+        }
+    }
+
+    fn to_dense(n: usize, m: &SparseColumns) -> DMatrix<f64> {
+        let mut d = DMatrix::zeros(n, n);
+        for j in 0..n {
+            for k in m.starts[j]..m.starts[j + 1] {
+                d[(m.rows[k], j)] = m.values[k];
+            }
+        }
+        d
+    }
+
+    fn entries(n: usize) -> impl Strategy<Value = Vec<(usize, usize, f64)>> {
+        // Small integers, so that some sums cancel to an exact zero.
+        prop::collection::vec((0..n, 0..n, -2i32..=2), 0..3 * n).prop_map(|v| {
+            v.into_iter()
+                .map(|(i, j, x)| (i, j, f64::from(x)))
+                .collect()
+        })
+    }
+
+    proptest! {
+        /// The compressed columns of `A + B` (each stored dense or as entries) hold exactly the
+        /// nonzeros of the dense sum, and the pencil's band is `bandwidths` of the dense M,
+        /// C + G, K + H.
+        #[test]
+        fn compressed_sums_and_band_match_the_dense_sums(
+            (n, parts) in (1usize..9).prop_flat_map(|n| (Just(n), prop::collection::vec(entries(n), 5))),
+            forms in prop::collection::vec(any::<bool>(), 5),
+        ) {
+            let s: Vec<StoredMatrix> =
+                parts.iter().zip(&forms).map(|(p, &f)| stored(n, p, f)).collect();
+            let pencil = SparsePencil::new(&s[0], [&s[1], &s[2]], [&s[3], &s[4]]);
+            let d: Vec<DMatrix<f64>> = parts.iter().map(|p| dense(n, p)).collect();
+            let (m, c, k) = (d[0].clone(), &d[1] + &d[2], &d[3] + &d[4]);
+            prop_assert_eq!(to_dense(n, &pencil.mass), m.clone());
+            prop_assert_eq!(to_dense(n, &pencil.velocity), c.clone());
+            prop_assert_eq!(to_dense(n, &pencil.displacement), k.clone());
+            for (sparse, full) in [(&pencil.mass, &m), (&pencil.velocity, &c), (&pencil.displacement, &k)] {
+                prop_assert!(sparse.values.iter().all(|v| *v != 0.0));
+                prop_assert_eq!(sparse.norm, full.norm());
+            }
+            prop_assert_eq!(pencil.bandwidths(), bandwidths(n, [&m, &c, &k]));
+        }
+    }
+
+    /// The band entries read back the three matrices inside the band.
+    #[test]
+    fn band_entries_hold_the_matrices_inside_the_band() {
+        let n = 5;
+        let m = [
+            (0, 0, 1.0),
+            (1, 1, 2.0),
+            (2, 2, 3.0),
+            (3, 3, 4.0),
+            (4, 4, 5.0),
+        ];
+        let c = [(1, 0, 0.5), (0, 1, -0.5), (4, 3, 0.25)];
+        let k = [(0, 0, 7.0), (2, 0, -1.0), (0, 2, -1.0), (4, 4, 9.0)];
+        let zero = StoredMatrix::zeros(n, n);
+        let pencil = SparsePencil::new(
+            &stored(n, &m, true),
+            [&stored(n, &c, false), &zero],
+            [&zero, &stored(n, &k, true)],
+        );
+        let (kl, ku) = pencil.bandwidths();
+        assert_eq!((kl, ku), (2, 2));
+        let band = pencil.band_entries(kl, ku);
+        let full = pencil.dense_entries();
+        let (dm, dc, dk) = (dense(n, &m), dense(n, &c), dense(n, &k));
+        for j in 0..n {
+            for i in 0..n {
+                let want = [dm[(i, j)], dc[(i, j)], dk[(i, j)]];
+                assert_eq!(full[j * n + i], want);
+                if i + ku >= j && i <= j + kl {
+                    assert_eq!(band[j * (kl + ku + 1) + i + ku - j], want);
+                }
+            }
+        }
     }
 }
