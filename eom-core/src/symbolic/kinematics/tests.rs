@@ -179,13 +179,18 @@ proptest! {
         let mut rates = super::rate::Rates::new(moving);
         let de = rates.of(&mut s.arena, e);
         let dde = rates.of(&mut s.arena, de);
-        let h = 1e-4;
         let at = |tau: f64| -> f64 {
             let qt: Vec<f64> = q.iter().zip(&v).map(|(x, y)| x + y * tau).collect();
             eval(&s, &[e], &qt, &v, t + tau)[0]
         };
+        // One step per difference: the angles here turn at up to ω ≈ 25 rad per unit τ, so the
+        // central difference's relative truncation error h²ω²/6 needs h = 1e-5 for the 1e-6
+        // test of the rate (1e-4 gave 4e-6 on such a case), while the second difference's
+        // rounding error ε|e|/h² needs the larger h = 1e-4.
+        let h1 = 1e-5;
+        let first = (at(h1) - at(-h1)) / (2.0 * h1);
+        let h = 1e-4;
         let (plus, minus, here) = (at(h), at(-h), at(0.0));
-        let first = (plus - minus) / (2.0 * h);
         let second = (plus - 2.0 * here + minus) / (h * h);
         let exact = eval(&s, &[de, dde], &q, &v, t);
         prop_assert!((exact[0] - first).abs() < 1e-6 * (1.0 + first.abs()), "{} vs {first}", exact[0]);
