@@ -21,9 +21,7 @@ use super::front::keyword as kw;
 use super::front::{Diagnostic, LowerError, ModelSpec, NodeId, Spot, Tree};
 use crate::symbolic::kinematics::{self, Contributions};
 use crate::symbolic::lower::{Name, NameKind, Scope, culprit, lower_scalar};
-use crate::symbolic::sym::{
-    Arena, ExprId, Func, Node, Partials, Rational, Substitution, SymbolId,
-};
+use crate::symbolic::sym::{Arena, ExprId, Func, Node, Partials, Rational, Substitution, SymbolId};
 use crate::{Matrices, MatrixKind};
 use proc_macro2::Ident;
 use rustc_hash::{FxHashMap, FxHashSet};
