@@ -714,7 +714,8 @@ mod tests {
             prop_assert_eq!(to_dense(n, &pencil.displacement), k.clone());
             for (sparse, full) in [(&pencil.mass, &m), (&pencil.velocity, &c), (&pencil.displacement, &k)] {
                 prop_assert!(sparse.values.iter().all(|v| *v != 0.0));
-                prop_assert_eq!(sparse.norm, full.norm());
+                // Equal exactly (a zero matrix's norm may be −0 on one side).
+                prop_assert!(sparse.norm - full.norm() == 0.0, "{} vs {}", sparse.norm, full.norm());
             }
             prop_assert_eq!(pencil.bandwidths(), bandwidths(n, [&m, &c, &k]));
         }
@@ -746,10 +747,11 @@ mod tests {
         let (dm, dc, dk) = (dense(n, &m), dense(n, &c), dense(n, &k));
         for j in 0..n {
             for i in 0..n {
-                let want = [dm[(i, j)], dc[(i, j)], dk[(i, j)]];
-                assert_eq!(full[j * n + i], want);
+                let bits = |e: [f64; 3]| e.map(f64::to_bits);
+                let want = bits([dm[(i, j)], dc[(i, j)], dk[(i, j)]]);
+                assert_eq!(bits(full[j * n + i]), want);
                 if i + ku >= j && i <= j + kl {
-                    assert_eq!(band[j * (kl + ku + 1) + i + ku - j], want);
+                    assert_eq!(bits(band[j * (kl + ku + 1) + i + ku - j]), want);
                 }
             }
         }
