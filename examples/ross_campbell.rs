@@ -51,33 +51,75 @@ struct Output {
     count: usize,
 }
 
-fn dense(n: usize, entries: &[(usize, usize, f64)]) -> DMatrix<f64> {
-    let mut m = DMatrix::zeros(n, n);
-    for &(i, j, v) in entries {
-        m[(i, j)] = v;
-    }
-    m
+/// An entry `(row, column, value)`.
+type Entry = (usize, usize, f64);
+
+/// The common pattern of the symmetric and skew parts of sums `Σ α_k A_k` of sparse matrices
+/// from one family (K at every exported speed; C at every speed and G): every position
+/// (i, j) or (j, i) of an entry of any member, column-major, and for each entry of each member
+/// the slots of (i, j) and (j, i) in it. Found once, so that a speed's sum costs its entries.
+struct SplitPattern {
+    positions: Vec<(usize, usize)>,
+    slots: Vec<Vec<(usize, usize)>>,
 }
 
-/// Adds `α A` to the symmetric and skew parts `(A + Aᵀ)/2`, `(A − Aᵀ)/2` of a sum, for the
-/// sparse A of `entries`.
-fn add_split(
-    symmetric: &mut DMatrix<f64>,
-    skew: &mut DMatrix<f64>,
-    alpha: f64,
-    entries: &[(usize, usize, f64)],
-) {
-    for &(i, j, v) in entries {
-        let half = 0.5 * alpha * v;
-        symmetric[(i, j)] += half;
-        symmetric[(j, i)] += half;
-        skew[(i, j)] += half;
-        skew[(j, i)] -= half;
+impl SplitPattern {
+    fn new(members: &[&[Entry]]) -> Self {
+        let mut positions: Vec<(usize, usize)> = members
+            .iter()
+            .flat_map(|m| m.iter().flat_map(|&(i, j, _)| [(i, j), (j, i)]))
+            .collect();
+        positions.sort_by_key(|&(i, j)| (j, i));
+        positions.dedup();
+        let slot = |p: (usize, usize)| {
+            positions
+                .binary_search_by_key(&(p.1, p.0), |&(i, j)| (j, i))
+                .unwrap_or_else(|_| unreachable!("every position is in the pattern"))
+        };
+        let slots = members
+            .iter()
+            .map(|m| {
+                m.iter()
+                    .map(|&(i, j, _)| (slot((i, j)), slot((j, i))))
+                    .collect()
+            })
+            .collect();
+        SplitPattern { positions, slots }
+    }
+
+    /// The symmetric and skew parts `(A + Aᵀ)/2`, `(A − Aᵀ)/2` of `A = Σ α_k A_k` over the
+    /// members `(α_k, k)` (index into the family, entries), as entries on the pattern. Each
+    /// position sums its halves `α a_ij / 2` in the order the entries come, the sums a dense
+    /// accumulation `S_ij += α a_ij / 2, S_ji += α a_ij / 2` makes.
+    fn split(&self, parts: &[(f64, usize, &[Entry])]) -> (Vec<Entry>, Vec<Entry>) {
+        let mut symmetric = vec![0.0; self.positions.len()];
+        let mut skew = vec![0.0; self.positions.len()];
+        for &(alpha, member, entries) in parts {
+            for (&(_, _, v), &(ij, ji)) in entries.iter().zip(&self.slots[member]) {
+                let half = 0.5 * alpha * v;
+                symmetric[ij] += half;
+                symmetric[ji] += half;
+                skew[ij] += half;
+                skew[ji] -= half;
+            }
+        }
+        let entries = |values: Vec<f64>| {
+            self.positions
+                .iter()
+                .zip(values)
+                .map(|(&(i, j), v)| (i, j, v))
+                .collect()
+        };
+        (entries(symmetric), entries(skew))
     }
 }
 
 struct Problem {
     base: LinearModel,
+    /// The pattern of K(Ω) at every exported speed.
+    stiffness_pattern: SplitPattern,
+    /// The pattern of C(Ω) at every exported speed, then G.
+    damping_pattern: SplitPattern,
     speeds: Vec<f64>,
     gyroscopic: Vec<(usize, usize, f64)>,
     stiffness: Vec<Vec<(usize, usize, f64)>>,
@@ -87,20 +129,23 @@ struct Problem {
 impl Problem {
     /// The model at Ω: exact at the exported speeds, K and C interpolated linearly between
     /// them (clamped outside); `K(Ω)` and `C(Ω) + Ω G` are split into their symmetric and skew
-    /// parts from the sparse entries, and the four matrices replaced at once.
+    /// parts from the sparse entries, and the four matrices replaced at once by their entries
+    /// (no dense n × n matrix per speed).
     fn model(&self, omega: f64) -> Result<LinearModel, Error> {
         let s = &self.speeds;
         let j = s.partition_point(|v| *v <= omega).clamp(1, s.len() - 1) - 1;
         let t = ((omega - s[j]) / (s[j + 1] - s[j])).clamp(0.0, 1.0);
-        let n = self.base.dof();
-        let zero = || DMatrix::zeros(n, n);
-        let (mut k, mut h, mut c, mut g) = (zero(), zero(), zero(), zero());
-        add_split(&mut k, &mut h, 1.0 - t, &self.stiffness[j]);
-        add_split(&mut k, &mut h, t, &self.stiffness[j + 1]);
-        add_split(&mut c, &mut g, 1.0 - t, &self.damping[j]);
-        add_split(&mut c, &mut g, t, &self.damping[j + 1]);
-        add_split(&mut c, &mut g, omega, &self.gyroscopic);
-        self.base.with_matrices([
+        let (k, h) = self.stiffness_pattern.split(&[
+            (1.0 - t, j, &self.stiffness[j]),
+            (t, j + 1, &self.stiffness[j + 1]),
+        ]);
+        let last = self.damping.len();
+        let (c, g) = self.damping_pattern.split(&[
+            (1.0 - t, j, &self.damping[j]),
+            (t, j + 1, &self.damping[j + 1]),
+            (omega, last, &self.gyroscopic),
+        ]);
+        self.base.with_entries([
             (MatrixKind::Stiffness, k),
             (MatrixKind::Circulatory, h),
             (MatrixKind::Damping, c),
@@ -123,12 +168,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let rounds: usize = args.get(3).map_or(Ok(3), |r| r.parse())?;
     let data: Input = serde_json::from_str(&std::fs::read_to_string(&input)?)?;
     let n = data.dof;
-    let mass = dense(n, &data.mass);
-    let base = LinearModel::builder(mass.clone(), DMatrix::identity(n, n))
+    // M is kept as its entries, as K(Ω), C(Ω) + ΩG are at every speed.
+    let base = LinearModel::builder(DMatrix::identity(n, n), DMatrix::identity(n, n))
         .coordinates(data.coordinates.clone())
-        .build()?;
+        .build()?
+        .with_entries([(MatrixKind::Mass, data.mass.clone())])?;
+    let stiffness: Vec<&[Entry]> = data.stiffness.iter().map(Vec::as_slice).collect();
+    let mut damping: Vec<&[Entry]> = data.damping.iter().map(Vec::as_slice).collect();
+    damping.push(&data.gyroscopic);
     let problem = Problem {
         base,
+        stiffness_pattern: SplitPattern::new(&stiffness),
+        damping_pattern: SplitPattern::new(&damping),
         speeds: data.speeds.clone(),
         gyroscopic: data.gyroscopic.clone(),
         stiffness: data.stiffness.clone(),

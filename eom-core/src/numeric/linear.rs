@@ -465,7 +465,7 @@ fn names(
 /// [`check_symmetry`] of the matrix with these structural entries (column-major, each
 /// position once, zeros elsewhere): the same scale, the same worst entry (the first largest
 /// gap in column-major order over `i ≤ j`) and the same error, from the entries alone.
-fn check_symmetry_of_entries(
+pub(crate) fn check_symmetry_of_entries(
     matrix: &'static str,
     entries: &[Triplet],
     sign: f64,

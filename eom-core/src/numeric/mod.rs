@@ -44,6 +44,7 @@ mod state_space;
 mod stored_matrix;
 mod sweep;
 mod tracking;
+mod with_entries;
 mod with_matrix;
 
 pub use campbell::{

@@ -714,7 +714,8 @@ mod tests {
             prop_assert_eq!(to_dense(n, &pencil.displacement), k.clone());
             for (sparse, full) in [(&pencil.mass, &m), (&pencil.velocity, &c), (&pencil.displacement, &k)] {
                 prop_assert!(sparse.values.iter().all(|v| *v != 0.0));
-                prop_assert_eq!(sparse.norm, full.norm());
+                // Equal as numbers (an empty sum may be −0).
+                prop_assert!((sparse.norm - full.norm()).abs() <= 0.0);
             }
             prop_assert_eq!(pencil.bandwidths(), bandwidths(n, [&m, &c, &k]));
         }
@@ -747,9 +748,11 @@ mod tests {
         for j in 0..n {
             for i in 0..n {
                 let want = [dm[(i, j)], dc[(i, j)], dk[(i, j)]];
-                assert_eq!(full[j * n + i], want);
+                let same = |a: [f64; 3]| a.iter().zip(&want).all(|(x, y)| (x - y).abs() <= 0.0);
+                assert!(same(full[j * n + i]), "{:?} {want:?}", full[j * n + i]);
                 if i + ku >= j && i <= j + kl {
-                    assert_eq!(band[j * (kl + ku + 1) + i + ku - j], want);
+                    let b = band[j * (kl + ku + 1) + i + ku - j];
+                    assert!(same(b), "{b:?} {want:?}");
                 }
             }
         }
