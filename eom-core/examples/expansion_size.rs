@@ -78,6 +78,39 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         fns,
         count_tokens(tokens)
     );
+    // The impl's methods in the order `impl_block` writes them: each one's share of the text
+    // (its chunk functions included).
+    let methods = [
+        "parameter_values",
+        "equilibrium",
+        "linearize",
+        "linearize_at",
+        "mass_matrix_at",
+        "forcing_at",
+        "generalized_forces",
+        "accelerations",
+        "energy",
+        "jacobi_integral",
+        "symbolic",
+        "constraints_at",
+        "constraint_curvature",
+        "constraint_hessians",
+    ];
+    let mut starts: Vec<(usize, &str)> = methods
+        .iter()
+        .filter_map(|m| text.find(&format!("fn {m} (")).map(|at| (at, *m)))
+        .collect();
+    starts.sort_unstable();
+    for (k, &(at, name)) in starts.iter().enumerate() {
+        let end = starts.get(k + 1).map_or(text.len(), |&(next, _)| next);
+        let body = &text[at..end];
+        println!(
+            "  {name:<20} {:>9} bytes {:>7} lets {:>4} chunk fns",
+            body.len(),
+            body.matches("let ").count(),
+            body.matches("fn ").count() - 1
+        );
+    }
     if let Some(out) = std::env::args().nth(2) {
         std::fs::write(out, text)?;
     }

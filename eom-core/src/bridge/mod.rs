@@ -44,6 +44,7 @@ pub mod __private {
     pub use super::runtime::derive_general;
     pub use crate::numeric::LinearModel;
     pub use crate::symbolic::SymbolicText;
+    pub use crate::symbolic::sym::eval_encoded;
     pub use crate::{Error, MatrixKind};
     pub use nalgebra::{DMatrix, DVector};
 }

@@ -57,6 +57,8 @@ struct Bodies {
     symbolic: TokenStream,
     /// The constraint items (empty without constraints).
     constraint_items: TokenStream,
+    /// Items beside the impl, which its bodies call (`__mass_and_forcing`).
+    support: TokenStream,
 }
 
 impl Bodies {
@@ -76,6 +78,7 @@ impl Bodies {
             jacobi_integral: body.clone(),
             symbolic: body,
             constraint_items: TokenStream::new(),
+            support: TokenStream::new(),
         }
     }
 }
@@ -102,12 +105,14 @@ fn impl_block(ty: &Ident, krate: &syn::Path, names: &Names, bodies: Bodies) -> T
         jacobi_integral,
         symbolic,
         constraint_items,
+        support,
     } = bodies;
     // Errors about the impl itself (a second impl of the trait) point at the struct.
     let header = quote_spanned!(ty.span()=> impl __eom::Lagrangian for #ty);
     quote! {
         const _: () = {
             use #krate::__private as __eom;
+            #support
             #[automatically_derived]
             #[allow(unused, clippy::all, clippy::pedantic, clippy::nursery)]
             #header {
@@ -235,10 +240,52 @@ impl Emitter<'_> {
         Ok((code, roots))
     }
 
+    /// The statements of a tape of a rarely called method, and its roots: a tape of more than
+    /// [`CHUNK_OPERATIONS`] operations as data (three byte strings, see
+    /// [`crate::symbolic::sym::EncodedTape`]) that `__private::eval_encoded` evaluates into
+    /// `{prefix}_out`, its roots read from there — the same numbers as the runtime's
+    /// [`Tape::eval`], bit for bit, for a fraction of the compile time of straight-line code;
+    /// a smaller one as [`Emitter::tape`] emits it.
+    fn data_tape(&self, tape: &Tape, prefix: &str) -> syn::Result<(TokenStream, Vec<TokenStream>)> {
+        let encoded = match tape.encode() {
+            Some(encoded) if tape.len() > CHUNK_OPERATIONS => encoded,
+            _ => return self.tape(tape, prefix),
+        };
+        let code = Literal::byte_string(&encoded.code_bytes());
+        let constants = Literal::byte_string(&encoded.constant_bytes());
+        let root_words = Literal::byte_string(&encoded.root_bytes());
+        let symbols = encoded.symbols.iter().map(|&s| self.symbol_tokens(s));
+        let out = format_ident!("{}_out", prefix);
+        let count = index(encoded.roots.len());
+        let roots = (0..encoded.roots.len())
+            .map(|k| {
+                let k = index(k);
+                quote!(#out[#k])
+            })
+            .collect();
+        Ok((
+            quote! {
+                let mut #out: ::std::vec::Vec<f64> = ::std::vec![0.0f64; #count];
+                __eom::eval_encoded(#code, #constants, #root_words, &[#(#symbols),*], &mut #out);
+            },
+            roots,
+        ))
+    }
+
     /// Binds the parameters and the `q`, `dq`, `u`, `t` asked for, after checking them: one
     /// branch-free test (lengths, and `Σ 0·x` finite, which holds exactly when every value is
     /// finite) on the hot path; only when it fails, the checks that name the value at fault.
     fn read_inputs(&self, reads: Reads) -> TokenStream {
+        self.inputs(reads, true)
+    }
+
+    /// The checks of [`Emitter::read_inputs`], binding the parameters only: for a body that
+    /// hands `q`, `dq`, `u`, `t` to `__mass_and_forcing`.
+    fn check_inputs(&self, reads: Reads) -> TokenStream {
+        self.inputs(reads, false)
+    }
+
+    fn inputs(&self, reads: Reads, bind_vectors: bool) -> TokenStream {
         let n = self.d.coordinates.len();
         let r = self.d.inputs.len();
         let fields: Vec<Ident> = self.d.parameters.iter().map(|p| ident(p)).collect();
@@ -273,6 +320,9 @@ impl Emitter<'_> {
             let length = index(*count);
             fast.extend(quote!(&& #slice.len() == #length && __eom::all_finite(#slice)));
             checks.extend(quote!(__eom::check_vector(#what, #names, #slice)?;));
+            if !bind_vectors {
+                continue;
+            }
             for i in 0..*count {
                 let local = format_ident!("{}{}", prefix, i);
                 let i = index(i);
@@ -280,7 +330,7 @@ impl Emitter<'_> {
             }
         }
         let check_time = reads.t.then(|| quote!(__eom::check_time(t)?;));
-        let bind_time = reads.t.then(|| quote!(let __time: f64 = t;));
+        let bind_time = (reads.t && bind_vectors).then(|| quote!(let __time: f64 = t;));
         quote! {
             #(let #parameters: f64 = self.#fields;)*
             if !(#fast) {
@@ -390,7 +440,7 @@ impl Emitter<'_> {
             });
         }
         let read = self.read_inputs(PARAMETERS_ONLY);
-        let (code, roots) = self.tape(&program.tape, "__t")?;
+        let (code, roots) = self.data_tape(&program.tape, "__t")?;
         let values = self.linear_values(program, &roots);
         Ok(quote! {
             #read
@@ -406,7 +456,7 @@ impl Emitter<'_> {
             u: true,
             ..PARAMETERS_ONLY
         });
-        let (code, roots) = self.tape(&program.tape, "__t")?;
+        let (code, roots) = self.data_tape(&program.tape, "__t")?;
         let values = self.linear_values(program, &roots);
         Ok(quote! {
             #read
@@ -453,7 +503,12 @@ impl Emitter<'_> {
             u: true,
             t: true,
         });
-        let (code, roots) = self.tape(tape, "__t")?;
+        // f is on a constrained model's hot path; Q is not.
+        let (code, roots) = if forcing {
+            self.tape(tape, "__t")?
+        } else {
+            self.data_tape(tape, "__t")?
+        };
         let check = forcing.then(|| {
             quote! {
                 if !__eom::all_finite(__f.as_slice()) {
@@ -472,20 +527,124 @@ impl Emitter<'_> {
         })
     }
 
-    /// The hot path: M(q) and f, one solve, no allocation but the result — on stack arrays up
-    /// to [`STACK_DOF`] coordinates, above in one heap buffer (three n × n stack arrays of a
-    /// 300-coordinate chain overflow a thread's default 2 MiB stack).
-    fn accelerations(&self, tape: &Tape) -> syn::Result<TokenStream> {
-        let read = self.read_inputs(Reads {
+    /// `fn __mass_and_forcing(this, t, q, dq, u, mass, rhs)`, beside the impl: the one tape of
+    /// M(q) and f (`NonlinearProgram::accelerations`), writing M(q) row-major into `mass`
+    /// (n² values, both triangles, its zeros left alone; nothing when `mass` is empty) and f
+    /// into `rhs`. `accelerations`, `mass_matrix_at` and `forcing_at` call it after checking
+    /// the inputs, so that its operations are compiled once. A chunked tape stays a call
+    /// (`#[inline(never)]`); a small one is inlined into the hot path.
+    fn mass_and_forcing(&self, ty: &Ident, tape: &Tape) -> syn::Result<TokenStream> {
+        let n = self.d.coordinates.len();
+        let (code, roots) = self.tape(tape, "__t")?;
+        let upper = n * (n + 1) / 2;
+        let fill = self.symmetric_fill(tape, &roots[..upper], &|i, j| {
+            let k = index(i * n + j);
+            quote!(__mass[#k])
+        });
+        let rhs = roots[upper..].iter().enumerate().map(|(i, v)| {
+            let i = index(i);
+            quote!(__rhs[#i] = #v;)
+        });
+        let fields: Vec<Ident> = self.d.parameters.iter().map(|p| ident(p)).collect();
+        let parameters: Vec<Ident> = (0..fields.len())
+            .map(|k| format_ident!("__p{}", k))
+            .collect();
+        let mut binds = TokenStream::new();
+        for (slice, prefix, count) in [
+            (quote!(q), "__q", n),
+            (quote!(dq), "__v", n),
+            (quote!(u), "__u", self.d.inputs.len()),
+        ] {
+            for i in 0..count {
+                let local = format_ident!("{}{}", prefix, i);
+                let i = index(i);
+                binds.extend(quote!(let #local: f64 = #slice[#i];));
+            }
+        }
+        let inline = if tape.len() > CHUNK_OPERATIONS {
+            quote!(#[inline(never)])
+        } else {
+            quote!(#[inline])
+        };
+        Ok(quote! {
+            #inline
+            #[allow(unused, clippy::all, clippy::pedantic, clippy::nursery)]
+            fn __mass_and_forcing(
+                __this: &#ty, t: f64, q: &[f64], dq: &[f64], u: &[f64],
+                __mass: &mut [f64], __rhs: &mut [f64],
+            ) {
+                #(let #parameters: f64 = __this.#fields;)*
+                let __time: f64 = t;
+                #binds
+                #code
+                if !__mass.is_empty() {
+                    #fill
+                }
+                #(#rhs)*
+            }
+        })
+    }
+
+    /// `mass_matrix_at` through `__mass_and_forcing`, at q̇ = 0, u = 0, t = 0 (M(q) reads
+    /// none of them).
+    fn shared_mass_matrix_at(&self) -> TokenStream {
+        let check = self.check_inputs(Reads {
+            q: true,
+            ..PARAMETERS_ONLY
+        });
+        let (n, r) = (index(self.d.coordinates.len()), index(self.d.inputs.len()));
+        quote! {
+            #check
+            let mut __m: __eom::DMatrix<f64> = __eom::DMatrix::zeros(#n, #n);
+            let mut __rhs = [0.0f64; #n];
+            // Column-major storage of a symmetric matrix reads as row-major.
+            __mass_and_forcing(
+                self, 0.0, q, &[0.0f64; #n], &[0.0f64; #r], __m.as_mut_slice(), &mut __rhs,
+            );
+            if !__eom::all_finite(__m.as_slice()) {
+                __eom::check_mass_and_forcing(
+                    ::core::option::Option::Some(__m.as_slice()), &[], Self::COORDINATES, 0.0, q, &[],
+                )?;
+            }
+            ::core::result::Result::Ok(__m)
+        }
+    }
+
+    /// `forcing_at` through `__mass_and_forcing`, which then writes f only.
+    fn shared_forcing_at(&self) -> TokenStream {
+        let check = self.check_inputs(Reads {
             q: true,
             dq: true,
             u: true,
             t: true,
         });
-        let (code, roots) = self.tape(tape, "__t")?;
+        let n = index(self.d.coordinates.len());
+        quote! {
+            #check
+            let mut __rhs: ::std::vec::Vec<f64> = ::std::vec![0.0f64; #n];
+            __mass_and_forcing(self, t, q, dq, u, &mut [], &mut __rhs);
+            let __f = __eom::DVector::from_vec(__rhs);
+            if !__eom::all_finite(__f.as_slice()) {
+                __eom::check_mass_and_forcing(
+                    ::core::option::Option::None, __f.as_slice(), Self::COORDINATES, t, q, dq,
+                )?;
+            }
+            ::core::result::Result::Ok(__f)
+        }
+    }
+
+    /// The hot path: M(q) and f from `__mass_and_forcing`, one solve, no allocation but the
+    /// result — on stack arrays up to [`STACK_DOF`] coordinates, above in one heap buffer
+    /// (three n × n stack arrays of a 300-coordinate chain overflow a thread's default 2 MiB
+    /// stack).
+    fn accelerations(&self) -> TokenStream {
+        let check = self.check_inputs(Reads {
+            q: true,
+            dq: true,
+            u: true,
+            t: true,
+        });
         let n = self.d.coordinates.len();
-        let upper = n * (n + 1) / 2;
-        let rhs = &roots[upper..];
         // The hot path tests q̈ only (one branch-free sum): a non-finite M(q) or f makes the
         // solve fail or q̈ non-finite, and only then are M(q) and f (kept in `__f`) examined,
         // so that the error names the entry at fault rather than a singular mass matrix.
@@ -503,10 +662,6 @@ impl Emitter<'_> {
             }
         };
         if n <= STACK_DOF {
-            let fill = self.symmetric_fill(tape, &roots[..upper], &|i, j| {
-                let (i, j) = (index(i), index(j));
-                quote!(__mass[#i][#j])
-            });
             let finish = finish(
                 quote!(__mass.as_flattened()),
                 quote!(__eom::solve_mass_array(
@@ -517,24 +672,15 @@ impl Emitter<'_> {
                 )),
             );
             let n = index(n);
-            return Ok(quote! {
-                #read
-                #code
+            return quote! {
+                #check
                 let mut __mass = [[0.0f64; #n]; #n];
-                #fill
-                let mut __rhs: [f64; #n] = [#(#rhs),*];
+                let mut __rhs = [0.0f64; #n];
+                __mass_and_forcing(self, t, q, dq, u, __mass.as_flattened_mut(), &mut __rhs);
                 let __f = __rhs;
                 #finish
-            });
+            };
         }
-        let fill = self.symmetric_fill(tape, &roots[..upper], &|i, j| {
-            let k = index(i * n + j);
-            quote!(__mass[#k])
-        });
-        let rhs_fill = rhs.iter().enumerate().map(|(i, v)| {
-            let i = index(i);
-            quote!(__rhs[#i] = #v;)
-        });
         // M(q) is factored in place, so it is tested before (n² additions beside the n³/6 of
         // the factorization); q̈ after.
         let finish = finish(
@@ -549,14 +695,12 @@ impl Emitter<'_> {
         );
         let (squares, size) = (index(n * n), index(n * n + 2 * n));
         let n = index(n);
-        Ok(quote! {
-            #read
-            #code
+        quote! {
+            #check
             let mut __buffer: ::std::vec::Vec<f64> = ::std::vec![0.0f64; #size];
             let (__mass, __rest) = __buffer.split_at_mut(#squares);
             let (__rhs, __diagonal) = __rest.split_at_mut(#n);
-            #fill
-            #(#rhs_fill)*
+            __mass_and_forcing(self, t, q, dq, u, __mass, __rhs);
             if !(__eom::all_finite(__mass) && __eom::all_finite(__rhs)) {
                 __eom::check_mass_and_forcing(
                     ::core::option::Option::Some(__mass), __rhs, Self::COORDINATES, t, q, dq,
@@ -564,7 +708,7 @@ impl Emitter<'_> {
             }
             let __f: &[f64] = &[];
             #finish
-        })
+        }
     }
 
     /// A body returning the one root of `tape` at `(q, q̇)`: T + V, or Jacobi's integral.
@@ -574,7 +718,7 @@ impl Emitter<'_> {
             dq: true,
             ..PARAMETERS_ONLY
         });
-        let (code, roots) = self.tape(tape, "__t")?;
+        let (code, roots) = self.data_tape(tape, "__t")?;
         let total = &roots[0];
         Ok(quote! {
             #read
@@ -624,7 +768,7 @@ pub fn emit_impl(d: &mut Derivation, ty: &Ident, krate: &syn::Path) -> syn::Resu
     };
     // A constrained model has its own `linearize`, `accelerations` and (when it solves for
     // its equilibrium) `equilibrium`: the unconstrained ones are not compiled at all.
-    let (equilibrium, linearize, accelerations) = if constraints.is_some() {
+    let (equilibrium, linearize, accelerations, support) = if constraints.is_some() {
         let equilibrium = match e.constrained_equilibrium(&nonlinear.equilibrium)? {
             Some(body) => body,
             None => e.equilibrium(&nonlinear.equilibrium)?,
@@ -633,28 +777,45 @@ pub fn emit_impl(d: &mut Derivation, ty: &Ident, krate: &syn::Path) -> syn::Resu
             equilibrium,
             e.constrained_linearize(),
             e.constrained_accelerations(),
+            TokenStream::new(),
         )
     } else {
         let linear = LinearizationProgram::new(d);
         (
             e.equilibrium(&nonlinear.equilibrium)?,
             e.linearize(linear.as_ref())?,
-            e.accelerations(&nonlinear.accelerations)?,
+            e.accelerations(),
+            e.mass_and_forcing(ty, &nonlinear.accelerations)?,
         )
+    };
+    let mass_matrix_at = match &nonlinear.mass {
+        Some(tape) => e.mass_matrix_at(tape)?,
+        None => e.shared_mass_matrix_at(),
+    };
+    let forcing_at = match &nonlinear.forcing {
+        Some(tape) => e.vector_at_state(tape, true)?,
+        None => e.shared_forcing_at(),
     };
     let bodies = Bodies {
         parameter_values: e.parameter_values(),
         equilibrium,
         linearize,
         linearize_at: e.linearize_at(&nonlinear.operating_point)?,
-        mass_matrix_at: e.mass_matrix_at(&nonlinear.mass)?,
-        forcing_at: e.vector_at_state(&nonlinear.forcing, true)?,
+        mass_matrix_at,
+        forcing_at,
         generalized_forces: e.vector_at_state(&nonlinear.generalized_forces, false)?,
         accelerations,
         energy: e.energy(&nonlinear.energy)?,
-        jacobi_integral: e.energy(&nonlinear.jacobi_integral)?,
+        // Jacobi's integral is T + V when T has no terms linear in or free of q̇ and the two
+        // compile to the same operations (a chain of masses): one body, which the other calls.
+        jacobi_integral: if nonlinear.jacobi_integral == nonlinear.energy {
+            quote!(<Self as __eom::Lagrangian>::energy(self, q, dq))
+        } else {
+            e.energy(&nonlinear.jacobi_integral)?
+        },
         symbolic: e.symbolic(),
         constraint_items: e.constraint_items(constraints.as_ref())?,
+        support,
     };
     let names = Names {
         coordinates: &d.coordinates,

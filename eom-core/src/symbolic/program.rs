@@ -120,12 +120,20 @@ impl LinearizationProgram {
 }
 
 /// The nonlinear functions of a derivation, compiled.
+///
+/// M(q) and f are one tape, `accelerations`, which `mass_matrix_at` and `forcing_at` read too
+/// (the generated code holds its operations once), except where they have tapes of their own:
+/// a constrained model, whose accelerations evaluate M(q) and f apart (each once), and an M
+/// that depends on t or u (prescribed motion, an input in T), which `mass_matrix_at` takes at
+/// t = 0, u = 0.
 #[derive(Debug, Clone)]
 pub struct NonlinearProgram {
-    /// Roots: the upper triangle of M(q), row by row (`i ≤ j`).
-    pub mass: Tape,
-    /// Roots: f(q, q̇, u, t).
-    pub forcing: Tape,
+    /// Roots: the upper triangle of M(q) at t = 0, u = 0, row by row (`i ≤ j`), when it has a
+    /// tape of its own; `None`: the first roots of `accelerations`.
+    pub mass: Option<Tape>,
+    /// Roots: f(q, q̇, u, t), when it has a tape of its own; `None`: the last roots of
+    /// `accelerations`.
+    pub forcing: Option<Tape>,
     /// Roots: the upper triangle of M(q), then f — what one acceleration needs.
     pub accelerations: Tape,
     /// Root: T + V at u = 0.
@@ -185,9 +193,11 @@ impl NonlinearProgram {
         let jacobi = jacobi_integral(d);
         let jacobi = d.arena.substitute(jacobi, &at_start);
         let op = d.linearize_at_operating_point();
+        let constrained = !d.constraints.is_empty();
         NonlinearProgram {
-            mass: Tape::new(&d.arena, &mass_at_start),
-            forcing: Tape::new(&d.arena, &forcing),
+            mass: (constrained || mass_at_start != upper)
+                .then(|| Tape::new(&d.arena, &mass_at_start)),
+            forcing: constrained.then(|| Tape::new(&d.arena, &forcing)),
             accelerations: Tape::new(&d.arena, &both),
             energy: Tape::new(&d.arena, &[total]),
             jacobi_integral: Tape::new(&d.arena, &[jacobi]),

@@ -112,7 +112,12 @@ impl NonlinearRuntime {
         let (c, _) = self.names();
         check_vector("coordinate", &c, q)?;
         let n = c.len();
-        let values = self.program.mass.eval_vec(&self.symbols(0.0, q, &[], &[]));
+        // M(q) does not read the velocities (nor, without a tape of its own, t or u).
+        let symbols = self.symbols(0.0, q, &[], &[]);
+        let values = match &self.program.mass {
+            Some(mass) => mass.eval_vec(&symbols),
+            None => self.program.accelerations.eval_vec(&symbols),
+        };
         let mut mass = DMatrix::zeros(n, n);
         let mut k = 0;
         for i in 0..n {
@@ -141,7 +146,14 @@ impl NonlinearRuntime {
     ) -> Result<DVector<f64>, Error> {
         self.check_state(t, q, dq, u)?;
         let c = self.names().0;
-        let f = self.program.forcing.eval_vec(&self.symbols(t, q, dq, u));
+        let symbols = self.symbols(t, q, dq, u);
+        let f = match &self.program.forcing {
+            Some(forcing) => forcing.eval_vec(&symbols),
+            None => {
+                let mut values = self.program.accelerations.eval_vec(&symbols);
+                values.split_off(c.len() * (c.len() + 1) / 2)
+            }
+        };
         if !super::all_finite(&f) {
             check_mass_and_forcing(None, &f, &c, t, q, dq)?;
         }

@@ -9,6 +9,7 @@
 
 mod arena;
 mod diff;
+mod encoded;
 mod index;
 mod node;
 mod print;
@@ -20,6 +21,7 @@ mod trig;
 pub use arena::Arena;
 pub(crate) use arena::symbol_bit;
 pub use diff::Partials;
+pub use encoded::{EncodedTape, eval_encoded};
 pub use node::{ExprId, Func, Node, SymbolId};
 pub use rational::Rational;
 pub use subs::Substitution;

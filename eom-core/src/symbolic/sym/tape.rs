@@ -126,7 +126,7 @@ impl Op {
 }
 
 /// The compiled form of a set of expressions.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Tape {
     ops: Vec<Op>,
     roots: Vec<Operand>,
@@ -396,6 +396,16 @@ impl Tape {
         }
         let roots = roots.into_iter().map(|o| remap(o, &new_slot)).collect();
         Tape { ops: kept, roots }
+    }
+
+    /// The operations, in order of evaluation.
+    pub fn operations(&self) -> &[Op] {
+        &self.ops
+    }
+
+    /// The roots, as operands.
+    pub fn root_operands(&self) -> &[Operand] {
+        &self.roots
     }
 
     /// Number of operations (shared subexpressions count once).

@@ -344,3 +344,38 @@ fn partial_is_diff() {
         }
     }
 }
+
+/// The encoded form of a tape (the data the generated code holds for a large, rarely called
+/// method) evaluates to the tape's own numbers, bit for bit, over every kind of operation.
+#[test]
+fn encoded_tapes_evaluate_as_the_tape_bit_for_bit() {
+    let mut a = Arena::new();
+    let texts = [
+        "x.sin() * y.cos() + 3.0 * x * y - z.powi(3) / (a + 1.5) - 2.0",
+        "(x * x + y * y).sqrt() + 1.0 / (x * x + y * y).sqrt() + x.powf(y) + b.exp().ln()",
+        "l1.tanh() * l2.atan() - (x * y * z) / 7.0 + (a - b).powi(-2) + m.cosh() * q.sinh()",
+        "dot(q).powi(2) * m / 2.0 + l1 * l2 * q.cos() * q.sin() - z.tan() + 0.25 * x.asin() + y.acos()",
+    ];
+    let roots: Vec<ExprId> = texts.iter().map(|t| parse(&mut a, t)).collect();
+    let tape = Tape::new(&a, &roots);
+    let encoded = tape
+        .encode()
+        .unwrap_or_else(|| panic!("a small tape fits the encoding"));
+    for seed in 0..20u32 {
+        let values: Vec<f64> = (0..a.symbols().count())
+            .map(|i| (0.37 * f64::from(seed) + 0.61 * i as f64).sin() * 0.9)
+            .collect();
+        let expected = tape.eval_vec(&values);
+        let symbols: Vec<f64> = encoded.symbols.iter().map(|&s| values[s]).collect();
+        let mut out = vec![0.0; roots.len()];
+        eval_encoded(
+            &encoded.code_bytes(),
+            &encoded.constant_bytes(),
+            &encoded.root_bytes(),
+            &symbols,
+            &mut out,
+        );
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&out), bits(&expected), "at {values:?}");
+    }
+}
