@@ -75,13 +75,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let linear = model.ok_or("no run")?;
         let mut derivation = derive_general(text, &names)?;
         let program = NonlinearProgram::new(&mut derivation);
+        let (mass_tape, forcing_tape) = NonlinearProgram::mass_and_forcing_apart(&mut derivation);
         let vars = variables(&derivation);
         let n = derivation.coordinates().len();
         let mut states = Vec::new();
         for s in case["states"].as_array().into_iter().flatten() {
             let (q, dq, u) = (numbers(&s["q"]), numbers(&s["dq"]), numbers(&s["u"]));
             let symbols = symbol_values(&vars, &values, 0.0, &q, &dq, &u);
-            let upper = program.mass.eval_vec(&symbols);
+            let upper = mass_tape.eval_vec(&symbols);
             let mut mass = vec![vec![0.0; n]; n];
             let mut k = 0;
             for i in 0..n {
@@ -91,14 +92,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     k += 1;
                 }
             }
-            states.push(json!({"mass": mass, "forcing": program.forcing.eval_vec(&symbols)}));
+            states.push(json!({"mass": mass, "forcing": forcing_tape.eval_vec(&symbols)}));
         }
         let derive_s = median(derive);
         let linearize_s = median(linearize);
         eprintln!(
             "{name:22} eom derive {derive_s:.3e} s, linearize {linearize_s:.3e} s, ops M {} f {}",
-            program.mass.arithmetic_operations(),
-            program.forcing.arithmetic_operations()
+            mass_tape.arithmetic_operations(),
+            forcing_tape.arithmetic_operations()
         );
         out.push(json!({
             "name": name,
@@ -110,7 +111,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "input": rows(linear.input_matrix()),
             "states": states,
             "median_s": {"derive": derive_s, "linearize": linearize_s, "total": derive_s + linearize_s},
-            "ops": {"mass": program.mass.arithmetic_operations(), "forcing": program.forcing.arithmetic_operations(),
+            "ops": {"mass": mass_tape.arithmetic_operations(), "forcing": forcing_tape.arithmetic_operations(),
                     "both": program.accelerations.arithmetic_operations()},
         }));
     }

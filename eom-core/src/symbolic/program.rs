@@ -158,9 +158,27 @@ pub enum EquilibriumProgram {
     Solved(Tape),
 }
 
+/// The roots of M(q) and f as compiled: the upper triangle of M(q) row by row, the same at
+/// t = 0, u = 0, and f.
+struct MassAndForcing {
+    upper: Vec<ExprId>,
+    mass_at_start: Vec<ExprId>,
+    forcing: Vec<ExprId>,
+    at_start: crate::symbolic::sym::Substitution,
+}
+
 impl NonlinearProgram {
-    /// Compiles the nonlinear functions of `d`.
-    pub fn new(d: &mut Derivation) -> NonlinearProgram {
+    /// M(q) at t = 0, u = 0 and f compiled apart, whether or not `new` shares them with the
+    /// accelerations' tape (for reports of each one's operation count).
+    pub fn mass_and_forcing_apart(d: &mut Derivation) -> (Tape, Tape) {
+        let roots = Self::mass_and_forcing(d);
+        (
+            Tape::new(&d.arena, &roots.mass_at_start),
+            Tape::new(&d.arena, &roots.forcing),
+        )
+    }
+
+    fn mass_and_forcing(d: &mut Derivation) -> MassAndForcing {
         let n = d.coordinates.len();
         let upper: Vec<ExprId> = (0..n)
             .flat_map(|i| (i..n).map(move |j| (i, j)))
@@ -171,8 +189,6 @@ impl NonlinearProgram {
         // times the coefficient, as for the sine of the sum).
         let upper = d.arena.expand_trig_arguments(&upper);
         let forcing = d.arena.expand_trig_arguments(&d.evaluated.forcing);
-        let mut both = upper.clone();
-        both.extend(&forcing);
         let zero = d.arena.zero();
         let mut no_inputs = crate::symbolic::sym::Substitution::default();
         for &u in &d.u {
@@ -188,6 +204,24 @@ impl NonlinearProgram {
             at_start.insert(t, zero);
         }
         let mass_at_start = d.arena.substitute_all(&upper, &at_start);
+        MassAndForcing {
+            upper,
+            mass_at_start,
+            forcing,
+            at_start,
+        }
+    }
+
+    /// Compiles the nonlinear functions of `d`.
+    pub fn new(d: &mut Derivation) -> NonlinearProgram {
+        let MassAndForcing {
+            upper,
+            mass_at_start,
+            forcing,
+            at_start,
+        } = Self::mass_and_forcing(d);
+        let mut both = upper.clone();
+        both.extend(&forcing);
         let total = d.arena.add2(d.kinetic, d.potential);
         let total = d.arena.substitute(total, &at_start);
         let jacobi = jacobi_integral(d);
