@@ -21,9 +21,7 @@ use super::front::keyword as kw;
 use super::front::{Diagnostic, LowerError, ModelSpec, NodeId, Spot, Tree};
 use crate::symbolic::kinematics::{self, Contributions};
 use crate::symbolic::lower::{Name, NameKind, Scope, culprit, lower_scalar};
-use crate::symbolic::sym::{
-    Arena, ExprId, Func, Node, Partials, Rational, Substitution, SymbolId,
-};
+use crate::symbolic::sym::{Arena, ExprId, Func, Node, Partials, Rational, Substitution, SymbolId};
 use crate::{Matrices, MatrixKind};
 use proc_macro2::Ident;
 use rustc_hash::{FxHashMap, FxHashSet};
@@ -487,12 +485,7 @@ impl Derivation {
             return Err(vec![Diagnostic::new(spot, message)]);
         }
         if let Some(qe) = d.equilibrium.clone() {
-            let time_symbol = d.sym(d.t);
-            let keeps_time = d
-                .forcing
-                .iter()
-                .chain(d.mass_matrix.iter().flatten())
-                .any(|&e| d.arena.may_contain(e, time_symbol));
+            let keeps_time = d.keeps_time();
             if structured {
                 // The structured route never expands: what is printed is what is evaluated.
                 d.linearized = Some(d.linearize_at_symbolic(&qe));
@@ -508,10 +501,16 @@ impl Derivation {
                 d.linearized = Some(d.printed_form(&evaluated));
                 d.evaluated.linearized = Some(evaluated);
             }
-            d.time_dependence = d
-                .linearized
-                .as_ref()
-                .and_then(|l| d.time_dependent_entry(l));
+            // Without t in f and M, every route substitutes t = 0 into the matrices
+            // (`linearize_with`): none of their entries can hold it, and their n² entries need
+            // no walk.
+            d.time_dependence = if keeps_time {
+                d.linearized
+                    .as_ref()
+                    .and_then(|l| d.time_dependent_entry(l))
+            } else {
+                None
+            };
         }
         if let Some(problem) = d.arena.problems().first().cloned() {
             // At the term whose derivatives (or their values at the equilibrium) are undefined.
@@ -879,11 +878,7 @@ impl Derivation {
             at_rest_velocity.insert(self.sym(v), zero);
         }
         let time_symbol = self.sym(self.t);
-        let keeps_time = self
-            .forcing
-            .iter()
-            .chain(self.mass_matrix.iter().flatten())
-            .any(|&e| self.arena.may_contain(e, time_symbol));
+        let keeps_time = self.keeps_time();
         let mut at_time = at.clone();
         if keeps_time {
             at_time.remove(&time_symbol);
@@ -1066,33 +1061,31 @@ impl Derivation {
         let a = &mut self.arena;
         let zero = a.zero();
         // The nonzero entries only, in the order of the matrices (0 expands and simplifies to
-        // 0, creating no node).
+        // 0, creating no node), found in one pass and put back where they were.
         let mut flat: Vec<ExprId> = Vec::new();
-        for (_, m) in l.matrices.iter() {
-            flat.extend(m.iter().flatten().filter(|&&e| e != zero));
+        let mut at: Vec<(MatrixKind, usize, usize)> = Vec::new();
+        for (kind, m) in l.matrices.iter() {
+            for (i, row) in m.iter().enumerate() {
+                for (j, &e) in row.iter().enumerate() {
+                    if e != zero {
+                        flat.push(e);
+                        at.push((kind, i, j));
+                    }
+                }
+            }
         }
         flat.extend(&l.residual);
         let expanded: Vec<ExprId> = flat.iter().map(|&e| a.expand(e)).collect();
         let simplified = a.simplify_trig(&expanded);
-        let mut entries = simplified.into_iter();
         let mut matrices: Matrices<ExprMatrix> = Matrices::default();
         for (kind, m) in l.matrices.iter() {
-            matrices[kind] = m
-                .iter()
-                .map(|row| {
-                    row.iter()
-                        .map(|&e| {
-                            if e == zero {
-                                zero
-                            } else {
-                                entries.next().unwrap_or(zero)
-                            }
-                        })
-                        .collect()
-                })
-                .collect();
+            let columns = m.first().map_or(0, Vec::len);
+            matrices[kind] = vec![vec![zero; columns]; m.len()];
         }
-        let residual: Vec<ExprId> = entries.collect();
+        for (&(kind, i, j), &e) in at.iter().zip(&simplified) {
+            matrices[kind][i][j] = e;
+        }
+        let residual: Vec<ExprId> = simplified[at.len()..].to_vec();
         let residual_scale = residual.iter().map(|&e| magnitude(a, e)).collect();
         LinearizedMatrices {
             matrices,
@@ -1107,6 +1100,14 @@ impl Derivation {
     /// time-invariant linear model.
     fn time_dependent_entry(&self, linearized: &LinearizedMatrices) -> Option<(String, String)> {
         let time = self.arena.as_symbol(self.t)?;
+        // One walk of every entry first: most models hold no t at all.
+        let entries = linearized
+            .matrices
+            .iter()
+            .flat_map(|(_, m)| m.iter().flatten().copied());
+        if !kinematics::any_contains_symbol(&self.arena, entries, time) {
+            return None;
+        }
         for kind in MatrixKind::ALL {
             for (i, row) in linearized.matrices[kind].iter().enumerate() {
                 for (j, &e) in row.iter().enumerate() {
@@ -1123,6 +1124,19 @@ impl Derivation {
             }
         }
         None
+    }
+
+    /// True when f or M (printed) contains time: prescribed motion that does not drop out.
+    /// Exact (a walk), not the symbol masks' guess: beyond 64 symbols a mask bit also stands
+    /// for time.
+    fn keeps_time(&self) -> bool {
+        let time = self.sym(self.t);
+        let entries = self
+            .forcing
+            .iter()
+            .chain(self.mass_matrix.iter().flatten())
+            .copied();
+        kinematics::any_contains_symbol(&self.arena, entries, time)
     }
 
     /// Checks that the mass matrix `M = ∂²T/∂q̇∂q̇` is free of the velocities, as it is when T

@@ -30,8 +30,20 @@ use value::Value;
 
 /// True when the symbol `s` occurs in `e`.
 pub(crate) fn contains_symbol(a: &Arena, e: ExprId, s: SymbolId) -> bool {
+    any_contains_symbol(a, [e], s)
+}
+
+/// True when the symbol `s` occurs in any of `roots`: one walk of their shared DAG (each node
+/// once), pruned where the nodes' masks exclude `s`. The masks alone are not exact beyond 64
+/// symbols (a bit stands for every symbol `s mod 64`), so a large model's masks hold the bit
+/// of time although no expression holds time.
+pub(crate) fn any_contains_symbol(
+    a: &Arena,
+    roots: impl IntoIterator<Item = ExprId>,
+    s: SymbolId,
+) -> bool {
     let mut seen = FxHashSet::default();
-    let mut stack = vec![e];
+    let mut stack: Vec<ExprId> = roots.into_iter().filter(|&e| a.may_contain(e, s)).collect();
     while let Some(e) = stack.pop() {
         if !a.may_contain(e, s) || !seen.insert(e) {
             continue;
