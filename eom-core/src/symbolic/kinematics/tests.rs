@@ -241,3 +241,29 @@ fn planar_rotations_add_their_angles() {
     assert_eq!(composed, value::planar(&mut s.arena, sum, rate));
     let _ = s.v;
 }
+
+/// Beyond 64 symbols a mask bit stands for several symbols: an expression holding a symbol
+/// that shares time's bit (symbol 64 and symbol 0 share bit 0) passes the mask test for time,
+/// and only the walk tells that it holds no time.
+#[test]
+fn time_is_found_by_walking_not_by_the_mask() {
+    let mut a = Arena::new();
+    let t = a.symbol("t");
+    let others: Vec<ExprId> = (1..=64).map(|i| a.symbol(&format!("x{i}"))).collect();
+    let sym = |a: &Arena, e: ExprId| -> SymbolId {
+        a.as_symbol(e)
+            .unwrap_or_else(|| unreachable!("made as a symbol"))
+    };
+    let time = sym(&a, t);
+    let alias = others[63];
+    assert_eq!(sym(&a, alias).index() % 64, time.index() % 64);
+    let c = a.func(Func::Cos, alias);
+    let free = a.mul2(others[0], c);
+    let one = a.one();
+    let shifted = a.add2(free, one);
+    assert!(a.may_contain(shifted, time), "the mask cannot exclude t");
+    assert!(!super::any_contains_symbol(&a, [free, shifted], time));
+    let with_time = a.mul2(shifted, t);
+    assert!(super::any_contains_symbol(&a, [free, with_time], time));
+    assert!(super::contains_symbol(&a, with_time, time));
+}
