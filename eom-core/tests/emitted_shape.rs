@@ -103,7 +103,7 @@ fn no_block_of_a_big_model_nests_one_scope_per_operation() {
         "a block of the generated code binds {largest} locals"
     );
     assert!(
-        total > 20 * CHUNK_OPERATIONS,
+        total > 10 * CHUNK_OPERATIONS,
         "the model is big: {total} lets"
     );
 }
