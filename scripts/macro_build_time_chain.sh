@@ -11,6 +11,8 @@
 #           attribute text (no macro; the runtime gives the macro's numbers bit for bit).
 # Then times both as scripts/build_time_common.sh does (median of RUNS, default 3).
 #   EOM=/tmp/eom-snapshot scripts/macro_build_time_chain.sh
+# BUILD_OVERRIDE_OPT=3 also sets [profile.*.build-override] opt-level in both crates (the proc
+# macro, and so the derivation it runs, is compiled at opt-level 0 by default).
 set -euo pipefail
 
 REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -39,6 +41,10 @@ eom = { path = "$EOM" }
 
 [workspace]
 EOF
+    if [[ -n "${BUILD_OVERRIDE_OPT:-}" ]]; then
+        printf '\n[profile.dev.build-override]\nopt-level = %s\n' "$BUILD_OVERRIDE_OPT"
+        printf '\n[profile.release.build-override]\nopt-level = %s\n' "$BUILD_OVERRIDE_OPT"
+    fi
 }
 
 mkdir -p "$WORK/macro/src" "$WORK/hand/src"
