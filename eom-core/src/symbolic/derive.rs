@@ -21,9 +21,7 @@ use super::front::keyword as kw;
 use super::front::{Diagnostic, LowerError, ModelSpec, NodeId, Spot, Tree};
 use crate::symbolic::kinematics::{self, Contributions};
 use crate::symbolic::lower::{Name, NameKind, Scope, culprit, lower_scalar};
-use crate::symbolic::sym::{
-    Arena, ExprId, Func, Node, Partials, Rational, Substitution, SymbolId,
-};
+use crate::symbolic::sym::{Arena, ExprId, Func, Node, Partials, Rational, Substitution, SymbolId};
 use crate::{Matrices, MatrixKind};
 use proc_macro2::Ident;
 use rustc_hash::{FxHashMap, FxHashSet};
@@ -762,9 +760,6 @@ impl Derivation {
             .map(|(p, c)| keep_zeros(p, c))
             .collect();
         let forcing = keep_zeros(&self.forcing, &forcing);
-        let cost = |a: &Arena, roots: &[ExprId]| {
-            crate::symbolic::sym::Tape::new(a, roots).arithmetic_operations()
-        };
         let upper = |m: &ExprMatrix| -> Vec<ExprId> {
             (0..m.len())
                 .flat_map(|i| m[i][i..].iter().copied())
@@ -792,10 +787,9 @@ impl Derivation {
             printed_mass,
             mass_nested,
         ];
-        if let Some(best) = candidates
-            .into_iter()
-            .min_by_key(|m| cost(&self.arena, &upper(m)))
-        {
+        let roots: Vec<Vec<ExprId>> = candidates.iter().map(upper).collect();
+        let best = fewest_operations(&self.arena, &roots);
+        if let Some(best) = candidates.into_iter().nth(best) {
             self.evaluated.mass_matrix = best;
         }
         let forcing_nested = kinematics::horner::nested_all(&mut self.arena, &forcing);
@@ -805,7 +799,8 @@ impl Derivation {
             printed_forcing,
             forcing_nested,
         ];
-        if let Some(best) = candidates.into_iter().min_by_key(|f| cost(&self.arena, f)) {
+        let best = fewest_operations(&self.arena, &candidates);
+        if let Some(best) = candidates.into_iter().nth(best) {
             self.evaluated.forcing = best;
         }
     }
@@ -1225,6 +1220,42 @@ enum Form {
     Printed,
     /// As derived (see [`Evaluated`]).
     Evaluated,
+}
+
+/// How much larger than the smallest estimate a form's estimated operation count
+/// ([`Tape::estimated_operations`](crate::symbolic::sym::Tape::estimated_operations)) may be and
+/// the form still be compiled and counted exactly. The tape's rewriting (common factors out of
+/// sums, repeated operations, negations, shared pairs of factors and scalings once) removed
+/// 20–35 % of every form's estimate on the mechanisms of `scripts/compare_bodies.py` (the Furuta
+/// pendulum, the 3-D double pendulum, the chains of 2 and 4 links); a form estimated at more
+/// than 3/2 of the smallest would need more than 47 % removed to win, so the pruned choice
+/// was the exhaustive one on each of them.
+const ESTIMATE_MARGIN: (usize, usize) = (3, 2);
+
+/// The index of the form (each a list of roots) whose tape has the fewest arithmetic
+/// operations, the earlier on a tie. Only the forms whose estimate is within
+/// [`ESTIMATE_MARGIN`] of the smallest estimate are compiled: the others (the differentiated
+/// form of a long expanded T, beside its nested Kane form) cannot win.
+fn fewest_operations(a: &Arena, forms: &[Vec<ExprId>]) -> usize {
+    use crate::symbolic::sym::Tape;
+    let estimates: Vec<usize> = forms
+        .iter()
+        .map(|f| Tape::estimated_operations(a, f))
+        .collect();
+    let Some(&smallest) = estimates.iter().min() else {
+        return 0;
+    };
+    let (num, den) = ESTIMATE_MARGIN;
+    let close: Vec<usize> = (0..forms.len())
+        .filter(|&k| estimates[k] * den <= smallest * num)
+        .collect();
+    match close[..] {
+        [only] => only,
+        _ => close
+            .into_iter()
+            .min_by_key(|&k| Tape::new(a, &forms[k]).arithmetic_operations())
+            .unwrap_or(0),
+    }
 }
 
 /// True when the symbol `s` occurs in `e`.

@@ -64,7 +64,9 @@ impl Arena {
             }
         };
         let sum = match self.node(e) {
-            Node::Add { terms: summands, .. } => {
+            Node::Add {
+                terms: summands, ..
+            } => {
                 for (k, &(t, _)) in summands.iter().enumerate() {
                     // Positions fit: a node holds fewer than 2³² references.
                     let k = k as u32;

@@ -110,6 +110,20 @@ impl Op {
         key
     }
 
+    /// The operation whose result is this one's negated, when it is one of the same kind: a sum
+    /// with every coefficient and the constant negated, a product with its coefficient negated.
+    fn negated(&self) -> Option<Op> {
+        let minus = |c: f64| if c == 0.0 { 0.0 } else { -c };
+        match self {
+            Op::Add(c, terms) => Some(Op::Add(
+                minus(*c),
+                terms.iter().map(|&(k, x)| (-k, x)).collect(),
+            )),
+            Op::Mul(c, factors) => Some(Op::Mul(-c, factors.clone())),
+            _ => None,
+        }
+    }
+
     /// The same operation on operands mapped by `f`.
     fn map_operands(self, f: impl Fn(Operand) -> Operand) -> Op {
         match self {
@@ -133,8 +147,22 @@ pub struct Tape {
 }
 
 impl Tape {
-    /// Compiles `roots` (in order) from `arena`.
+    /// Compiles `roots` (in order) from `arena`, then rewrites the tape: repeated operations
+    /// once, negations of earlier operations reused, pairs of factors and scalings shared by
+    /// several operations computed once, dead operations dropped.
     pub fn new(arena: &Arena, roots: &[ExprId]) -> Tape {
+        Tape::compiled(arena, roots)
+            .without_repeated_operations()
+            .without_dead_operations()
+            .with_negations_shared()
+            .with_shared_pairs()
+            .with_shared_scalings()
+            .without_dead_operations()
+    }
+
+    /// The nodes reachable from `roots`, one operation each (a sum with a common factor as
+    /// [`factored_sum`] writes it), in evaluation order: no rewriting.
+    fn compiled(arena: &Arena, roots: &[ExprId]) -> Tape {
         // Reachable nodes, then sorted by id: children have smaller ids, so that is an order of
         // evaluation.
         let mut seen = rustc_hash::FxHashSet::default();
@@ -219,9 +247,6 @@ impl Tape {
             .map(|r| *slot_of.get(r).expect("every root is compiled"))
             .collect();
         Tape { ops, roots }
-            .without_repeated_operations()
-            .with_shared_pairs()
-            .without_dead_operations()
     }
 
     /// The tape with every pair of factors that occurs in two or more products computed once:
@@ -272,15 +297,18 @@ impl Tape {
             Operand::Slot(k) => Operand::Slot(new_slot[k]),
             other => other,
         };
+        // The pairs are counted, looked up and made by the operands' old slots (`old`), the
+        // products written with the new ones.
         for (k, op) in ops.into_iter().enumerate() {
-            let op = op.map_operands(|o| remap(o, &new_slot));
-            let Op::Mul(coeff, mut factors) = op else {
+            let Op::Mul(coeff, old) = op else {
                 new_slot[k] = out.len();
-                out.push(op);
+                out.push(op.map_operands(|o| remap(o, &new_slot)));
                 continue;
             };
+            let mut factors: Vec<(Operand, Operand)> =
+                old.into_iter().map(|o| (o, remap(o, &new_slot))).collect();
             if factors.len() == 2 && coeff == 1.0 {
-                let p = pair(factors[0], factors[1]);
+                let p = pair(factors[0].0, factors[1].0);
                 if let Some(&slot) = made.get(&p) {
                     new_slot[k] = slot;
                 } else {
@@ -288,7 +316,7 @@ impl Tape {
                         made.insert(p, out.len());
                     }
                     new_slot[k] = out.len();
-                    out.push(Op::Mul(coeff, factors));
+                    out.push(Op::Mul(coeff, vec![factors[0].1, factors[1].1]));
                 }
                 continue;
             }
@@ -297,7 +325,7 @@ impl Tape {
                 let mut best: Option<(usize, usize, usize)> = None;
                 for i in 0..factors.len() {
                     for j in i + 1..factors.len() {
-                        if let Some(&c) = count.get(&pair(factors[i], factors[j]))
+                        if let Some(&c) = count.get(&pair(factors[i].0, factors[j].0))
                             && best.is_none_or(|(_, _, b)| c > b)
                         {
                             best = Some((i, j, c));
@@ -310,26 +338,254 @@ impl Tape {
                 if factors.len() == 2 && coeff == 1.0 {
                     break;
                 }
-                let p = pair(factors[i], factors[j]);
+                let p = pair(factors[i].0, factors[j].0);
                 let slot = match made.get(&p) {
                     Some(&slot) => slot,
                     None => {
-                        out.push(Op::Mul(1.0, vec![factors[i], factors[j]]));
+                        out.push(Op::Mul(1.0, vec![factors[i].1, factors[j].1]));
                         made.insert(p, out.len() - 1);
                         out.len() - 1
                     }
                 };
                 factors.remove(j);
                 factors.remove(i);
-                factors.insert(0, Operand::Slot(slot));
+                // A made product is in no counted pair: its old name is one no slot has.
+                factors.insert(0, (Operand::Slot(usize::MAX), Operand::Slot(slot)));
                 if factors.len() == 1 {
                     break;
                 }
             }
             new_slot[k] = out.len();
-            out.push(Op::Mul(coeff, factors));
+            out.push(Op::Mul(
+                coeff,
+                factors.into_iter().map(|(_, o)| o).collect(),
+            ));
         }
         let roots = roots.into_iter().map(|o| remap(o, &new_slot)).collect();
+        Tape { ops: out, roots }
+    }
+
+    /// The tape with every scaled operand `c·x` (`|c| ≠ 1`) that two or more sums or products
+    /// use computed once, `p = |c|·x`, and each use `±p`: `0.25·(m l²)` in four entries of a
+    /// mass matrix, `2·(m l²)` beside `m l²`. Each new product is placed just before its first
+    /// use. The values are the same bit for bit: `s + c·x` rounds `c·x` once either way, and
+    /// `−(|c|·x)` is `c·x` exactly.
+    fn with_shared_scalings(self) -> Tape {
+        type Key = (u64, u8, u64);
+        let key = |c: f64, o: Operand| -> Key {
+            let c = c.abs().to_bits();
+            match o {
+                Operand::Const(v) => (c, 0, v.to_bits()),
+                Operand::Symbol(s) => (c, 1, s as u64),
+                Operand::Slot(k) => (c, 2, k as u64),
+            }
+        };
+        let scaled = |c: f64| c != 1.0 && c != -1.0 && c != 0.0 && c.is_finite();
+        let Tape { ops, roots } = self;
+        let mut count: FxHashMap<Key, usize> = FxHashMap::default();
+        for op in &ops {
+            match op {
+                Op::Add(constant, terms) => {
+                    for (i, &(c, x)) in terms.iter().enumerate() {
+                        // A leading negative term would become a negation: no saving.
+                        let leading_negative = i == 0 && *constant == 0.0 && c < 0.0;
+                        if scaled(c) && !leading_negative && !matches!(x, Operand::Const(_)) {
+                            *count.entry(key(c, x)).or_insert(0) += 1;
+                        }
+                    }
+                }
+                Op::Mul(c, factors)
+                    if factors.len() == 1
+                        && scaled(*c)
+                        && *c > 0.0
+                        && !matches!(factors[0], Operand::Const(_)) =>
+                {
+                    *count.entry(key(*c, factors[0])).or_insert(0) += 1;
+                }
+                _ => {}
+            }
+        }
+        count.retain(|_, c| *c >= 2);
+        if count.is_empty() {
+            return Tape { ops, roots };
+        }
+        let mut new_slot = vec![0usize; ops.len()];
+        let mut made: FxHashMap<Key, usize> = FxHashMap::default();
+        let mut out: Vec<Op> = Vec::with_capacity(ops.len());
+        let remap = |o: Operand, new_slot: &[usize]| match o {
+            Operand::Slot(k) => Operand::Slot(new_slot[k]),
+            other => other,
+        };
+        // The scalings are counted, looked up and made by their operands' old slots, the
+        // operations written with the new ones.
+        for (k, op) in ops.into_iter().enumerate() {
+            match op {
+                Op::Add(constant, terms) => {
+                    let mut new_terms = Vec::with_capacity(terms.len());
+                    for (i, &(c, x)) in terms.iter().enumerate() {
+                        let leading_negative = i == 0 && constant == 0.0 && c < 0.0;
+                        let kx = key(c, x);
+                        if !scaled(c) || leading_negative || !count.contains_key(&kx) {
+                            new_terms.push((c, remap(x, &new_slot)));
+                            continue;
+                        }
+                        let slot = *made.entry(kx).or_insert_with(|| {
+                            out.push(Op::Mul(c.abs(), vec![remap(x, &new_slot)]));
+                            out.len() - 1
+                        });
+                        new_terms.push((c.signum(), Operand::Slot(slot)));
+                    }
+                    new_slot[k] = out.len();
+                    out.push(Op::Add(constant, new_terms));
+                }
+                Op::Mul(c, factors)
+                    if factors.len() == 1
+                        && c > 0.0
+                        && scaled(c)
+                        && count.contains_key(&key(c, factors[0])) =>
+                {
+                    let kx = key(c, factors[0]);
+                    let x = remap(factors[0], &new_slot);
+                    let slot = *made.entry(kx).or_insert_with(|| {
+                        out.push(Op::Mul(c, vec![x]));
+                        out.len() - 1
+                    });
+                    new_slot[k] = slot;
+                }
+                other => {
+                    new_slot[k] = out.len();
+                    out.push(other.map_operands(|o| remap(o, &new_slot)));
+                }
+            }
+        }
+        let roots = roots.into_iter().map(|o| remap(o, &new_slot)).collect();
+        Tape { ops: out, roots }
+    }
+
+    /// The tape with each operation that is the negation of an earlier one (`b − a` beside
+    /// `a − b`, `−x·y` beside `x·y`, `−x`) replaced by the earlier one, its sign carried into
+    /// what uses it: a sum's term changes sign, a product its coefficient, an odd power or a
+    /// reciprocal its own sign; anything else (a root, a function's argument) reads one
+    /// negation, computed once. The values are the same bit for bit (but for the sign of a
+    /// zero): IEEE rounding is symmetric, so `(−a) + b` is `−(a − b)` and `(−x)·y` is `−(x·y)`
+    /// exactly. Kept only when it has no more operations than the tape it rewrites (a sum
+    /// turned into its negation saves its leading `−`, but each reader that cannot carry the
+    /// sign — a function, a root — pays one negation).
+    fn with_negations_shared(self) -> Tape {
+        let shared = self.clone().negations_reused();
+        if shared.arithmetic_operations() <= self.arithmetic_operations() {
+            shared
+        } else {
+            self
+        }
+    }
+
+    /// (See [`Tape::with_negations_shared`].)
+    fn negations_reused(self) -> Tape {
+        let Tape { ops, roots } = self;
+        // Old slot → (new operand, negated).
+        let mut map: Vec<(Operand, bool)> = Vec::with_capacity(ops.len());
+        let mut first: FxHashMap<Vec<u64>, usize> = FxHashMap::default();
+        let mut out: Vec<Op> = Vec::with_capacity(ops.len());
+        let resolve = |o: Operand, map: &[(Operand, bool)]| match o {
+            Operand::Slot(k) => map[k],
+            other => (other, false),
+        };
+        for op in ops {
+            // The operation on the new operands, and whether its result is to be negated.
+            let (op, negated) = match op {
+                Op::Add(constant, terms) => {
+                    let terms = terms
+                        .into_iter()
+                        .map(|(c, x)| match resolve(x, &map) {
+                            (y, true) => (-c, y),
+                            (y, false) => (c, y),
+                        })
+                        .collect::<Vec<_>>();
+                    // A sum led by a negated term is kept as its negation (`−a + b` as
+                    // `−(a − b)`): one operation fewer, the sign carried on. (A leading
+                    // `−3·a` is one multiplication either way: kept.)
+                    if constant == 0.0 && terms.first().is_some_and(|&(c, _)| c == -1.0) {
+                        let terms = terms.into_iter().map(|(c, x)| (-c, x)).collect();
+                        (Op::Add(0.0, terms), true)
+                    } else {
+                        (Op::Add(constant, terms), false)
+                    }
+                }
+                Op::Mul(coeff, factors) => {
+                    let mut coeff = coeff;
+                    let mut new_factors = Vec::with_capacity(factors.len());
+                    for x in factors {
+                        let (y, neg) = resolve(x, &map);
+                        if neg {
+                            coeff = -coeff;
+                        }
+                        new_factors.push(y);
+                    }
+                    if let [y] = new_factors[..]
+                        && (coeff == 1.0 || coeff == -1.0)
+                    {
+                        // `±y` itself.
+                        map.push((y, coeff == -1.0));
+                        continue;
+                    }
+                    // A negated product is kept as its negation (`−x·y` as `−(x·y)`: no more
+                    // operations, whatever reads it). (`−3·x·y` is one multiplication more
+                    // either way: kept.)
+                    if coeff == -1.0 {
+                        (Op::Mul(-coeff, new_factors), true)
+                    } else {
+                        (Op::Mul(coeff, new_factors), false)
+                    }
+                }
+                Op::Powi(x, n) => {
+                    let (y, neg) = resolve(x, &map);
+                    (Op::Powi(y, n), neg && n % 2 != 0)
+                }
+                Op::Recip(x) => {
+                    let (y, neg) = resolve(x, &map);
+                    (Op::Recip(y), neg)
+                }
+                Op::Sqrt(x) => (
+                    Op::Sqrt(materialized(resolve(x, &map), &mut out, &mut first)),
+                    false,
+                ),
+                Op::RecipSqrt(x) => (
+                    Op::RecipSqrt(materialized(resolve(x, &map), &mut out, &mut first)),
+                    false,
+                ),
+                Op::Powf(x, y) => {
+                    let x = materialized(resolve(x, &map), &mut out, &mut first);
+                    let y = materialized(resolve(y, &map), &mut out, &mut first);
+                    (Op::Powf(x, y), false)
+                }
+                Op::Func(f, x) => (
+                    Op::Func(f, materialized(resolve(x, &map), &mut out, &mut first)),
+                    false,
+                ),
+            };
+            let key = op.key();
+            if let Some(&slot) = first.get(&key) {
+                map.push((Operand::Slot(slot), negated));
+                continue;
+            }
+            if let Some(minus) = op.negated()
+                && let Some(&slot) = first.get(&minus.key())
+            {
+                map.push((Operand::Slot(slot), !negated));
+                continue;
+            }
+            first.insert(key, out.len());
+            out.push(op);
+            map.push((Operand::Slot(out.len() - 1), negated));
+        }
+        let roots = roots
+            .into_iter()
+            .map(|o| {
+                let r = resolve(o, &map);
+                materialized(r, &mut out, &mut first)
+            })
+            .collect();
         Tape { ops: out, roots }
     }
 
@@ -578,6 +834,81 @@ impl Tape {
     }
 }
 
+impl Tape {
+    /// The arithmetic operations of the expressions `roots` as [`Tape::arithmetic_operations`]
+    /// counts them, but on the expression graph itself (each shared node once), before the tape's
+    /// rewriting: no common factors taken out of sums, no repeated operations or pairs of factors
+    /// shared. One walk of the graph, without compiling it: a quick estimate for ranking forms of
+    /// the same expressions, of which only the close ones need compiling.
+    pub fn estimated_operations(arena: &Arena, roots: &[ExprId]) -> usize {
+        estimated_operations(arena, roots)
+    }
+}
+
+/// (See [`Tape::estimated_operations`].)
+fn estimated_operations(arena: &Arena, roots: &[ExprId]) -> usize {
+    let unit = |c: super::Rational| usize::from(!c.abs().is_one());
+    let mut seen = rustc_hash::FxHashSet::default();
+    let mut stack: Vec<ExprId> = roots.to_vec();
+    let mut count = 0;
+    while let Some(e) = stack.pop() {
+        if !seen.insert(e) {
+            continue;
+        }
+        match arena.node(e) {
+            Node::Add { constant, terms } => {
+                count += terms.len().saturating_sub(1)
+                    + usize::from(!constant.is_zero())
+                    + terms.iter().map(|&(_, c)| unit(c)).sum::<usize>()
+                    + usize::from(
+                        terms
+                            .first()
+                            .is_some_and(|(_, c)| c.is_negative() && c.abs().is_one()),
+                    );
+                stack.extend(terms.iter().map(|&(t, _)| t));
+            }
+            Node::Mul { coeff, factors } => {
+                count += factors.len().saturating_sub(1)
+                    + unit(*coeff)
+                    + usize::from(coeff.is_negative() && coeff.abs().is_one());
+                stack.extend(factors.iter().copied());
+            }
+            Node::Pow(b, x) => {
+                count += 1;
+                stack.push(*b);
+                stack.push(*x);
+            }
+            Node::Func(_, x) => {
+                count += 1;
+                stack.push(*x);
+            }
+            Node::Number(_) | Node::Pi | Node::Undefined | Node::Symbol(_) => {}
+        }
+    }
+    count
+}
+
+/// The operand `±o` of a resolved `(o, negated)`: `o`, a constant negated, or one negation
+/// `−o` (computed once: it is keyed in `first`).
+fn materialized(
+    (o, negated): (Operand, bool),
+    out: &mut Vec<Op>,
+    first: &mut FxHashMap<Vec<u64>, usize>,
+) -> Operand {
+    if !negated {
+        return o;
+    }
+    if let Operand::Const(c) = o {
+        return Operand::Const(-c);
+    }
+    let op = Op::Mul(-1.0, vec![o]);
+    let slot = *first.entry(op.key()).or_insert_with(|| {
+        out.push(op);
+        out.len() - 1
+    });
+    Operand::Slot(slot)
+}
+
 /// The factors of a term of a sum (a product's, or the term itself).
 fn term_factors(arena: &Arena, t: ExprId) -> Vec<ExprId> {
     match arena.node(t) {
@@ -755,25 +1086,4 @@ pub fn float_literal(c: f64) -> String {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::float_literal;
-
-    #[test]
-    fn literals_are_typed_and_read_back_exactly() {
-        assert_eq!(float_literal(0.25), "0.25f64");
-        assert_eq!(float_literal(1.0), "1.0f64");
-        assert_eq!(float_literal(-2.5), "(-2.5f64)");
-        assert_eq!(float_literal(1e-300), "1e-300f64");
-        assert_eq!(float_literal(std::f64::consts::PI), "3.141592653589793f64");
-        assert_eq!(float_literal(f64::NAN), "f64::NAN");
-        for c in [0.1, 1.0 / 3.0, 6.02e23, 5e-324, f64::MAX, -0.0] {
-            let text = float_literal(c);
-            let digits = text.trim_start_matches("(-").trim_end_matches(')');
-            let back: f64 = digits
-                .trim_end_matches("f64")
-                .parse()
-                .unwrap_or_else(|e| panic!("{text}: {e}"));
-            assert_eq!(back.to_bits(), c.abs().to_bits(), "{text}");
-        }
-    }
-}
+mod tests;
