@@ -333,7 +333,7 @@ impl Derivation {
             }
         }
         let has_mechanism = mechanism.is_some(keys);
-        let user_kinetic = kinetic;
+        let (user_kinetic, user_potential) = (kinetic, potential);
         let (kinetic, potential, dissipation) = mechanism.add_to(
             &mut arena,
             kinetic,
@@ -343,8 +343,15 @@ impl Derivation {
         );
         // The structured route's inputs: the hand-written T, the loads' Q (prescribed motion
         // enters it through the bodies' accelerations) and the particles and bodies.
+        let structured_potential = mechanism.potential_without_gravity(&mut arena, user_potential);
+        let structured_potential =
+            match kinematics::equations::free_of_time(&mut arena, [structured_potential], t) {
+                Ok([v]) | Err([v]) => v,
+            };
         let structured_parts = Structured {
             kinetic: user_kinetic,
+            potential: structured_potential,
+            gravity: mechanism.gravity.as_ref().map(|g| g.field.clone()),
             forces: generalized_forces.clone(),
             inertial: mechanism.inertial.clone(),
         };
@@ -704,7 +711,7 @@ impl Derivation {
             &qs,
             &vs,
             parts.kinetic,
-            self.potential,
+            parts.potential,
             self.dissipation,
             &parts.forces,
         );
@@ -714,6 +721,7 @@ impl Derivation {
             &qs,
             &vs,
             time,
+            parts.gravity.as_deref(),
             &parts.inertial,
             &mut mass,
             &mut forcing,
@@ -1209,6 +1217,11 @@ impl Derivation {
 /// and the particles' and bodies' parts.
 struct Structured {
     kinetic: ExprId,
+    /// V, without gravity's terms when `gravity` is given.
+    potential: ExprId,
+    /// The uniform field every mass feels, taken as a load (see
+    /// [`kinematics::equations::inertial`]).
+    gravity: Option<Vec<ExprId>>,
     forces: Vec<ExprId>,
     inertial: Vec<kinematics::inertia::Inertial>,
 }

@@ -118,9 +118,12 @@ pub(crate) fn free_of_time<const N: usize>(
 ///
 /// ```text
 /// M_ij += m ∂c/∂q_i · ∂c/∂q_j + W_iᵀ I W_j,
-/// f_i  −= m ∂c/∂q_i · a + W_i · (I α + Ω × I Ω),
+/// f_i  −= m ∂c/∂q_i · (a − g) + W_i · (I α + Ω × I Ω),
 /// ```
 ///
+/// (`g` the uniform field `gravity` when it is given: its generalized force
+/// `−∂V/∂q_i = m g · ∂c/∂q_i` joins the mass's load, one subtraction per component instead of
+/// a product per coordinate; the caller leaves gravity's terms out of V.)
 /// with `W_i = ∂Ω/∂q̇_i`, `a = c̈ − Σ_j ∂c/∂q_j q̈_j` and `α = Ω̇ − Σ_j W_j q̈_j` the parts of
 /// the accelerations free of q̈ (including `∂/∂t` of prescribed motion), both taken as
 /// forward total derivatives ([`rate`](super::rate)) of the velocities with q̇ held. (For the
@@ -134,6 +137,7 @@ pub(crate) fn inertial(
     q: &[SymbolId],
     dq: &[(SymbolId, ExprId)],
     time: Option<SymbolId>,
+    gravity: Option<&[ExprId]>,
     parts: &[Inertial],
     mass: &mut ExprMatrix,
     forcing: &mut [ExprId],
@@ -159,7 +163,12 @@ pub(crate) fn inertial(
                     .map(|&s| at.iter().map(|&x| a.diff(x, s)).collect())
                     .collect();
                 let velocity = rates.of_all(a, at);
-                let acceleration = rates.of_all(a, &velocity);
+                let mut acceleration = rates.of_all(a, &velocity);
+                if let Some(g) = gravity {
+                    for (x, &gk) in acceleration.iter_mut().zip(g) {
+                        *x = a.sub(*x, gk);
+                    }
+                }
                 let load = acceleration.iter().map(|&x| a.mul2(*m, x)).collect();
                 (columns, load, Weight::Scalar(*m))
             }

@@ -221,6 +221,7 @@ pub(crate) fn gravity(m: &mut Mechanism, node: Option<NodeId>, masses: &[Mass]) 
     let Some(g) = m.vector(g, node, "`gravity`") else {
         return;
     };
+    let first = m.out.potential.len();
     for mass in masses {
         if mass.at.len() != g.len() {
             m.error(
@@ -238,4 +239,8 @@ pub(crate) fn gravity(m: &mut Mechanism, node: Option<NodeId>, masses: &[Mass]) 
         let v = m.arena.mul(&[minus_one, mass.mass, height]);
         m.out.potential.push(v);
     }
+    m.out.gravity = Some(super::Gravity {
+        field: g,
+        terms: first..m.out.potential.len(),
+    });
 }

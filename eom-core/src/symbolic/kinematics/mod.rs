@@ -58,6 +58,19 @@ pub(crate) struct Contributions {
     /// The particles' and bodies' terms of T in their parts (masses, positions, inertias,
     /// angular velocities), for the equations in the structured form.
     pub inertial: Vec<inertia::Inertial>,
+    /// `gravity = g` when every particle and body feels it: the field, and which terms of
+    /// `potential` are its `−m g·c`. The structured form takes it as the load `m g` on each
+    /// mass instead of differentiating those terms.
+    pub gravity: Option<Gravity>,
+}
+
+/// A uniform field acting on every mass (see [`Contributions::gravity`]).
+#[derive(Clone, Debug)]
+pub(crate) struct Gravity {
+    /// g.
+    pub field: Vec<ExprId>,
+    /// The positions in [`Contributions::potential`] of its terms of V.
+    pub terms: std::ops::Range<usize>,
 }
 
 impl Contributions {
@@ -251,11 +264,31 @@ impl Contributions {
             arena.add(&all)
         };
         let t = total(kinetic, &self.kinetic, arena);
+        // (`potential_without_gravity` sums the same terms but gravity's, in the same order.)
         let v = total(potential, &self.potential, arena);
         let d = total(dissipation, &self.dissipation, arena);
         for (q, terms) in forces.iter_mut().zip(&self.forces) {
             *q = total(*q, terms, arena);
         }
         (t, v, d)
+    }
+
+    /// `V + ΣV_k` without gravity's terms (`V + ΣV_k` itself when there is no gravity): the
+    /// potential the structured form differentiates when it takes gravity as a load.
+    pub fn potential_without_gravity(&self, arena: &mut Arena, potential: ExprId) -> ExprId {
+        let skip = self.gravity.as_ref().map_or(0..0, |g| g.terms.clone());
+        let terms: Vec<ExprId> = self
+            .potential
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| !skip.contains(k))
+            .map(|(_, &e)| e)
+            .collect();
+        if terms.is_empty() {
+            return potential;
+        }
+        let mut all = vec![potential];
+        all.extend(terms);
+        arena.add(&all)
     }
 }
