@@ -179,13 +179,18 @@ proptest! {
         let mut rates = super::rate::Rates::new(moving);
         let de = rates.of(&mut s.arena, e);
         let dde = rates.of(&mut s.arena, de);
-        let h = 1e-4;
         let at = |tau: f64| -> f64 {
             let qt: Vec<f64> = q.iter().zip(&v).map(|(x, y)| x + y * tau).collect();
             eval(&s, &[e], &qt, &v, t + tau)[0]
         };
+        // One step per difference: the angles here turn at up to ω ≈ 25 rad per unit τ, so the
+        // central difference's relative truncation error h²ω²/6 needs h = 1e-5 for the 1e-6
+        // test of the rate (1e-4 gave 4e-6 on such a case), while the second difference's
+        // rounding error ε|e|/h² needs the larger h = 1e-4.
+        let h1 = 1e-5;
+        let first = (at(h1) - at(-h1)) / (2.0 * h1);
+        let h = 1e-4;
         let (plus, minus, here) = (at(h), at(-h), at(0.0));
-        let first = (plus - minus) / (2.0 * h);
         let second = (plus - 2.0 * here + minus) / (h * h);
         let exact = eval(&s, &[de, dde], &q, &v, t);
         prop_assert!((exact[0] - first).abs() < 1e-6 * (1.0 + first.abs()), "{} vs {first}", exact[0]);
@@ -240,4 +245,30 @@ fn planar_rotations_add_their_angles() {
     let rate = s.arena.add2(ra, rb);
     assert_eq!(composed, value::planar(&mut s.arena, sum, rate));
     let _ = s.v;
+}
+
+/// Beyond 64 symbols a mask bit stands for several symbols: an expression holding a symbol
+/// that shares time's bit (symbol 64 and symbol 0 share bit 0) passes the mask test for time,
+/// and only the walk tells that it holds no time.
+#[test]
+fn time_is_found_by_walking_not_by_the_mask() {
+    let mut a = Arena::new();
+    let t = a.symbol("t");
+    let others: Vec<ExprId> = (1..=64).map(|i| a.symbol(&format!("x{i}"))).collect();
+    let sym = |a: &Arena, e: ExprId| -> SymbolId {
+        a.as_symbol(e)
+            .unwrap_or_else(|| unreachable!("made as a symbol"))
+    };
+    let time = sym(&a, t);
+    let alias = others[63];
+    assert_eq!(sym(&a, alias).index() % 64, time.index() % 64);
+    let c = a.func(Func::Cos, alias);
+    let free = a.mul2(others[0], c);
+    let one = a.one();
+    let shifted = a.add2(free, one);
+    assert!(a.may_contain(shifted, time), "the mask cannot exclude t");
+    assert!(!super::any_contains_symbol(&a, [free, shifted], time));
+    let with_time = a.mul2(shifted, t);
+    assert!(super::any_contains_symbol(&a, [free, with_time], time));
+    assert!(super::contains_symbol(&a, with_time, time));
 }
