@@ -157,6 +157,7 @@ impl Tape {
             .with_negations_shared()
             .with_shared_pairs()
             .with_shared_scalings()
+            .with_scalings_on_shared_factors()
             .without_dead_operations()
     }
 
@@ -457,6 +458,164 @@ impl Tape {
                     out.push(other.map_operands(|o| remap(o, &new_slot)));
                 }
             }
+        }
+        let roots = roots.into_iter().map(|o| remap(o, &new_slot)).collect();
+        Tape { ops: out, roots }
+    }
+
+    /// The tape with the scaling `c` of several products moved onto a factor they share:
+    /// products `x·y`, `x·z`, … each read only as terms `±c·(x·y)` of sums (`|c|` the same
+    /// power of two, ≠ 1) become `h·y`, `h·z`, … with `h = c·x` computed once and the terms
+    /// `±(h·y)`: `0.5·(l₂·a) + 0.5·(l₂·b)` (half a link's length in two positions) as
+    /// `h = 0.5·l₂` and `h·a + h·b`, one multiplication instead of two. The values are the
+    /// same bit for bit (a power of two scales exactly, wherever in a product it is applied,
+    /// short of overflow and underflow). Kept only when it has fewer operations than the tape it
+    /// rewrites.
+    fn with_scalings_on_shared_factors(self) -> Tape {
+        let moved = self.clone().scalings_on_shared_factors();
+        if moved.arithmetic_operations() < self.arithmetic_operations() {
+            moved
+        } else {
+            self
+        }
+    }
+
+    /// (See [`Tape::with_scalings_on_shared_factors`].)
+    fn scalings_on_shared_factors(self) -> Tape {
+        let Tape { ops, roots } = self;
+        let power_of_two = |c: f64| {
+            let c = c.abs();
+            c != 1.0 && c.is_normal() && c.to_bits() & ((1u64 << 52) - 1) == 0
+        };
+        // The scaling each slot is read with: `Some(|c|)` while every reader is a sum's term
+        // of that magnitude, `None` once a reader is anything else.
+        let mut scaling: Vec<Option<Option<f64>>> = vec![Some(None); ops.len()];
+        let mut read = |o: Operand, c: Option<f64>, scaling: &mut Vec<Option<Option<f64>>>| {
+            if let Operand::Slot(k) = o {
+                scaling[k] = match (scaling[k], c) {
+                    (Some(None), Some(c)) if power_of_two(c) => Some(Some(c.abs())),
+                    (Some(Some(old)), Some(c)) if old.to_bits() == c.abs().to_bits() => {
+                        Some(Some(old))
+                    }
+                    _ => None,
+                };
+            }
+        };
+        for op in &ops {
+            match op {
+                Op::Add(_, terms) => {
+                    for &(c, x) in terms {
+                        read(x, Some(c), &mut scaling);
+                    }
+                }
+                other => {
+                    for x in other.operands() {
+                        read(x, None, &mut scaling);
+                    }
+                }
+            }
+        }
+        for &r in &roots {
+            read(r, None, &mut scaling);
+        }
+        // The products of coefficient 1 read only scaled, grouped by (scaling, factor).
+        type Key = (u64, u8, u64);
+        let key = |c: f64, o: Operand| -> Option<Key> {
+            match o {
+                Operand::Const(_) => None,
+                Operand::Symbol(s) => Some((c.to_bits(), 1, s as u64)),
+                Operand::Slot(k) => Some((c.to_bits(), 2, k as u64)),
+            }
+        };
+        let mut groups: FxHashMap<Key, Vec<usize>> = FxHashMap::default();
+        for (k, op) in ops.iter().enumerate() {
+            let (Op::Mul(m, factors), Some(Some(c))) = (op, scaling[k]) else {
+                continue;
+            };
+            if *m != 1.0 || factors.len() < 2 {
+                continue;
+            }
+            for &f in factors {
+                if let Some(g) = key(c, f) {
+                    let members = groups.entry(g).or_default();
+                    if members.last() != Some(&k) {
+                        members.push(k);
+                    }
+                }
+            }
+        }
+        // The largest groups first (then by key, for a choice that does not depend on the
+        // map's order); each product in one group, a group kept with two members or more.
+        let mut order: Vec<(Key, Vec<usize>)> = groups.into_iter().collect();
+        order.sort_by(|(ka, a), (kb, b)| b.len().cmp(&a.len()).then(ka.cmp(kb)));
+        let mut assigned: Vec<Option<usize>> = vec![None; ops.len()];
+        let mut chosen: Vec<(f64, Operand)> = Vec::new();
+        for ((c, kind, x), members) in order {
+            let free: Vec<usize> = members
+                .into_iter()
+                .filter(|&k| assigned[k].is_none())
+                .collect();
+            if free.len() < 2 {
+                continue;
+            }
+            let factor = if kind == 1 {
+                Operand::Symbol(x as usize)
+            } else {
+                Operand::Slot(x as usize)
+            };
+            for &k in &free {
+                assigned[k] = Some(chosen.len());
+            }
+            chosen.push((f64::from_bits(c), factor));
+        }
+        if chosen.is_empty() {
+            return Tape { ops, roots };
+        }
+        let mut new_slot = vec![0usize; ops.len()];
+        let mut made: Vec<Option<usize>> = vec![None; chosen.len()];
+        let mut out: Vec<Op> = Vec::with_capacity(ops.len() + chosen.len());
+        let remap = |o: Operand, new_slot: &[usize]| match o {
+            Operand::Slot(k) => Operand::Slot(new_slot[k]),
+            other => other,
+        };
+        for (k, op) in ops.into_iter().enumerate() {
+            let op = match (op, assigned[k]) {
+                (Op::Mul(m, factors), Some(g)) => {
+                    let (c, factor) = chosen[g];
+                    let h = *made[g].get_or_insert_with(|| {
+                        out.push(Op::Mul(c, vec![remap(factor, &new_slot)]));
+                        out.len() - 1
+                    });
+                    let mut replaced = false;
+                    let factors = factors
+                        .into_iter()
+                        .map(|f| {
+                            if !replaced && f == factor {
+                                replaced = true;
+                                Operand::Slot(h)
+                            } else {
+                                remap(f, &new_slot)
+                            }
+                        })
+                        .collect();
+                    Op::Mul(m, factors)
+                }
+                (Op::Add(constant, terms), _) => Op::Add(
+                    constant,
+                    terms
+                        .into_iter()
+                        .map(|(c, x)| match x {
+                            Operand::Slot(j) if assigned[j].is_some() => {
+                                (c.signum(), remap(x, &new_slot))
+                            }
+                            _ => (c, remap(x, &new_slot)),
+                        })
+                        .collect(),
+                ),
+                (other, _) => other.map_operands(|o| remap(o, &new_slot)),
+            };
+            new_slot[k] = out.len();
+            out.push(op);
         }
         let roots = roots.into_iter().map(|o| remap(o, &new_slot)).collect();
         Tape { ops: out, roots }

@@ -312,6 +312,36 @@ fn a_pair_of_factors_shared_by_two_products_is_computed_once() {
     assert_eq!(Tape::new(&a, &[xyz]).arithmetic_operations(), 2);
 }
 
+/// Products read only as halves in sums take the half onto a factor they share:
+/// `u + ½ l sin s` and `v − ½ l cos s` cost `h = ½ l`, `h sin s`, `h cos s` and the two sums
+/// (with `sin`, `cos`: 7 operations), not two products, two scalings and two sums (8), and
+/// the values are the same bits as `u + 0.5 (l sin s)`. A scaling that is not a power of two
+/// (⅓) is left where it is, since moving it would round differently.
+#[test]
+fn a_half_shared_by_products_in_sums_is_taken_once_onto_their_common_factor() {
+    let mut a = Arena::new();
+    let (u, v, l, s) = (a.symbol("u"), a.symbol("v"), a.symbol("l"), a.symbol("s"));
+    let (sin, cos) = (a.func(Func::Sin, s), a.func(Func::Cos, s));
+    let scaled_sums = |a: &mut Arena, den: i128| -> [ExprId; 2] {
+        let c = Rational::new(1, den).unwrap_or_else(|| panic!("1/{den}"));
+        let k = a.number(c);
+        let first = a.mul(&[k, l, sin]);
+        let second = a.mul(&[k, l, cos]);
+        [a.add2(u, first), a.sub(v, second)]
+    };
+    let halves = scaled_sums(&mut a, 2);
+    let tape = Tape::new(&a, &halves);
+    assert_eq!(tape.arithmetic_operations(), 7);
+    let (uv, vv, lv, sv) = (0.3f64, -1.7f64, 0.9f64, 0.41f64);
+    let values = tape.eval_vec(&[uv, vv, lv, sv]);
+    let expected = [uv + 0.5 * (lv * sv.sin()), vv - 0.5 * (lv * sv.cos())];
+    for (got, want) in values.iter().zip(expected) {
+        assert_eq!(got.to_bits(), want.to_bits(), "{got} against {want}");
+    }
+    let thirds = scaled_sums(&mut a, 3);
+    assert_eq!(Tape::new(&a, &thirds).arithmetic_operations(), 8);
+}
+
 /// `partial` by way of `partials` is `diff`, term for term, also where the symbol masks
 /// collide (200 symbols share 64 bits): a sum of products, powers and functions of pairs of
 /// neighbours, and one expression that is not a sum.
