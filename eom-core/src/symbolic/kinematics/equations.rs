@@ -132,6 +132,10 @@ pub(crate) fn free_of_time<const N: usize>(
 /// rotation, the same reduction with body axes gives Euler's `I Ω̇ + Ω × I Ω` projected on
 /// `W_i`.) A planar body has one Ω component and no gyroscopic term. Adds to `mass` and
 /// `forcing` (n × n and n).
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the arena, the coordinates, velocities, time, gravity and parts read, M and f written"
+)]
 pub(crate) fn inertial(
     a: &mut Arena,
     q: &[SymbolId],

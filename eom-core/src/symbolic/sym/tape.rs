@@ -464,15 +464,20 @@ impl Tape {
     }
 
     /// The tape with the scaling `c` of several products moved onto a factor they share:
-    /// products `x·y`, `x·z`, … each read only as terms `±c·(x·y)` of sums (`|c|` the same
-    /// power of two, ≠ 1) become `h·y`, `h·z`, … with `h = c·x` computed once and the terms
-    /// `±(h·y)`: `0.5·(l₂·a) + 0.5·(l₂·b)` (half a link's length in two positions) as
-    /// `h = 0.5·l₂` and `h·a + h·b`, one multiplication instead of two. The values are the
-    /// same bit for bit (a power of two scales exactly, wherever in a product it is applied,
-    /// short of overflow and underflow). Kept only when it has fewer operations than the tape it
-    /// rewrites.
+    /// products `x·y`, `x·z`, … each scaled by `c` (`|c|` the same power of two, ≠ 1) become
+    /// `h·y`, `h·z`, … with `h = |c|·x` computed once. A product is scaled either where it is
+    /// read (only as terms `±c·(x·y)` of sums, which become `±(h·y)`), or through a factor
+    /// `s = c·w` read only by products (`x·s` becomes `h·w`, and its sums' terms change sign
+    /// when `c < 0`; `s` goes when nothing reads it any more): `0.5·(l₂·a) + 0.5·(l₂·b)` (half
+    /// a link's length in two positions) as `h = 0.5·l₂` and `h·a + h·b`, one multiplication
+    /// instead of two. The values are the same bit for bit (a power of two scales exactly,
+    /// wherever in a product it is applied, short of overflow and underflow). Kept only when it
+    /// has fewer operations than the tape it rewrites.
     fn with_scalings_on_shared_factors(self) -> Tape {
-        let moved = self.clone().scalings_on_shared_factors();
+        let moved = self
+            .clone()
+            .scalings_on_shared_factors()
+            .without_dead_operations();
         if moved.arithmetic_operations() < self.arithmetic_operations() {
             moved
         } else {
@@ -487,38 +492,67 @@ impl Tape {
             let c = c.abs();
             c != 1.0 && c.is_normal() && c.to_bits() & ((1u64 << 52) - 1) == 0
         };
-        // The scaling each slot is read with: `Some(|c|)` while every reader is a sum's term
-        // of that magnitude, `None` once a reader is anything else.
-        let mut scaling: Vec<Option<Option<f64>>> = vec![Some(None); ops.len()];
-        let mut read = |o: Operand, c: Option<f64>, scaling: &mut Vec<Option<Option<f64>>>| {
-            if let Operand::Slot(k) = o {
-                scaling[k] = match (scaling[k], c) {
-                    (Some(None), Some(c)) if power_of_two(c) => Some(Some(c.abs())),
-                    (Some(Some(old)), Some(c)) if old.to_bits() == c.abs().to_bits() => {
-                        Some(Some(old))
-                    }
-                    _ => None,
-                };
-            }
-        };
+        // How each slot is read: `in_sums[k]` the magnitude of the coefficient of every term
+        // that reads it, while all its readers are sums' terms of one magnitude (`Some(None)`
+        // before the first reader); `sums_only[k]` whether every reader is a sum's term;
+        // `products_only[k]` whether every reader is a product of coefficient 1.
+        let n = ops.len();
+        let mut in_sums: Vec<Option<Option<f64>>> = vec![Some(None); n];
+        let mut sums_only = vec![true; n];
+        let mut products_only = vec![true; n];
         for op in &ops {
             match op {
                 Op::Add(_, terms) => {
                     for &(c, x) in terms {
-                        read(x, Some(c), &mut scaling);
+                        if let Operand::Slot(k) = x {
+                            products_only[k] = false;
+                            in_sums[k] = match in_sums[k] {
+                                Some(None) if power_of_two(c) => Some(Some(c.abs())),
+                                Some(Some(old)) if old.to_bits() == c.abs().to_bits() => {
+                                    Some(Some(old))
+                                }
+                                _ => None,
+                            };
+                        }
                     }
                 }
                 other => {
+                    let in_a_product = matches!(other, Op::Mul(m, _) if *m == 1.0);
                     for x in other.operands() {
-                        read(x, None, &mut scaling);
+                        if let Operand::Slot(k) = x {
+                            in_sums[k] = None;
+                            sums_only[k] = false;
+                            products_only[k] &= in_a_product;
+                        }
                     }
                 }
             }
         }
         for &r in &roots {
-            read(r, None, &mut scaling);
+            if let Operand::Slot(k) = r {
+                in_sums[k] = None;
+                sums_only[k] = false;
+                products_only[k] = false;
+            }
         }
-        // The products of coefficient 1 read only scaled, grouped by (scaling, factor).
+        // `c·w` of each slot that is a power-of-two scaling read only by products.
+        let scaling_of = |o: Operand| -> Option<(f64, Operand)> {
+            let Operand::Slot(s) = o else { return None };
+            match &ops[s] {
+                Op::Mul(c, w) if w.len() == 1 && power_of_two(*c) && products_only[s] => {
+                    Some((*c, w[0]))
+                }
+                _ => None,
+            }
+        };
+        // The products of coefficient 1 that carry a scaling, grouped by (|c|, factor).
+        #[derive(Clone, Copy)]
+        enum Scaled {
+            /// Read as terms `±c·p`.
+            WhereRead,
+            /// Through the factor at this position (`c·w`), and whether `c < 0`.
+            Through(usize, Operand, bool),
+        }
         type Key = (u64, u8, u64);
         let key = |c: f64, o: Operand| -> Option<Key> {
             match o {
@@ -527,15 +561,30 @@ impl Tape {
                 Operand::Slot(k) => Some((c.to_bits(), 2, k as u64)),
             }
         };
+        let mut scaled: Vec<Option<Scaled>> = vec![None; n];
         let mut groups: FxHashMap<Key, Vec<usize>> = FxHashMap::default();
         for (k, op) in ops.iter().enumerate() {
-            let (Op::Mul(m, factors), Some(Some(c))) = (op, scaling[k]) else {
-                continue;
-            };
+            let Op::Mul(m, factors) = op else { continue };
             if *m != 1.0 || factors.len() < 2 {
                 continue;
             }
-            for &f in factors {
+            let (c, how) = if let Some(Some(c)) = in_sums[k] {
+                (c, Scaled::WhereRead)
+            } else if let Some((i, (c, w))) = factors
+                .iter()
+                .enumerate()
+                .find_map(|(i, &f)| scaling_of(f).map(|cw| (i, cw)))
+                .filter(|&(_, (c, _))| c > 0.0 || sums_only[k])
+            {
+                (c.abs(), Scaled::Through(i, w, c < 0.0))
+            } else {
+                continue;
+            };
+            scaled[k] = Some(how);
+            for (i, &f) in factors.iter().enumerate() {
+                if matches!(how, Scaled::Through(j, _, _) if j == i) {
+                    continue;
+                }
                 if let Some(g) = key(c, f) {
                     let members = groups.entry(g).or_default();
                     if members.last() != Some(&k) {
@@ -548,7 +597,7 @@ impl Tape {
         // map's order); each product in one group, a group kept with two members or more.
         let mut order: Vec<(Key, Vec<usize>)> = groups.into_iter().collect();
         order.sort_by(|(ka, a), (kb, b)| b.len().cmp(&a.len()).then(ka.cmp(kb)));
-        let mut assigned: Vec<Option<usize>> = vec![None; ops.len()];
+        let mut assigned: Vec<Option<usize>> = vec![None; n];
         let mut chosen: Vec<(f64, Operand)> = Vec::new();
         for ((c, kind, x), members) in order {
             let free: Vec<usize> = members
@@ -571,16 +620,22 @@ impl Tape {
         if chosen.is_empty() {
             return Tape { ops, roots };
         }
-        let mut new_slot = vec![0usize; ops.len()];
+        let mut new_slot = vec![0usize; n];
         let mut made: Vec<Option<usize>> = vec![None; chosen.len()];
-        let mut out: Vec<Op> = Vec::with_capacity(ops.len() + chosen.len());
+        let mut out: Vec<Op> = Vec::with_capacity(n + chosen.len());
         let remap = |o: Operand, new_slot: &[usize]| match o {
             Operand::Slot(k) => Operand::Slot(new_slot[k]),
             other => other,
         };
-        for (k, op) in ops.into_iter().enumerate() {
-            let op = match (op, assigned[k]) {
-                (Op::Mul(m, factors), Some(g)) => {
+        // The coefficient a sum's term reading slot `j` takes.
+        let term = |c: f64, j: usize| match (assigned[j], scaled[j]) {
+            (Some(_), Some(Scaled::WhereRead)) => c.signum(),
+            (Some(_), Some(Scaled::Through(_, _, true))) => -c,
+            _ => c,
+        };
+        for (k, op) in ops.iter().enumerate() {
+            let op = match (op, assigned[k], scaled[k]) {
+                (Op::Mul(m, factors), Some(g), Some(how)) => {
                     let (c, factor) = chosen[g];
                     let h = *made[g].get_or_insert_with(|| {
                         out.push(Op::Mul(c, vec![remap(factor, &new_slot)]));
@@ -588,31 +643,30 @@ impl Tape {
                     });
                     let mut replaced = false;
                     let factors = factors
-                        .into_iter()
-                        .map(|f| {
-                            if !replaced && f == factor {
+                        .iter()
+                        .enumerate()
+                        .map(|(i, &f)| match how {
+                            Scaled::Through(j, w, _) if j == i => remap(w, &new_slot),
+                            _ if !replaced && f == factor => {
                                 replaced = true;
                                 Operand::Slot(h)
-                            } else {
-                                remap(f, &new_slot)
                             }
+                            _ => remap(f, &new_slot),
                         })
                         .collect();
-                    Op::Mul(m, factors)
+                    Op::Mul(*m, factors)
                 }
-                (Op::Add(constant, terms), _) => Op::Add(
-                    constant,
+                (Op::Add(constant, terms), _, _) => Op::Add(
+                    *constant,
                     terms
-                        .into_iter()
-                        .map(|(c, x)| match x {
-                            Operand::Slot(j) if assigned[j].is_some() => {
-                                (c.signum(), remap(x, &new_slot))
-                            }
-                            _ => (c, remap(x, &new_slot)),
+                        .iter()
+                        .map(|&(c, x)| match x {
+                            Operand::Slot(j) => (term(c, j), remap(x, &new_slot)),
+                            _ => (c, x),
                         })
                         .collect(),
                 ),
-                (other, _) => other.map_operands(|o| remap(o, &new_slot)),
+                (other, _, _) => other.clone().map_operands(|o| remap(o, &new_slot)),
             };
             new_slot[k] = out.len();
             out.push(op);
