@@ -158,6 +158,7 @@ impl Tape {
             .with_shared_pairs()
             .with_shared_scalings()
             .with_scalings_on_shared_factors()
+            .with_scalings_out_of_sums()
             .without_dead_operations()
     }
 
@@ -670,6 +671,97 @@ impl Tape {
             };
             new_slot[k] = out.len();
             out.push(op);
+        }
+        let roots = roots.into_iter().map(|o| remap(o, &new_slot)).collect();
+        Tape { ops: out, roots }
+    }
+
+    /// The tape with a coefficient that several terms of one sum share taken out of them:
+    /// `x + ½·a + ½·b` as `x + ½·(a + b)`, `−2·a + 2·b − y` as `2·(b − a) − y` — k terms of
+    /// one coefficient magnitude cost one multiplication instead of k. The value may differ in
+    /// the last bits (the terms are added in another order), as with any rearranged sum. Kept
+    /// only when it has fewer operations than the tape it rewrites.
+    fn with_scalings_out_of_sums(self) -> Tape {
+        let moved = self.clone().scalings_out_of_sums();
+        if moved.arithmetic_operations() < self.arithmetic_operations() {
+            moved
+        } else {
+            self
+        }
+    }
+
+    /// (See [`Tape::with_scalings_out_of_sums`].)
+    fn scalings_out_of_sums(self) -> Tape {
+        let scaled = |c: f64| c != 1.0 && c != -1.0 && c != 0.0 && c.is_finite();
+        let Tape { ops, roots } = self;
+        let mut new_slot = vec![0usize; ops.len()];
+        let mut out: Vec<Op> = Vec::with_capacity(ops.len());
+        let remap = |o: Operand, new_slot: &[usize]| match o {
+            Operand::Slot(k) => Operand::Slot(new_slot[k]),
+            other => other,
+        };
+        for (k, op) in ops.into_iter().enumerate() {
+            let op = op.map_operands(|o| remap(o, &new_slot));
+            let Op::Add(constant, terms) = op else {
+                new_slot[k] = out.len();
+                out.push(op);
+                continue;
+            };
+            // The magnitudes that two or more non-constant terms share, in order of first use.
+            let mut magnitudes: Vec<(u64, usize)> = Vec::new();
+            for &(c, x) in &terms {
+                if !scaled(c) || matches!(x, Operand::Const(_)) {
+                    continue;
+                }
+                let bits = c.abs().to_bits();
+                match magnitudes.iter_mut().find(|(b, _)| *b == bits) {
+                    Some((_, n)) => *n += 1,
+                    None => magnitudes.push((bits, 1)),
+                }
+            }
+            magnitudes.retain(|&(_, n)| n >= 2);
+            if magnitudes.is_empty() {
+                new_slot[k] = out.len();
+                out.push(Op::Add(constant, terms));
+                continue;
+            }
+            let mut outer: Vec<(f64, Operand)> = Vec::with_capacity(terms.len());
+            let mut placed = vec![false; magnitudes.len()];
+            for &(c, x) in &terms {
+                let group = (scaled(c) && !matches!(x, Operand::Const(_)))
+                    .then(|| magnitudes.iter().position(|&(b, _)| b == c.abs().to_bits()))
+                    .flatten();
+                let Some(g) = group else {
+                    outer.push((c, x));
+                    continue;
+                };
+                if placed[g] {
+                    continue;
+                }
+                placed[g] = true;
+                let magnitude = f64::from_bits(magnitudes[g].0);
+                let mut inner: Vec<(f64, Operand)> = terms
+                    .iter()
+                    .filter(|&&(ci, xi)| {
+                        ci.abs().to_bits() == magnitudes[g].0 && !matches!(xi, Operand::Const(_))
+                    })
+                    .map(|&(ci, xi)| (ci.signum(), xi))
+                    .collect();
+                // A positive term first (no leading negation); all negative: the sign outside.
+                let sign = if inner.iter().all(|&(ci, _)| ci < 0.0) {
+                    for t in &mut inner {
+                        t.0 = -t.0;
+                    }
+                    -1.0
+                } else {
+                    1.0
+                };
+                inner.sort_by(|a, b| b.0.total_cmp(&a.0));
+                out.push(Op::Add(0.0, inner));
+                outer.push((sign * magnitude, Operand::Slot(out.len() - 1)));
+            }
+            new_slot[k] = out.len();
+            out.push(Op::Add(constant, outer));
         }
         let roots = roots.into_iter().map(|o| remap(o, &new_slot)).collect();
         Tape { ops: out, roots }

@@ -342,6 +342,36 @@ fn a_half_shared_by_products_in_sums_is_taken_once_onto_their_common_factor() {
     assert_eq!(Tape::new(&a, &thirds).arithmetic_operations(), 8);
 }
 
+/// Terms of one sum sharing a coefficient share its multiplication: `x + ½ sin s + ½ cos s`
+/// as `x + ½ (sin s + cos s)` (sin, cos, two additions and one scaling: 5 operations, not
+/// 6), with the value of the sum as written (to rounding); `x + ½ sin s + ⅓ cos s` keeps its
+/// two scalings.
+#[test]
+fn terms_sharing_a_coefficient_in_a_sum_are_scaled_once() {
+    let mut a = Arena::new();
+    let (x, s) = (a.symbol("x"), a.symbol("s"));
+    let (sin, cos) = (a.func(Func::Sin, s), a.func(Func::Cos, s));
+    let sum = |a: &mut Arena, den: i128| -> ExprId {
+        let half = a.number(Rational::new(1, 2).unwrap_or_else(|| panic!("1/2")));
+        let other = a.number(Rational::new(1, den).unwrap_or_else(|| panic!("1/{den}")));
+        let first = a.mul2(half, sin);
+        let second = a.mul2(other, cos);
+        a.add(&[x, first, second])
+    };
+    let halves = sum(&mut a, 2);
+    let tape = Tape::new(&a, &[halves]);
+    assert_eq!(tape.arithmetic_operations(), 5);
+    let (xv, sv) = (0.7f64, 1.3f64);
+    let got = tape.eval_vec(&[xv, sv])[0];
+    let want = xv + 0.5 * sv.sin() + 0.5 * sv.cos();
+    assert!(
+        (got - want).abs() <= 1e-15 * want.abs(),
+        "{got} against {want}"
+    );
+    let mixed = sum(&mut a, 3);
+    assert_eq!(Tape::new(&a, &[mixed]).arithmetic_operations(), 6);
+}
+
 /// `partial` by way of `partials` is `diff`, term for term, also where the symbol masks
 /// collide (200 symbols share 64 bits): a sum of products, powers and functions of pairs of
 /// neighbours, and one expression that is not a sum.
