@@ -333,7 +333,7 @@ impl Derivation {
             }
         }
         let has_mechanism = mechanism.is_some(keys);
-        let user_kinetic = kinetic;
+        let (user_kinetic, user_potential) = (kinetic, potential);
         let (kinetic, potential, dissipation) = mechanism.add_to(
             &mut arena,
             kinetic,
@@ -343,8 +343,15 @@ impl Derivation {
         );
         // The structured route's inputs: the hand-written T, the loads' Q (prescribed motion
         // enters it through the bodies' accelerations) and the particles and bodies.
+        let structured_potential = mechanism.potential_without_gravity(&mut arena, user_potential);
+        let structured_potential =
+            match kinematics::equations::free_of_time(&mut arena, [structured_potential], t) {
+                Ok([v]) | Err([v]) => v,
+            };
         let structured_parts = Structured {
             kinetic: user_kinetic,
+            potential: structured_potential,
+            gravity: mechanism.gravity.as_ref().map(|g| g.field.clone()),
             forces: generalized_forces.clone(),
             inertial: mechanism.inertial.clone(),
         };
@@ -705,7 +712,7 @@ impl Derivation {
             &qs,
             &vs,
             parts.kinetic,
-            self.potential,
+            parts.potential,
             self.dissipation,
             &parts.forces,
         );
@@ -715,6 +722,7 @@ impl Derivation {
             &qs,
             &vs,
             time,
+            parts.gravity.as_deref(),
             &parts.inertial,
             &mut mass,
             &mut forcing,
@@ -761,9 +769,6 @@ impl Derivation {
             .map(|(p, c)| keep_zeros(p, c))
             .collect();
         let forcing = keep_zeros(&self.forcing, &forcing);
-        let cost = |a: &Arena, roots: &[ExprId]| {
-            crate::symbolic::sym::Tape::new(a, roots).arithmetic_operations()
-        };
         let upper = |m: &ExprMatrix| -> Vec<ExprId> {
             (0..m.len())
                 .flat_map(|i| m[i][i..].iter().copied())
@@ -791,10 +796,9 @@ impl Derivation {
             printed_mass,
             mass_nested,
         ];
-        if let Some(best) = candidates
-            .into_iter()
-            .min_by_key(|m| cost(&self.arena, &upper(m)))
-        {
+        let roots: Vec<Vec<ExprId>> = candidates.iter().map(upper).collect();
+        let best = fewest_operations(&self.arena, &roots);
+        if let Some(best) = candidates.into_iter().nth(best) {
             self.evaluated.mass_matrix = best;
         }
         let forcing_nested = kinematics::horner::nested_all(&mut self.arena, &forcing);
@@ -804,7 +808,8 @@ impl Derivation {
             printed_forcing,
             forcing_nested,
         ];
-        if let Some(best) = candidates.into_iter().min_by_key(|f| cost(&self.arena, f)) {
+        let best = fewest_operations(&self.arena, &candidates);
+        if let Some(best) = candidates.into_iter().nth(best) {
             self.evaluated.forcing = best;
         }
     }
@@ -1228,6 +1233,11 @@ impl Derivation {
 /// and the particles' and bodies' parts.
 struct Structured {
     kinetic: ExprId,
+    /// V, without gravity's terms when `gravity` is given.
+    potential: ExprId,
+    /// The uniform field every mass feels, taken as a load (see
+    /// [`kinematics::equations::inertial`]).
+    gravity: Option<Vec<ExprId>>,
     forces: Vec<ExprId>,
     inertial: Vec<kinematics::inertia::Inertial>,
 }
@@ -1239,6 +1249,42 @@ enum Form {
     Printed,
     /// As derived (see [`Evaluated`]).
     Evaluated,
+}
+
+/// How much larger than the smallest estimate a form's estimated operation count
+/// ([`Tape::estimated_operations`](crate::symbolic::sym::Tape::estimated_operations)) may be and
+/// the form still be compiled and counted exactly. The tape's rewriting (common factors out of
+/// sums, repeated operations, negations, shared pairs of factors and scalings once) removed
+/// 20–35 % of every form's estimate on the mechanisms of `scripts/compare_bodies.py` (the Furuta
+/// pendulum, the 3-D double pendulum, the chains of 2 and 4 links); a form estimated at more
+/// than 3/2 of the smallest would need more than 47 % removed to win, so the pruned choice
+/// was the exhaustive one on each of them.
+const ESTIMATE_MARGIN: (usize, usize) = (3, 2);
+
+/// The index of the form (each a list of roots) whose tape has the fewest arithmetic
+/// operations, the earlier on a tie. Only the forms whose estimate is within
+/// [`ESTIMATE_MARGIN`] of the smallest estimate are compiled: the others (the differentiated
+/// form of a long expanded T, beside its nested Kane form) cannot win.
+fn fewest_operations(a: &Arena, forms: &[Vec<ExprId>]) -> usize {
+    use crate::symbolic::sym::Tape;
+    let estimates: Vec<usize> = forms
+        .iter()
+        .map(|f| Tape::estimated_operations(a, f))
+        .collect();
+    let Some(&smallest) = estimates.iter().min() else {
+        return 0;
+    };
+    let (num, den) = ESTIMATE_MARGIN;
+    let close: Vec<usize> = (0..forms.len())
+        .filter(|&k| estimates[k] * den <= smallest * num)
+        .collect();
+    match close[..] {
+        [only] => only,
+        _ => close
+            .into_iter()
+            .min_by_key(|&k| Tape::new(a, &forms[k]).arithmetic_operations())
+            .unwrap_or(0),
+    }
 }
 
 /// True when the symbol `s` occurs in `e`.
