@@ -390,6 +390,38 @@ fn followed_sweep_is_the_nearest_set_of_the_dense_solve() {
     }
 }
 
+/// A coarse grid (steps of 5 rad/s, where each step moves the fastest eigenvalues several
+/// times as far and the drift bound stops the chains more often) and a fine one (1.25 rad/s)
+/// on the same range give the same mode sets at their common speeds, to 1e-10 relative, and
+/// both are the dense solve's nearest sets: how the sweep chooses between Newton's method and
+/// a Krylov–Schur solve changes its cost, not its results.
+#[test]
+fn coarse_and_fine_grids_give_the_same_mode_sets() {
+    let shift = Complex::new(0.0, 0.0);
+    let count = 20;
+    let solver = Eigensolver::ShiftInvert { shift, count };
+    let coarse: Vec<f64> = (0..13).map(|i| 5.0 * f64::from(i)).collect();
+    let fine: Vec<f64> = (0..49).map(|i| 1.25 * f64::from(i)).collect();
+    let on_coarse = sweep_complex_modes(&coarse, long_rotor, solver).unwrap();
+    let on_fine = sweep_complex_modes(&fine, long_rotor, solver).unwrap();
+    for (i, (&speed, c)) in coarse.iter().zip(on_coarse.points()).enumerate() {
+        let f = &on_fine.points()[4 * i];
+        assert!((fine[4 * i] - speed).abs() <= 1e-12 * speed.max(1.0));
+        if let Err(e) = same_set(
+            c.eigenvalues().as_slice(),
+            f.eigenvalues().as_slice(),
+            1e-10,
+        ) {
+            panic!("Ω = {speed}: coarse against fine: {e}");
+        }
+        let dense = long_rotor(speed).unwrap().complex_modes().unwrap();
+        let expected = nearest_upper(dense.eigenvalues().as_slice(), shift, count);
+        if let Err(e) = same_set(c.eigenvalues().as_slice(), &expected, 1e-10) {
+            panic!("Ω = {speed}: coarse against dense: {e}");
+        }
+    }
+}
+
 /// A free-free chain (no springs to ground): four rigid-body eigenvalues at zero, defective,
 /// where Newton's method converges only linearly; the sweep still equals the Krylov–Schur
 /// solve of each speed.

@@ -24,6 +24,18 @@
 //!   requires `r_count + DRIFT_SAFETY · D < R` (an eigenvalue it does not follow is assumed to
 //!   move at most `DRIFT_SAFETY` times as fast as the fastest it follows).
 //!
+//! Newton's method starts from a prediction: λ on the quadratic through its values at the
+//! chain's last three parameter values (the line through two after the first step), u on the
+//! line through its last two shapes, and then λ replaced by the Rayleigh functional of that u
+//! on the new pencil — the root nearest the extrapolated λ of `uᴴ P(λ) u = 0`, whose error
+//! is of the order of the shape's error squared on a nearly Hermitian pencil (gyroscopic,
+//! lightly damped). On the 100-coordinate rotor of the sweep benchmark that cut the
+//! factorizations per pair from 4.4 to at most 3 at a step of 1.22 rad/s and from 2.2 to at
+//! most 1.6 at 0.15 rad/s (`benches/README.md`). The drift bound is checked on the
+//! predicted eigenvalues before any factorization (a predicted move is off by the square of the
+//! step or less on a smooth path), so a step the bound refuses costs products, not Newton
+//! work; the check after Newton's method stays, on the converged values.
+//!
 //! When Newton's method or the identity checks fail, the step is subdivided first: the pairs
 //! are followed along the straight path `(1 − t) P₀ + t P₁` between the two values' pencils in
 //! 2, 4 or 8 equal steps, as long as those cost less than a Krylov solve (the last step is on
@@ -216,6 +228,40 @@ impl QuadraticPencil {
         j.saturating_sub(self.ku)..=(j + self.kl).min(self.n - 1)
     }
 
+    /// The root nearest `guess` of the scalar quadratic `uᴴ P(λ) u = a λ² + b λ + c = 0`
+    /// (`a = uᴴ M u`, `b = uᴴ C̃ u`, `c = uᴴ K̃ u`): the Rayleigh functional of u, an
+    /// eigenvalue estimate whose error is of the order of the shape's error squared where the
+    /// pencil is nearly Hermitian on the imaginary axis (a gyroscopic, lightly damped rotor);
+    /// `guess` itself when the quadratic has no finite root.
+    fn rayleigh(&self, guess: C64, u: &[C64]) -> C64 {
+        let width = self.kl + self.ku + 1;
+        let mut abc = [C64::new(0.0, 0.0); 3];
+        for (j, &uj) in u.iter().enumerate() {
+            let column = &self.entries[j * width..(j + 1) * width];
+            let mut sums = [C64::new(0.0, 0.0); 3];
+            for i in self.rows(j) {
+                let ui = u[i].conj();
+                for (s, v) in sums.iter_mut().zip(column[i + self.ku - j]) {
+                    *s += ui * v;
+                }
+            }
+            for (t, s) in abc.iter_mut().zip(sums) {
+                *t += s * uj;
+            }
+        }
+        let [a, b, c] = abc;
+        if a.norm() == 0.0 {
+            return guess;
+        }
+        let root = (b * b - a * c * 4.0).sqrt();
+        let finite = |z: &C64| z.re.is_finite() && z.im.is_finite();
+        [(-b + root) / (a * 2.0), (-b - root) / (a * 2.0)]
+            .into_iter()
+            .filter(finite)
+            .min_by(|x, y| (x - guess).norm().total_cmp(&(y - guess).norm()))
+            .unwrap_or(guess)
+    }
+
     /// `α₂ M u + α₁ C̃ u + α₀ K̃ u`.
     fn combine(&self, [a2, a1, a0]: [C64; 3], u: &[C64]) -> Vec<C64> {
         let mut y = vec![C64::new(0.0, 0.0); self.n];
@@ -319,12 +365,27 @@ pub(crate) fn guard(count: usize) -> usize {
     g + g % 2
 }
 
-/// One followed eigenpair: λ at the last two values and the shape u at the last.
+/// One followed eigenpair: λ at the last three values and the shape u at the last two.
 #[derive(Debug, Clone)]
 struct Followed {
     lambda: C64,
     before: Option<C64>,
+    earlier: Option<C64>,
     u: Vec<C64>,
+    u_before: Option<Vec<C64>>,
+}
+
+impl Followed {
+    /// A pair found by a Krylov solve, with no history.
+    fn fresh(lambda: C64, u: Vec<C64>) -> Self {
+        Followed {
+            lambda,
+            before: None,
+            earlier: None,
+            u,
+            u_before: None,
+        }
+    }
 }
 
 /// What an advance of a [`Chain`] returns: the eigenvalues and their state vectors.
@@ -332,7 +393,7 @@ type Advanced = (Vec<C64>, DMatrix<C64>);
 
 /// Why a [`Chain`] could not vouch for the pairs at a value.
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum Refusal {
+pub(crate) enum Refusal {
     /// Another eigenvalue may have come nearer σ than those followed.
     Drift,
     /// Newton's method did not converge, or pairs lost or confused their identity.
@@ -349,6 +410,7 @@ pub(crate) struct Chain {
     followed: Vec<Followed>,
     value: f64,
     before: Option<f64>,
+    earlier: Option<f64>,
     /// No eigenvalue the chain does not follow lay nearer σ than this at the Krylov solve.
     radius: f64,
     /// The sum over the steps of the largest move of a followed eigenvalue.
@@ -389,21 +451,16 @@ impl Chain {
         for (j, &l) in values.iter().enumerate() {
             let u: Vec<C64> = vectors.column(j).rows(0, n).iter().copied().collect();
             if !real || is_real(l) || l.im > 0.0 {
-                followed.push(Followed {
-                    lambda: l,
-                    before: None,
-                    u,
-                });
+                followed.push(Followed::fresh(l, u));
             } else if !values
                 .iter()
                 .any(|p| p.im > 0.0 && (p - l.conj()).norm() <= 1e-8 * l.norm())
             {
                 // The lower member of a pair whose upper member fell outside the set.
-                followed.push(Followed {
-                    lambda: l.conj(),
-                    before: None,
-                    u: u.iter().map(|z| z.conj()).collect(),
-                });
+                followed.push(Followed::fresh(
+                    l.conj(),
+                    u.iter().map(|z| z.conj()).collect(),
+                ));
             }
         }
         let radius = if complete {
@@ -420,6 +477,7 @@ impl Chain {
             followed,
             value,
             before: None,
+            earlier: None,
             radius,
             drift: 0.0,
         }
@@ -452,19 +510,19 @@ impl Chain {
     /// `(1 − t) P₀ + t P₁` in 2, then 4 equal steps, as long as the steps taken stay within
     /// `budget` (the number of Newton advances that cost as much as one Krylov–Schur solve).
     /// The pairs returned are those of `pencil` itself (the last step is on it), so the path
-    /// only changes how the chain gets there; `None` (chain unchanged) when no subdivision
-    /// within the budget succeeds.
+    /// only changes how the chain gets there; the refusal (chain unchanged) when no
+    /// subdivision within the budget succeeds.
     pub(crate) fn advance_in_steps(
         &mut self,
         previous: &QuadraticPencil,
         pencil: &QuadraticPencil,
         value: f64,
         budget: usize,
-    ) -> Option<(Vec<C64>, DMatrix<C64>)> {
+    ) -> Result<Advanced, Refusal> {
         // A refused advance leaves the chain as it was.
         match self.try_advance(pencil, value) {
-            Ok(result) => return Some(result),
-            Err(Refusal::Drift) => return None,
+            Ok(result) => return Ok(result),
+            Err(Refusal::Drift) => return Err(Refusal::Drift),
             Err(Refusal::Other) => {}
         }
         let mut spent = 1;
@@ -482,7 +540,7 @@ impl Chain {
                 } else {
                     match previous.blend(pencil, t) {
                         Some(p) => trial.try_advance(&p, at),
-                        None => return None,
+                        None => return Err(Refusal::Other),
                     }
                 };
                 match step {
@@ -495,33 +553,106 @@ impl Chain {
             }
             if let Some(result) = last {
                 *self = trial;
-                return Some(result);
+                return Ok(result);
             }
             steps *= 2;
         }
-        None
+        Err(Refusal::Other)
     }
 
-    fn try_advance(&mut self, pencil: &QuadraticPencil, value: f64) -> Result<Advanced, Refusal> {
+    /// The start of Newton's method at `value` for the followed pair `f`: λ extrapolated
+    /// through its values at the chain's last three parameter values (the quadratic through
+    /// them; the line through the last two when only two are known), and u along the line
+    /// through its last two shapes, `u + r (u − u_before)` with `r = (value − p₀)/(p₀ − p₋₁)`
+    /// (consecutive shapes are scaled alike: Newton's method normalizes `u₀ᴴ u = 1`, then to
+    /// unit norm, so the line between them does not turn their phase).
+    fn predict(&self, f: &Followed, value: f64) -> Pair {
+        let p0 = self.value;
+        let Some((p1, l1)) = self
+            .before
+            .zip(f.before)
+            .filter(|(p1, _)| (p0 - p1).abs() > 0.0)
+        else {
+            return (f.lambda, f.u.clone());
+        };
+        let r = (value - p0) / (p0 - p1);
+        let lambda = match self.earlier.zip(f.earlier) {
+            Some((p2, l2)) if (p1 - p2).abs() > 0.0 && (p0 - p2).abs() > 0.0 => {
+                // Lagrange's form of the quadratic through (p₂, λ₂), (p₁, λ₁), (p₀, λ₀).
+                let w0 = (value - p1) * (value - p2) / ((p0 - p1) * (p0 - p2));
+                let w1 = (value - p0) * (value - p2) / ((p1 - p0) * (p1 - p2));
+                let w2 = (value - p0) * (value - p1) / ((p2 - p0) * (p2 - p1));
+                f.lambda * w0 + l1 * w1 + l2 * w2
+            }
+            _ => f.lambda + (f.lambda - l1) * r,
+        };
+        let u = match &f.u_before {
+            Some(ub) if ub.len() == f.u.len() => {
+                f.u.iter().zip(ub).map(|(u, b)| u + (u - b) * r).collect()
+            }
+            _ => f.u.clone(),
+        };
+        (lambda, u)
+    }
+
+    /// Whether the drift bound already refuses the step to `value` on the predicted
+    /// eigenvalues `starts` (see [`Chain::predict`]), before Newton's method is spent on it:
+    /// `r̂_count + DRIFT_SAFETY (D + max |λ̂ − λ|) ≥ R` with the predicted `count`-th distance
+    /// `r̂_count` and the predicted largest move. The prediction of a smooth path is off by
+    /// the square of the step or less, so a refusal here is one the advance would (nearly
+    /// always) meet after its Newton work; without a history (the first step after a seed)
+    /// nothing is predicted.
+    fn drift_predicted(&self, starts: &[Pair]) -> bool {
+        if self.before.is_none() {
+            return false;
+        }
+        let mut distances: Vec<f64> = Vec::with_capacity(2 * starts.len());
+        let mut largest_move = 0.0_f64;
+        for (f, (l, _)) in self.followed.iter().zip(starts) {
+            largest_move = largest_move.max((l - f.lambda).norm());
+            distances.push((l - self.shift).norm());
+            if self.real && !is_real(*l) {
+                distances.push((l.conj() - self.shift).norm());
+            }
+        }
+        if distances.len() < self.count || self.count == 0 {
+            return false;
+        }
+        distances.sort_by(f64::total_cmp);
+        let reach = distances[self.count - 1];
+        reach + DRIFT_SAFETY * (self.drift + largest_move) >= self.radius
+    }
+
+    /// As [`Chain::advance`], with the reason of a refusal.
+    pub(crate) fn try_advance(
+        &mut self,
+        pencil: &QuadraticPencil,
+        value: f64,
+    ) -> Result<Advanced, Refusal> {
         if self.followed.iter().any(|f| f.u.len() != pencil.n) {
             return Err(Refusal::Other);
         }
+        let starts: Vec<Pair> = self
+            .followed
+            .iter()
+            .map(|f| {
+                let (guess, u) = self.predict(f, value);
+                (pencil.rayleigh(guess, &u), u)
+            })
+            .collect();
+        if self.drift_predicted(&starts) {
+            return Err(Refusal::Drift);
+        }
         let mut next = Vec::with_capacity(self.followed.len());
         let mut largest_move = 0.0_f64;
-        for f in &self.followed {
-            let guess = match (f.before, self.before) {
-                (Some(b), Some(vb)) if (self.value - vb).abs() > 0.0 => {
-                    f.lambda + (f.lambda - b) * ((value - self.value) / (self.value - vb))
-                }
-                _ => f.lambda,
-            };
+        for (f, (guess, start)) in self.followed.iter().zip(starts) {
             // A pair that is still one to the accepted backward error (a rigid-body mode, whose
             // zero eigenvalue is defective and where Newton's method converges only linearly)
             // is kept as it is.
             let kept = (pencil.backward_error(f.lambda, &f.u) <= ACCEPTED_BACKWARD_ERROR)
                 .then(|| (f.lambda, f.u.clone()));
             let (l, mut u) = kept
-                .or_else(|| pencil.newton(guess, &f.u))
+                .or_else(|| pencil.newton(guess, &start))
                 .ok_or(Refusal::Other)?;
             if mac(&u, &f.u) < IDENTITY_MAC {
                 return Err(Refusal::Other);
@@ -535,7 +666,9 @@ impl Chain {
             next.push(Followed {
                 lambda: l,
                 before: Some(f.lambda),
+                earlier: f.before,
                 u,
+                u_before: Some(f.u.clone()),
             });
         }
         // Two followed pairs that converged to the same one.
@@ -572,6 +705,7 @@ impl Chain {
             return Err(Refusal::Drift);
         }
         self.followed = next;
+        self.earlier = self.before;
         self.before = Some(self.value);
         self.value = value;
         self.drift = drift;
@@ -722,14 +856,93 @@ mod tests {
         );
     }
 
+    /// The chain's start for Newton's method at the next value (λ quadratic through the last
+    /// three values, u along the line through the last two, then the Rayleigh functional of u
+    /// on the new pencil) lies much nearer the converged pair than the previous value does, and
+    /// the drift bound is checked on it before any Newton step: a chain whose bound the step
+    /// would break is refused and left as it was.
+    #[test]
+    fn the_prediction_is_near_the_converged_pairs_and_checks_the_drift_first() {
+        let shift = C64::new(0.0, 0.0);
+        let count = 10;
+        let total = count + guard(count);
+        let model = rotor(30, 1.0);
+        let seed = nearest_modes(&model, shift, total, None).unwrap_or_else(|e| panic!("{e}"));
+        let mut chain = Chain::seed(
+            shift,
+            count,
+            1.0,
+            seed.eigenvalues().as_slice(),
+            seed.right_eigenvectors(),
+            false,
+        );
+        let pencil_at = |spin: f64| {
+            let m = rotor(30, spin);
+            QuadraticPencil::new(&m, band(&m))
+        };
+        for spin in [1.1, 1.2] {
+            if let Err(e) = chain.try_advance(&pencil_at(spin), spin) {
+                panic!("no advance to {spin}: {e:?}");
+            }
+        }
+        let next = pencil_at(1.3);
+        let starts: Vec<Pair> = chain
+            .followed
+            .iter()
+            .map(|f| {
+                let (guess, u) = chain.predict(f, 1.3);
+                (next.rayleigh(guess, &u), u)
+            })
+            .collect();
+        assert!(!chain.drift_predicted(&starts));
+        let previous: Vec<C64> = chain.followed.iter().map(|f| f.lambda).collect();
+        let mut advanced = chain.clone();
+        if let Err(e) = advanced.try_advance(&next, 1.3) {
+            panic!("no advance to 1.3: {e:?}");
+        }
+        for ((f, (start, _)), before) in advanced.followed.iter().zip(&starts).zip(&previous) {
+            let moved = (f.lambda - before).norm();
+            assert!(moved > 0.0);
+            assert!(
+                (f.lambda - start).norm() <= 1e-3 * moved,
+                "{start} predicted, {} converged, moved {moved:e}",
+                f.lambda
+            );
+        }
+        // A guard radius just inside what the step needs: refused on the prediction, and the
+        // chain is unchanged.
+        let reach = {
+            let mut d: Vec<f64> = starts
+                .iter()
+                .flat_map(|(l, _)| [(l - shift).norm(), (l.conj() - shift).norm()])
+                .collect();
+            d.sort_by(f64::total_cmp);
+            d[count - 1]
+        };
+        let largest_move = starts
+            .iter()
+            .zip(&previous)
+            .map(|((l, _), b)| (l - b).norm())
+            .fold(0.0_f64, f64::max);
+        let mut tight = chain.clone();
+        tight.radius = reach + DRIFT_SAFETY * (tight.drift + largest_move) * 0.999;
+        assert!(tight.drift_predicted(&starts));
+        assert!(matches!(tight.try_advance(&next, 1.3), Err(Refusal::Drift)));
+        assert!(tight.value.to_bits() == 1.2_f64.to_bits());
+        assert!(tight.drift.to_bits() == chain.drift.to_bits());
+    }
+
     /// Subdivided steps along the straight path between the two pencils still end on the
-    /// nearest set of the dense solve, and vouch for some jumps one step cannot.
+    /// nearest set of the dense solve, and never refuse a jump one step vouches for. (Since
+    /// Newton's method starts from the Rayleigh functional of the shape, one step on this rotor
+    /// vouches for every jump the drift bound allows, so no jump here needs the subdivision:
+    /// those beyond 2 are refused by the drift bound, which shorter steps cannot cure.)
     #[test]
     fn subdivided_steps_end_on_the_nearest_set() {
         let shift = C64::new(0.0, 0.0);
         let count = 10;
         let total = count + guard(count);
-        let (mut only_in_steps, mut vouched) = (0, 0);
+        let mut vouched = 0;
         for jump in [0.05, 0.2, 0.5, 1.0, 2.0, 4.0, 8.0, 15.0, 40.0] {
             let model = rotor(30, 1.0);
             let previous = QuadraticPencil::new(&model, band(&model));
@@ -746,10 +959,8 @@ mod tests {
             let pencil = QuadraticPencil::new(&next, band(&next));
             let one_step = chain.clone().advance(&pencil, 1.0 + jump).is_some();
             let mut stepped = chain.clone();
-            if let Some((values, _)) = stepped.advance_in_steps(&previous, &pencil, 1.0 + jump, 16)
-            {
+            if let Ok((values, _)) = stepped.advance_in_steps(&previous, &pencil, 1.0 + jump, 16) {
                 vouched += 1;
-                only_in_steps += usize::from(!one_step);
                 let expected = dense_nearest(&next, shift, count);
                 for (l, e) in values.iter().zip(&expected) {
                     assert!(
@@ -764,9 +975,6 @@ mod tests {
                 );
             }
         }
-        assert!(
-            only_in_steps >= 1,
-            "{vouched} vouched, none beyond what one step vouches for"
-        );
+        assert!(vouched >= 3, "{vouched} vouched");
     }
 }

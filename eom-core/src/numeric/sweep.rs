@@ -353,7 +353,9 @@ fn solve_in_run(
         .min(MAX_SUBDIVIDED_ADVANCES as f64) as usize;
     if let Some(chain) = state.chain.as_mut() {
         let advanced = match state.pencil.as_ref() {
-            Some(previous) => chain.advance_in_steps(previous, &pencil, value, budget),
+            Some(previous) => chain
+                .advance_in_steps(previous, &pencil, value, budget)
+                .ok(),
             None => chain.advance(&pencil, value),
         };
         if let Some((values, vectors)) = advanced {
