@@ -42,6 +42,73 @@ pub struct LinearizedMatrices {
     pub residual_scale: Vec<ExprId>,
 }
 
+/// Linearized matrices by their structural entries: per matrix, `(row, column, entry)` in
+/// row-major order, each position at most once; the positions absent are zero (a present entry
+/// may be zero too). The same matrices as [`LinearizedMatrices`] without the n² zeros of a
+/// sparse model (a chain's five n × n matrices hold about 3n entries each).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct LinearizedEntries {
+    /// n: M, C, G, K and H are n × n.
+    pub(crate) dof: usize,
+    /// r: B is n × r.
+    pub(crate) inputs: usize,
+    /// The entries of each matrix, indexed by [`MatrixKind`].
+    pub(crate) entries: Matrices<Vec<(usize, usize, ExprId)>>,
+    /// `f(q_e, 0, 0, 0)`, which must vanish.
+    pub(crate) residual: Vec<ExprId>,
+    /// The size of the terms making up each residual (a bound with |sin|, |cos| ≤ 1).
+    pub(crate) residual_scale: Vec<ExprId>,
+}
+
+impl LinearizedEntries {
+    /// The entries of dense matrices `l` that are not `zero`, row-major.
+    pub(crate) fn of_dense(l: &LinearizedMatrices, zero: ExprId) -> LinearizedEntries {
+        let entries = Matrices::from_fn(|kind| {
+            let mut out = Vec::new();
+            for (i, row) in l.matrices[kind].iter().enumerate() {
+                for (j, &e) in row.iter().enumerate() {
+                    if e != zero {
+                        out.push((i, j, e));
+                    }
+                }
+            }
+            out
+        });
+        LinearizedEntries {
+            dof: l.matrices[MatrixKind::Mass].len(),
+            inputs: l.matrices[MatrixKind::Input].first().map_or(0, Vec::len),
+            entries,
+            residual: l.residual.clone(),
+            residual_scale: l.residual_scale.clone(),
+        }
+    }
+
+    /// The number of columns of matrix `kind` (n, or r for B).
+    fn columns(&self, kind: MatrixKind) -> usize {
+        if kind == MatrixKind::Input {
+            self.inputs
+        } else {
+            self.dof
+        }
+    }
+
+    /// The dense matrices: n × n (n × r for B), `zero` where no entry is.
+    fn to_dense(&self, zero: ExprId) -> LinearizedMatrices {
+        let matrices = Matrices::from_fn(|kind| {
+            let mut m = vec![vec![zero; self.columns(kind)]; self.dof];
+            for &(i, j, e) in &self.entries[kind] {
+                m[i][j] = e;
+            }
+            m
+        });
+        LinearizedMatrices {
+            matrices,
+            residual: self.residual.clone(),
+            residual_scale: self.residual_scale.clone(),
+        }
+    }
+}
+
 /// Everything derived from one model, symbolically. Equal derivations hold equal arenas (see
 /// [`Arena`]'s `PartialEq`) and the same expressions for everything.
 #[derive(Debug, Clone, PartialEq)]
@@ -106,8 +173,8 @@ pub struct Evaluated {
     pub(crate) mass_matrix: ExprMatrix,
     /// f(q, q̇, u, t) as the sum of its parts `Q − ∂V/∂q − ∂D/∂q̇ + ∂T/∂q − (∂²T/∂q̇∂q) q̇`.
     pub(crate) forcing: Vec<ExprId>,
-    /// The linearized matrices at q_e, from the forms above, not expanded.
-    pub(crate) linearized: Option<LinearizedMatrices>,
+    /// The linearized matrices at q_e, from the forms above, not expanded, by their entries.
+    pub(crate) linearized: Option<LinearizedEntries>,
 }
 
 fn velocity_name(q: &str) -> String {
@@ -496,15 +563,19 @@ impl Derivation {
             if structured {
                 // The structured route never expands: what is printed is what is evaluated.
                 d.linearized = Some(d.linearize_at_symbolic(&qe));
-                d.evaluated.linearized = d.linearized.clone();
+                let zero = d.arena.zero();
+                d.evaluated.linearized = d
+                    .linearized
+                    .as_ref()
+                    .map(|l| LinearizedEntries::of_dense(l, zero));
             } else if keeps_time {
                 // Prescribed motion: the printed matrices simplify the entries with t (which
                 // `time_dependent_entry` reads), the evaluated ones take them at t = 0.
                 d.linearized = Some(d.linearize_at_symbolic(&qe));
-                d.evaluated.linearized = Some(d.linearize_with(&qe, false, Form::Evaluated));
+                d.evaluated.linearized = Some(d.linearize_entries(&qe, false, Form::Evaluated));
             } else {
                 // One linearization: the printed matrices are the evaluated ones expanded.
-                let evaluated = d.linearize_with(&qe, false, Form::Evaluated);
+                let evaluated = d.linearize_entries(&qe, false, Form::Evaluated);
                 d.linearized = Some(d.printed_form(&evaluated));
                 d.evaluated.linearized = Some(evaluated);
             }
@@ -860,6 +931,18 @@ impl Derivation {
         keep_inputs: bool,
         form: Form,
     ) -> LinearizedMatrices {
+        let zero = self.arena.zero();
+        self.linearize_entries(qe, keep_inputs, form).to_dense(zero)
+    }
+
+    /// [`Derivation::linearize_with`] by the matrices' structural entries (no n × n matrix
+    /// is built).
+    fn linearize_entries(
+        &mut self,
+        qe: &[ExprId],
+        keep_inputs: bool,
+        form: Form,
+    ) -> LinearizedEntries {
         let expand = form == Form::Printed;
         let n = self.q.len();
         let r = self.u.len();
@@ -974,18 +1057,18 @@ impl Derivation {
                     skew: bool,
                     a: &mut Arena| {
             let at = |i: usize, j: usize| m.get(&(i, j)).copied().unwrap_or(zero);
-            let mut out = vec![vec![zero; n]; n];
+            let mut out = Vec::with_capacity(pattern.len());
             for &(i, j) in pattern {
                 let other = if skew { a.neg(at(j, i)) } else { at(j, i) };
                 let s = a.add2(at(i, j), other);
                 let s = a.scale(s, minus_half);
-                out[i][j] = if expand { a.expand(s) } else { s };
+                out.push((i, j, if expand { a.expand(s) } else { s }));
             }
             out
         };
         // In the order of `MatrixKind::ALL` after M (which comes from the substitution below):
         // the arena numbers nodes in creation order, and the canonical text follows it.
-        let mut matrices: Matrices<ExprMatrix> = Matrices::default();
+        let mut matrices: Matrices<Vec<(usize, usize, ExprId)>> = Matrices::default();
         for kind in MatrixKind::ALL {
             matrices[kind] = match kind {
                 MatrixKind::Mass => continue,
@@ -995,14 +1078,15 @@ impl Derivation {
                 MatrixKind::Stiffness | MatrixKind::Circulatory => {
                     part(&jq, &pattern_q, kind.symmetry() < 0, a)
                 }
-                MatrixKind::Input => ju
-                    .iter()
-                    .map(|row| {
-                        row.iter()
-                            .map(|&e| if expand { a.expand(e) } else { e })
-                            .collect()
-                    })
-                    .collect(),
+                MatrixKind::Input => {
+                    let mut out = Vec::with_capacity(n * r);
+                    for (i, row) in ju.iter().enumerate() {
+                        for (k, &e) in row.iter().enumerate() {
+                            out.push((i, k, if expand { a.expand(e) } else { e }));
+                        }
+                    }
+                    out
+                }
             };
         }
         // M's nonzeros and the residual at the operating point, in one substitution (one
@@ -1022,11 +1106,11 @@ impl Derivation {
             .map(|s| if expand { a.expand(s) } else { s })
             .collect();
         let (mass, residual) = flat.split_at(mass_nonzeros.len());
-        let mut mass_at: ExprMatrix = vec![vec![zero; n]; n];
-        for (&(i, j), &m) in mass_nonzeros.iter().zip(mass) {
-            mass_at[i][j] = m;
-        }
-        matrices[MatrixKind::Mass] = mass_at;
+        matrices[MatrixKind::Mass] = mass_nonzeros
+            .iter()
+            .zip(mass)
+            .map(|(&(i, j), &m)| (i, j, m))
+            .collect();
         // The residual at t = 0 (an excitation by prescribed motion is not part of the matrices).
         let residual = a.substitute_all(residual, &at);
         if keeps_time {
@@ -1035,23 +1119,23 @@ impl Derivation {
             let mut at_zero = Substitution::default();
             at_zero.insert(time_symbol, zero);
             for kind in MatrixKind::ALL {
-                for row in matrices[kind].iter_mut() {
-                    for e in row.iter_mut() {
-                        if !a.may_contain(*e, time_symbol) {
-                            continue;
-                        }
-                        *e = if expand {
-                            a.simplify_trig(&[*e])[0]
-                        } else {
-                            a.substitute(*e, &at_zero)
-                        };
+                for (_, _, e) in matrices[kind].iter_mut() {
+                    if !a.may_contain(*e, time_symbol) {
+                        continue;
                     }
+                    *e = if expand {
+                        a.simplify_trig(&[*e])[0]
+                    } else {
+                        a.substitute(*e, &at_zero)
+                    };
                 }
             }
         }
         let residual_scale = residual.iter().map(|&e| magnitude(a, e)).collect();
-        LinearizedMatrices {
-            matrices,
+        LinearizedEntries {
+            dof: n,
+            inputs: r,
+            entries: matrices,
             residual,
             residual_scale,
         }
@@ -1062,20 +1146,18 @@ impl Derivation {
     /// [`Derivation::linearize_at_symbolic`] gives, from the one linearization of the evaluated
     /// forms instead of a second one of the printed forms (the Jacobians of f are the costly
     /// part of a small model's derivation).
-    fn printed_form(&mut self, l: &LinearizedMatrices) -> LinearizedMatrices {
+    fn printed_form(&mut self, l: &LinearizedEntries) -> LinearizedMatrices {
         let a = &mut self.arena;
         let zero = a.zero();
         // The nonzero entries only, in the order of the matrices (0 expands and simplifies to
         // 0, creating no node), found in one pass and put back where they were.
         let mut flat: Vec<ExprId> = Vec::new();
         let mut at: Vec<(MatrixKind, usize, usize)> = Vec::new();
-        for (kind, m) in l.matrices.iter() {
-            for (i, row) in m.iter().enumerate() {
-                for (j, &e) in row.iter().enumerate() {
-                    if e != zero {
-                        flat.push(e);
-                        at.push((kind, i, j));
-                    }
+        for (kind, entries) in l.entries.iter() {
+            for &(i, j, e) in entries {
+                if e != zero {
+                    flat.push(e);
+                    at.push((kind, i, j));
                 }
             }
         }
@@ -1083,9 +1165,8 @@ impl Derivation {
         let expanded: Vec<ExprId> = flat.iter().map(|&e| a.expand(e)).collect();
         let simplified = a.simplify_trig(&expanded);
         let mut matrices: Matrices<ExprMatrix> = Matrices::default();
-        for (kind, m) in l.matrices.iter() {
-            let columns = m.first().map_or(0, Vec::len);
-            matrices[kind] = vec![vec![zero; columns]; m.len()];
+        for kind in MatrixKind::ALL {
+            matrices[kind] = vec![vec![zero; l.columns(kind)]; l.dof];
         }
         for (&(kind, i, j), &e) in at.iter().zip(&simplified) {
             matrices[kind][i][j] = e;

@@ -3,7 +3,7 @@
 //! accelerations, T + V, Jacobi's integral, Q). The runtime entry point evaluates them; the macro prints them as
 //! Rust. Both read the same layouts and symbol assignments, so they compute the same numbers.
 
-use super::derive::{Derivation, LinearizedMatrices};
+use super::derive::{Derivation, LinearizedEntries, LinearizedMatrices};
 use crate::MatrixKind;
 use crate::symbolic::sym::{ExprId, Tape};
 
@@ -87,26 +87,27 @@ impl LinearizationProgram {
 
     /// Compiles any set of linearized matrices of `d`.
     pub fn compile(d: &Derivation, l: &LinearizedMatrices) -> LinearizationProgram {
-        Self::compile_masked(d, l, l)
+        Self::compile_masked(d, &LinearizedEntries::of_dense(l, d.arena.zero()), l)
     }
 
-    /// Compiles the entries of `l` where `structure` is not zero.
+    /// Compiles the entries of `l` where `structure` is not zero (both of the same
+    /// dimensions), in the order of the matrices, row-major.
     fn compile_masked(
         d: &Derivation,
-        l: &LinearizedMatrices,
+        l: &LinearizedEntries,
         structure: &LinearizedMatrices,
     ) -> LinearizationProgram {
         let mut roots: Vec<ExprId> = Vec::new();
         roots.extend(&l.residual);
         roots.extend(&l.residual_scale);
         let mut entries = Vec::new();
-        for ((kind, m), (_, s)) in l.matrices.iter().zip(structure.matrices.iter()) {
-            for (i, (row, structure_row)) in m.iter().zip(s).enumerate() {
-                for (j, (&e, &z)) in row.iter().zip(structure_row).enumerate() {
-                    if !d.arena.is_zero(e) && !d.arena.is_zero(z) {
-                        entries.push((kind, i, j));
-                        roots.push(e);
-                    }
+        for (kind, m) in l.entries.iter() {
+            let s = &structure.matrices[kind];
+            for &(i, j, e) in m {
+                let z = s.get(i).and_then(|row| row.get(j)).copied();
+                if !d.arena.is_zero(e) && z.is_some_and(|z| !d.arena.is_zero(z)) {
+                    entries.push((kind, i, j));
+                    roots.push(e);
                 }
             }
         }
