@@ -25,6 +25,8 @@ use crate::symbolic::sym::{Arena, ExprId, Func, Node, Partials, Rational, Substi
 use crate::{Matrices, MatrixKind};
 use proc_macro2::Ident;
 use rustc_hash::{FxHashMap, FxHashSet};
+use std::fmt;
+use std::sync::OnceLock;
 
 /// A square or rectangular matrix of expressions, row-major.
 pub type ExprMatrix = Vec<Vec<ExprId>>;
@@ -109,6 +111,46 @@ impl LinearizedEntries {
     }
 }
 
+/// Linearized matrices kept by their entries, made dense when first read
+/// ([`Derivation::linearized`]): the derivation itself reads the entries only.
+#[derive(Clone, Default)]
+pub(crate) struct Linearized {
+    /// The entries.
+    pub(crate) entries: LinearizedEntries,
+    /// The dense matrices, once asked for.
+    dense: OnceLock<LinearizedMatrices>,
+}
+
+impl Linearized {
+    fn new(entries: LinearizedEntries) -> Linearized {
+        Linearized {
+            entries,
+            dense: OnceLock::new(),
+        }
+    }
+
+    /// The dense matrices (`zero` where no entry is), built on the first call.
+    pub(crate) fn dense(&self, zero: ExprId) -> &LinearizedMatrices {
+        self.dense.get_or_init(|| self.entries.to_dense(zero))
+    }
+}
+
+/// Equal when the entries are: the dense form is made from them.
+impl PartialEq for Linearized {
+    fn eq(&self, other: &Self) -> bool {
+        self.entries == other.entries
+    }
+}
+
+/// The entries (the dense form is made from them).
+impl fmt::Debug for Linearized {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Linearized")
+            .field("entries", &self.entries)
+            .finish()
+    }
+}
+
 /// Everything derived from one model, symbolically. Equal derivations hold equal arenas (see
 /// [`Arena`]'s `PartialEq`) and the same expressions for everything.
 #[derive(Debug, Clone, PartialEq)]
@@ -148,7 +190,7 @@ pub struct Derivation {
     /// The Newton guess when `equilibrium(solve(...))`.
     pub(crate) equilibrium_guess: Option<Vec<ExprId>>,
     /// The linearized matrices at q_e (None when q_e is to be solved for).
-    pub(crate) linearized: Option<LinearizedMatrices>,
+    pub(crate) linearized: Option<Linearized>,
     /// The forms that are evaluated (see [`Evaluated`]).
     pub(crate) evaluated: Evaluated,
     /// Whether T, V, D or Q came (partly) from the mechanism's keys (bodies, gravity, …).
@@ -562,21 +604,20 @@ impl Derivation {
             let keeps_time = d.keeps_time();
             if structured {
                 // The structured route never expands: what is printed is what is evaluated.
-                d.linearized = Some(d.linearize_at_symbolic(&qe));
-                let zero = d.arena.zero();
-                d.evaluated.linearized = d
-                    .linearized
-                    .as_ref()
-                    .map(|l| LinearizedEntries::of_dense(l, zero));
+                let printed = d.linearize_entries(&qe, false, Form::Printed);
+                d.evaluated.linearized = Some(printed.clone());
+                d.linearized = Some(Linearized::new(printed));
             } else if keeps_time {
                 // Prescribed motion: the printed matrices simplify the entries with t (which
                 // `time_dependent_entry` reads), the evaluated ones take them at t = 0.
-                d.linearized = Some(d.linearize_at_symbolic(&qe));
+                let printed = d.linearize_entries(&qe, false, Form::Printed);
+                d.linearized = Some(Linearized::new(printed));
                 d.evaluated.linearized = Some(d.linearize_entries(&qe, false, Form::Evaluated));
             } else {
                 // One linearization: the printed matrices are the evaluated ones expanded.
                 let evaluated = d.linearize_entries(&qe, false, Form::Evaluated);
-                d.linearized = Some(d.printed_form(&evaluated));
+                let printed = d.printed_form(&evaluated);
+                d.linearized = Some(Linearized::new(printed));
                 d.evaluated.linearized = Some(evaluated);
             }
             // Without t in f and M, every route substitutes t = 0 into the matrices
@@ -585,7 +626,7 @@ impl Derivation {
             d.time_dependence = if keeps_time {
                 d.linearized
                     .as_ref()
-                    .and_then(|l| d.time_dependent_entry(l))
+                    .and_then(|l| d.time_dependent_entry(&l.entries))
             } else {
                 None
             };
@@ -674,7 +715,8 @@ impl Derivation {
     /// The linearized matrices at q_e (`None` when q_e is solved for at run time); for a
     /// constrained model, of all the coordinates (reduced at run time).
     pub fn linearized(&self) -> Option<&LinearizedMatrices> {
-        self.linearized.as_ref()
+        let zero = self.arena.zero();
+        self.linearized.as_ref().map(|l| l.dense(zero))
     }
     /// The holonomic constraints (empty without `constraints(...)`).
     pub fn constraints(&self) -> &Constraints {
@@ -1146,7 +1188,7 @@ impl Derivation {
     /// [`Derivation::linearize_at_symbolic`] gives, from the one linearization of the evaluated
     /// forms instead of a second one of the printed forms (the Jacobians of f are the costly
     /// part of a small model's derivation).
-    fn printed_form(&mut self, l: &LinearizedEntries) -> LinearizedMatrices {
+    fn printed_form(&mut self, l: &LinearizedEntries) -> LinearizedEntries {
         let a = &mut self.arena;
         let zero = a.zero();
         // The nonzero entries only, in the order of the matrices (0 expands and simplifies to
@@ -1164,17 +1206,16 @@ impl Derivation {
         flat.extend(&l.residual);
         let expanded: Vec<ExprId> = flat.iter().map(|&e| a.expand(e)).collect();
         let simplified = a.simplify_trig(&expanded);
-        let mut matrices: Matrices<ExprMatrix> = Matrices::default();
-        for kind in MatrixKind::ALL {
-            matrices[kind] = vec![vec![zero; l.columns(kind)]; l.dof];
-        }
+        let mut entries: Matrices<Vec<(usize, usize, ExprId)>> = Matrices::default();
         for (&(kind, i, j), &e) in at.iter().zip(&simplified) {
-            matrices[kind][i][j] = e;
+            entries[kind].push((i, j, e));
         }
         let residual: Vec<ExprId> = simplified[at.len()..].to_vec();
         let residual_scale = residual.iter().map(|&e| magnitude(a, e)).collect();
-        LinearizedMatrices {
-            matrices,
+        LinearizedEntries {
+            dof: l.dof,
+            inputs: l.inputs,
+            entries,
             residual,
             residual_scale,
         }
@@ -1184,28 +1225,26 @@ impl Derivation {
     /// depends on time, as `("K[0][1]", its text)`: prescribed motion whose t does not drop out
     /// of the linearized matrices (sin² + cos² = 1 and the angle sums applied) leaves no
     /// time-invariant linear model.
-    fn time_dependent_entry(&self, linearized: &LinearizedMatrices) -> Option<(String, String)> {
+    fn time_dependent_entry(&self, linearized: &LinearizedEntries) -> Option<(String, String)> {
         let time = self.arena.as_symbol(self.t)?;
         // One walk of every entry first: most models hold no t at all.
         let entries = linearized
-            .matrices
+            .entries
             .iter()
-            .flat_map(|(_, m)| m.iter().flatten().copied());
+            .flat_map(|(_, m)| m.iter().map(|&(_, _, e)| e));
         if !kinematics::any_contains_symbol(&self.arena, entries, time) {
             return None;
         }
         for kind in MatrixKind::ALL {
-            for (i, row) in linearized.matrices[kind].iter().enumerate() {
-                for (j, &e) in row.iter().enumerate() {
-                    // The mask proves most entries (every zero) free of t without a walk.
-                    if self.arena.may_contain(e, time)
-                        && kinematics::contains_symbol(&self.arena, e, time)
-                    {
-                        return Some((
-                            format!("{}[{i}][{j}]", kind.symbol()),
-                            self.arena.to_text(e),
-                        ));
-                    }
+            for &(i, j, e) in &linearized.entries[kind] {
+                // The mask proves most entries free of t without a walk.
+                if self.arena.may_contain(e, time)
+                    && kinematics::contains_symbol(&self.arena, e, time)
+                {
+                    return Some((
+                        format!("{}[{i}][{j}]", kind.symbol()),
+                        self.arena.to_text(e),
+                    ));
                 }
             }
         }

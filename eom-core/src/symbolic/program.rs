@@ -80,31 +80,40 @@ impl LinearizationProgram {
     /// equilibrium is solved for at run time.
     pub fn new(d: &Derivation) -> Option<LinearizationProgram> {
         match (&d.linearized, &d.evaluated.linearized) {
-            (Some(printed), Some(evaluated)) => Some(Self::compile_masked(d, evaluated, printed)),
+            (Some(printed), Some(evaluated)) => {
+                Some(Self::compile_masked(d, evaluated, &printed.entries))
+            }
             _ => None,
         }
     }
 
     /// Compiles any set of linearized matrices of `d`.
     pub fn compile(d: &Derivation, l: &LinearizedMatrices) -> LinearizationProgram {
-        Self::compile_masked(d, &LinearizedEntries::of_dense(l, d.arena.zero()), l)
+        let entries = LinearizedEntries::of_dense(l, d.arena.zero());
+        Self::compile_masked(d, &entries, &entries)
     }
 
     /// Compiles the entries of `l` where `structure` is not zero (both of the same
-    /// dimensions), in the order of the matrices, row-major.
+    /// dimensions, their entries row-major), in the order of the matrices, row-major.
     fn compile_masked(
         d: &Derivation,
         l: &LinearizedEntries,
-        structure: &LinearizedMatrices,
+        structure: &LinearizedEntries,
     ) -> LinearizationProgram {
         let mut roots: Vec<ExprId> = Vec::new();
         roots.extend(&l.residual);
         roots.extend(&l.residual_scale);
         let mut entries = Vec::new();
         for (kind, m) in l.entries.iter() {
-            let s = &structure.matrices[kind];
+            // Both row-major: the structure's entry at (i, j), if any, is found by walking it
+            // alongside.
+            let mut s = structure.entries[kind].iter().peekable();
             for &(i, j, e) in m {
-                let z = s.get(i).and_then(|row| row.get(j)).copied();
+                while s.next_if(|&&(si, sj, _)| (si, sj) < (i, j)).is_some() {}
+                let z = s
+                    .peek()
+                    .filter(|&&&(si, sj, _)| (si, sj) == (i, j))
+                    .map(|&&(_, _, z)| z);
                 if !d.arena.is_zero(e) && z.is_some_and(|z| !d.arena.is_zero(z)) {
                     entries.push((kind, i, j));
                     roots.push(e);

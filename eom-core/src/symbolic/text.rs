@@ -98,8 +98,7 @@ impl SymbolicText {
             forcing: vector(&d.forcing),
             equilibrium: d.equilibrium.as_deref().map(vector).unwrap_or_default(),
             linearized: d
-                .linearized
-                .as_ref()
+                .linearized()
                 .map(|l| Matrices::from_fn(|kind| matrix(&l.matrices[kind])))
                 .unwrap_or_default(),
             kinetic: printed(a, d.kinetic),
