@@ -1671,6 +1671,61 @@ mod tests {
         [a.derivative_calls(), a.len() as u64, a.references() as u64]
     }
 
+    /// A chain's linearized matrices are kept by their structural entries (a few per row, not
+    /// n² of them), the dense form read from `linearized()` holds exactly those that are not
+    /// zero, and the compiled linearization takes the entries nonzero in both the evaluated
+    /// and the printed form, in the order of a dense row-major walk of both.
+    #[test]
+    fn chain_linearization_is_kept_by_its_entries() {
+        let n = 40;
+        let parameters: Vec<String> = ["m", "k", "c"].iter().map(ToString::to_string).collect();
+        let Some(d) = text_parser::derive(&chain(n), &parameters) else {
+            panic!("the chain derives")
+        };
+        let zero = d.arena().zero();
+        let (Some(printed), Some(evaluated)) = (&d.linearized, &d.evaluated.linearized) else {
+            panic!("the chain is linearized at its declared equilibrium")
+        };
+        for (kind, entries) in printed.entries.entries.iter() {
+            assert!(
+                entries.len() <= 3 * n,
+                "{kind:?}: {} entries",
+                entries.len()
+            );
+        }
+        let dense = d
+            .linearized()
+            .unwrap_or_else(|| panic!("the dense form is readable"));
+        let evaluated_dense = evaluated.to_dense(zero);
+        let mut expected = Vec::new();
+        for kind in crate::MatrixKind::ALL {
+            let m = &dense.matrices[kind];
+            assert_eq!(m.len(), n, "{kind:?} rows");
+            let nonzero: Vec<(usize, usize)> = (0..n)
+                .flat_map(|i| (0..m[i].len()).map(move |j| (i, j)))
+                .filter(|&(i, j)| m[i][j] != zero)
+                .collect();
+            let listed: Vec<(usize, usize)> = printed.entries.entries[kind]
+                .iter()
+                .filter(|&&(_, _, e)| e != zero)
+                .map(|&(i, j, _)| (i, j))
+                .collect();
+            assert_eq!(nonzero, listed, "{kind:?}");
+            let e = &evaluated_dense.matrices[kind];
+            expected.extend(
+                nonzero
+                    .iter()
+                    .filter(|&&(i, j)| e[i][j] != zero)
+                    .map(|&(i, j)| (kind, i, j)),
+            );
+        }
+        // M diagonal (n entries), C and K tridiagonal (3n − 2 each), G, H and B empty.
+        assert_eq!(expected.len(), n + 2 * (3 * n - 2));
+        let program = crate::symbolic::program::LinearizationProgram::new(&d)
+            .unwrap_or_else(|| panic!("compiled"));
+        assert_eq!(program.entries, expected);
+    }
+
     /// Every doubling of a chain at most doubles the derivation's work (with a little
     /// margin): each coordinate's derivatives are taken of the few terms that hold it, not of
     /// every term and every entry of M. A dense loop over n² entries or n sums of n terms
