@@ -713,7 +713,8 @@ impl Derivation {
         self.equilibrium.as_deref()
     }
     /// The linearized matrices at q_e (`None` when q_e is solved for at run time); for a
-    /// constrained model, of all the coordinates (reduced at run time).
+    /// constrained model, of all the coordinates (reduced at run time). Kept by their
+    /// structural entries; the dense n × n matrices are made on the first call.
     pub fn linearized(&self) -> Option<&LinearizedMatrices> {
         let zero = self.arena.zero();
         self.linearized.as_ref().map(|l| l.dense(zero))
