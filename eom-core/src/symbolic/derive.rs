@@ -25,6 +25,8 @@ use crate::symbolic::sym::{Arena, ExprId, Func, Node, Partials, Rational, Substi
 use crate::{Matrices, MatrixKind};
 use proc_macro2::Ident;
 use rustc_hash::{FxHashMap, FxHashSet};
+use std::fmt;
+use std::sync::OnceLock;
 
 /// A square or rectangular matrix of expressions, row-major.
 pub type ExprMatrix = Vec<Vec<ExprId>>;
@@ -40,6 +42,113 @@ pub struct LinearizedMatrices {
     pub residual: Vec<ExprId>,
     /// The size of the terms making up each residual (a bound with |sin|, |cos| ≤ 1).
     pub residual_scale: Vec<ExprId>,
+}
+
+/// Linearized matrices by their structural entries: per matrix, `(row, column, entry)` in
+/// row-major order, each position at most once; the positions absent are zero (a present entry
+/// may be zero too). The same matrices as [`LinearizedMatrices`] without the n² zeros of a
+/// sparse model (a chain's five n × n matrices hold about 3n entries each).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct LinearizedEntries {
+    /// n: M, C, G, K and H are n × n.
+    pub(crate) dof: usize,
+    /// r: B is n × r.
+    pub(crate) inputs: usize,
+    /// The entries of each matrix, indexed by [`MatrixKind`].
+    pub(crate) entries: Matrices<Vec<(usize, usize, ExprId)>>,
+    /// `f(q_e, 0, 0, 0)`, which must vanish.
+    pub(crate) residual: Vec<ExprId>,
+    /// The size of the terms making up each residual (a bound with |sin|, |cos| ≤ 1).
+    pub(crate) residual_scale: Vec<ExprId>,
+}
+
+impl LinearizedEntries {
+    /// The entries of dense matrices `l` that are not `zero`, row-major.
+    pub(crate) fn of_dense(l: &LinearizedMatrices, zero: ExprId) -> LinearizedEntries {
+        let entries = Matrices::from_fn(|kind| {
+            let mut out = Vec::new();
+            for (i, row) in l.matrices[kind].iter().enumerate() {
+                for (j, &e) in row.iter().enumerate() {
+                    if e != zero {
+                        out.push((i, j, e));
+                    }
+                }
+            }
+            out
+        });
+        LinearizedEntries {
+            dof: l.matrices[MatrixKind::Mass].len(),
+            inputs: l.matrices[MatrixKind::Input].first().map_or(0, Vec::len),
+            entries,
+            residual: l.residual.clone(),
+            residual_scale: l.residual_scale.clone(),
+        }
+    }
+
+    /// The number of columns of matrix `kind` (n, or r for B).
+    fn columns(&self, kind: MatrixKind) -> usize {
+        if kind == MatrixKind::Input {
+            self.inputs
+        } else {
+            self.dof
+        }
+    }
+
+    /// The dense matrices: n × n (n × r for B), `zero` where no entry is.
+    fn to_dense(&self, zero: ExprId) -> LinearizedMatrices {
+        let matrices = Matrices::from_fn(|kind| {
+            let mut m = vec![vec![zero; self.columns(kind)]; self.dof];
+            for &(i, j, e) in &self.entries[kind] {
+                m[i][j] = e;
+            }
+            m
+        });
+        LinearizedMatrices {
+            matrices,
+            residual: self.residual.clone(),
+            residual_scale: self.residual_scale.clone(),
+        }
+    }
+}
+
+/// Linearized matrices kept by their entries, made dense when first read
+/// ([`Derivation::linearized`]): the derivation itself reads the entries only.
+#[derive(Clone, Default)]
+pub(crate) struct Linearized {
+    /// The entries.
+    pub(crate) entries: LinearizedEntries,
+    /// The dense matrices, once asked for.
+    dense: OnceLock<LinearizedMatrices>,
+}
+
+impl Linearized {
+    fn new(entries: LinearizedEntries) -> Linearized {
+        Linearized {
+            entries,
+            dense: OnceLock::new(),
+        }
+    }
+
+    /// The dense matrices (`zero` where no entry is), built on the first call.
+    pub(crate) fn dense(&self, zero: ExprId) -> &LinearizedMatrices {
+        self.dense.get_or_init(|| self.entries.to_dense(zero))
+    }
+}
+
+/// Equal when the entries are: the dense form is made from them.
+impl PartialEq for Linearized {
+    fn eq(&self, other: &Self) -> bool {
+        self.entries == other.entries
+    }
+}
+
+/// The entries (the dense form is made from them).
+impl fmt::Debug for Linearized {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Linearized")
+            .field("entries", &self.entries)
+            .finish()
+    }
 }
 
 /// Everything derived from one model, symbolically. Equal derivations hold equal arenas (see
@@ -81,7 +190,7 @@ pub struct Derivation {
     /// The Newton guess when `equilibrium(solve(...))`.
     pub(crate) equilibrium_guess: Option<Vec<ExprId>>,
     /// The linearized matrices at q_e (None when q_e is to be solved for).
-    pub(crate) linearized: Option<LinearizedMatrices>,
+    pub(crate) linearized: Option<Linearized>,
     /// The forms that are evaluated (see [`Evaluated`]).
     pub(crate) evaluated: Evaluated,
     /// Whether T, V, D or Q came (partly) from the mechanism's keys (bodies, gravity, …).
@@ -106,8 +215,8 @@ pub struct Evaluated {
     pub(crate) mass_matrix: ExprMatrix,
     /// f(q, q̇, u, t) as the sum of its parts `Q − ∂V/∂q − ∂D/∂q̇ + ∂T/∂q − (∂²T/∂q̇∂q) q̇`.
     pub(crate) forcing: Vec<ExprId>,
-    /// The linearized matrices at q_e, from the forms above, not expanded.
-    pub(crate) linearized: Option<LinearizedMatrices>,
+    /// The linearized matrices at q_e, from the forms above, not expanded, by their entries.
+    pub(crate) linearized: Option<LinearizedEntries>,
 }
 
 fn velocity_name(q: &str) -> String {
@@ -495,17 +604,20 @@ impl Derivation {
             let keeps_time = d.keeps_time();
             if structured {
                 // The structured route never expands: what is printed is what is evaluated.
-                d.linearized = Some(d.linearize_at_symbolic(&qe));
-                d.evaluated.linearized = d.linearized.clone();
+                let printed = d.linearize_entries(&qe, false, Form::Printed);
+                d.evaluated.linearized = Some(printed.clone());
+                d.linearized = Some(Linearized::new(printed));
             } else if keeps_time {
                 // Prescribed motion: the printed matrices simplify the entries with t (which
                 // `time_dependent_entry` reads), the evaluated ones take them at t = 0.
-                d.linearized = Some(d.linearize_at_symbolic(&qe));
-                d.evaluated.linearized = Some(d.linearize_with(&qe, false, Form::Evaluated));
+                let printed = d.linearize_entries(&qe, false, Form::Printed);
+                d.linearized = Some(Linearized::new(printed));
+                d.evaluated.linearized = Some(d.linearize_entries(&qe, false, Form::Evaluated));
             } else {
                 // One linearization: the printed matrices are the evaluated ones expanded.
-                let evaluated = d.linearize_with(&qe, false, Form::Evaluated);
-                d.linearized = Some(d.printed_form(&evaluated));
+                let evaluated = d.linearize_entries(&qe, false, Form::Evaluated);
+                let printed = d.printed_form(&evaluated);
+                d.linearized = Some(Linearized::new(printed));
                 d.evaluated.linearized = Some(evaluated);
             }
             // Without t in f and M, every route substitutes t = 0 into the matrices
@@ -514,7 +626,7 @@ impl Derivation {
             d.time_dependence = if keeps_time {
                 d.linearized
                     .as_ref()
-                    .and_then(|l| d.time_dependent_entry(l))
+                    .and_then(|l| d.time_dependent_entry(&l.entries))
             } else {
                 None
             };
@@ -601,9 +713,11 @@ impl Derivation {
         self.equilibrium.as_deref()
     }
     /// The linearized matrices at q_e (`None` when q_e is solved for at run time); for a
-    /// constrained model, of all the coordinates (reduced at run time).
+    /// constrained model, of all the coordinates (reduced at run time). Kept by their
+    /// structural entries; the dense n × n matrices are made on the first call.
     pub fn linearized(&self) -> Option<&LinearizedMatrices> {
-        self.linearized.as_ref()
+        let zero = self.arena.zero();
+        self.linearized.as_ref().map(|l| l.dense(zero))
     }
     /// The holonomic constraints (empty without `constraints(...)`).
     pub fn constraints(&self) -> &Constraints {
@@ -860,6 +974,18 @@ impl Derivation {
         keep_inputs: bool,
         form: Form,
     ) -> LinearizedMatrices {
+        let zero = self.arena.zero();
+        self.linearize_entries(qe, keep_inputs, form).to_dense(zero)
+    }
+
+    /// [`Derivation::linearize_with`] by the matrices' structural entries (no n × n matrix
+    /// is built).
+    fn linearize_entries(
+        &mut self,
+        qe: &[ExprId],
+        keep_inputs: bool,
+        form: Form,
+    ) -> LinearizedEntries {
         let expand = form == Form::Printed;
         let n = self.q.len();
         let r = self.u.len();
@@ -974,18 +1100,18 @@ impl Derivation {
                     skew: bool,
                     a: &mut Arena| {
             let at = |i: usize, j: usize| m.get(&(i, j)).copied().unwrap_or(zero);
-            let mut out = vec![vec![zero; n]; n];
+            let mut out = Vec::with_capacity(pattern.len());
             for &(i, j) in pattern {
                 let other = if skew { a.neg(at(j, i)) } else { at(j, i) };
                 let s = a.add2(at(i, j), other);
                 let s = a.scale(s, minus_half);
-                out[i][j] = if expand { a.expand(s) } else { s };
+                out.push((i, j, if expand { a.expand(s) } else { s }));
             }
             out
         };
         // In the order of `MatrixKind::ALL` after M (which comes from the substitution below):
         // the arena numbers nodes in creation order, and the canonical text follows it.
-        let mut matrices: Matrices<ExprMatrix> = Matrices::default();
+        let mut matrices: Matrices<Vec<(usize, usize, ExprId)>> = Matrices::default();
         for kind in MatrixKind::ALL {
             matrices[kind] = match kind {
                 MatrixKind::Mass => continue,
@@ -995,14 +1121,15 @@ impl Derivation {
                 MatrixKind::Stiffness | MatrixKind::Circulatory => {
                     part(&jq, &pattern_q, kind.symmetry() < 0, a)
                 }
-                MatrixKind::Input => ju
-                    .iter()
-                    .map(|row| {
-                        row.iter()
-                            .map(|&e| if expand { a.expand(e) } else { e })
-                            .collect()
-                    })
-                    .collect(),
+                MatrixKind::Input => {
+                    let mut out = Vec::with_capacity(n * r);
+                    for (i, row) in ju.iter().enumerate() {
+                        for (k, &e) in row.iter().enumerate() {
+                            out.push((i, k, if expand { a.expand(e) } else { e }));
+                        }
+                    }
+                    out
+                }
             };
         }
         // M's nonzeros and the residual at the operating point, in one substitution (one
@@ -1022,11 +1149,11 @@ impl Derivation {
             .map(|s| if expand { a.expand(s) } else { s })
             .collect();
         let (mass, residual) = flat.split_at(mass_nonzeros.len());
-        let mut mass_at: ExprMatrix = vec![vec![zero; n]; n];
-        for (&(i, j), &m) in mass_nonzeros.iter().zip(mass) {
-            mass_at[i][j] = m;
-        }
-        matrices[MatrixKind::Mass] = mass_at;
+        matrices[MatrixKind::Mass] = mass_nonzeros
+            .iter()
+            .zip(mass)
+            .map(|(&(i, j), &m)| (i, j, m))
+            .collect();
         // The residual at t = 0 (an excitation by prescribed motion is not part of the matrices).
         let residual = a.substitute_all(residual, &at);
         if keeps_time {
@@ -1035,23 +1162,23 @@ impl Derivation {
             let mut at_zero = Substitution::default();
             at_zero.insert(time_symbol, zero);
             for kind in MatrixKind::ALL {
-                for row in matrices[kind].iter_mut() {
-                    for e in row.iter_mut() {
-                        if !a.may_contain(*e, time_symbol) {
-                            continue;
-                        }
-                        *e = if expand {
-                            a.simplify_trig(&[*e])[0]
-                        } else {
-                            a.substitute(*e, &at_zero)
-                        };
+                for (_, _, e) in matrices[kind].iter_mut() {
+                    if !a.may_contain(*e, time_symbol) {
+                        continue;
                     }
+                    *e = if expand {
+                        a.simplify_trig(&[*e])[0]
+                    } else {
+                        a.substitute(*e, &at_zero)
+                    };
                 }
             }
         }
         let residual_scale = residual.iter().map(|&e| magnitude(a, e)).collect();
-        LinearizedMatrices {
-            matrices,
+        LinearizedEntries {
+            dof: n,
+            inputs: r,
+            entries: matrices,
             residual,
             residual_scale,
         }
@@ -1062,38 +1189,34 @@ impl Derivation {
     /// [`Derivation::linearize_at_symbolic`] gives, from the one linearization of the evaluated
     /// forms instead of a second one of the printed forms (the Jacobians of f are the costly
     /// part of a small model's derivation).
-    fn printed_form(&mut self, l: &LinearizedMatrices) -> LinearizedMatrices {
+    fn printed_form(&mut self, l: &LinearizedEntries) -> LinearizedEntries {
         let a = &mut self.arena;
         let zero = a.zero();
         // The nonzero entries only, in the order of the matrices (0 expands and simplifies to
         // 0, creating no node), found in one pass and put back where they were.
         let mut flat: Vec<ExprId> = Vec::new();
         let mut at: Vec<(MatrixKind, usize, usize)> = Vec::new();
-        for (kind, m) in l.matrices.iter() {
-            for (i, row) in m.iter().enumerate() {
-                for (j, &e) in row.iter().enumerate() {
-                    if e != zero {
-                        flat.push(e);
-                        at.push((kind, i, j));
-                    }
+        for (kind, entries) in l.entries.iter() {
+            for &(i, j, e) in entries {
+                if e != zero {
+                    flat.push(e);
+                    at.push((kind, i, j));
                 }
             }
         }
         flat.extend(&l.residual);
         let expanded: Vec<ExprId> = flat.iter().map(|&e| a.expand(e)).collect();
         let simplified = a.simplify_trig(&expanded);
-        let mut matrices: Matrices<ExprMatrix> = Matrices::default();
-        for (kind, m) in l.matrices.iter() {
-            let columns = m.first().map_or(0, Vec::len);
-            matrices[kind] = vec![vec![zero; columns]; m.len()];
-        }
+        let mut entries: Matrices<Vec<(usize, usize, ExprId)>> = Matrices::default();
         for (&(kind, i, j), &e) in at.iter().zip(&simplified) {
-            matrices[kind][i][j] = e;
+            entries[kind].push((i, j, e));
         }
         let residual: Vec<ExprId> = simplified[at.len()..].to_vec();
         let residual_scale = residual.iter().map(|&e| magnitude(a, e)).collect();
-        LinearizedMatrices {
-            matrices,
+        LinearizedEntries {
+            dof: l.dof,
+            inputs: l.inputs,
+            entries,
             residual,
             residual_scale,
         }
@@ -1103,28 +1226,26 @@ impl Derivation {
     /// depends on time, as `("K[0][1]", its text)`: prescribed motion whose t does not drop out
     /// of the linearized matrices (sin² + cos² = 1 and the angle sums applied) leaves no
     /// time-invariant linear model.
-    fn time_dependent_entry(&self, linearized: &LinearizedMatrices) -> Option<(String, String)> {
+    fn time_dependent_entry(&self, linearized: &LinearizedEntries) -> Option<(String, String)> {
         let time = self.arena.as_symbol(self.t)?;
         // One walk of every entry first: most models hold no t at all.
         let entries = linearized
-            .matrices
+            .entries
             .iter()
-            .flat_map(|(_, m)| m.iter().flatten().copied());
+            .flat_map(|(_, m)| m.iter().map(|&(_, _, e)| e));
         if !kinematics::any_contains_symbol(&self.arena, entries, time) {
             return None;
         }
         for kind in MatrixKind::ALL {
-            for (i, row) in linearized.matrices[kind].iter().enumerate() {
-                for (j, &e) in row.iter().enumerate() {
-                    // The mask proves most entries (every zero) free of t without a walk.
-                    if self.arena.may_contain(e, time)
-                        && kinematics::contains_symbol(&self.arena, e, time)
-                    {
-                        return Some((
-                            format!("{}[{i}][{j}]", kind.symbol()),
-                            self.arena.to_text(e),
-                        ));
-                    }
+            for &(i, j, e) in &linearized.entries[kind] {
+                // The mask proves most entries free of t without a walk.
+                if self.arena.may_contain(e, time)
+                    && kinematics::contains_symbol(&self.arena, e, time)
+                {
+                    return Some((
+                        format!("{}[{i}][{j}]", kind.symbol()),
+                        self.arena.to_text(e),
+                    ));
                 }
             }
         }
@@ -1549,6 +1670,61 @@ mod tests {
         };
         let a = d.arena();
         [a.derivative_calls(), a.len() as u64, a.references() as u64]
+    }
+
+    /// A chain's linearized matrices are kept by their structural entries (a few per row, not
+    /// n² of them), the dense form read from `linearized()` holds exactly those that are not
+    /// zero, and the compiled linearization takes the entries nonzero in both the evaluated
+    /// and the printed form, in the order of a dense row-major walk of both.
+    #[test]
+    fn chain_linearization_is_kept_by_its_entries() {
+        let n = 40;
+        let parameters: Vec<String> = ["m", "k", "c"].iter().map(ToString::to_string).collect();
+        let Some(d) = text_parser::derive(&chain(n), &parameters) else {
+            panic!("the chain derives")
+        };
+        let zero = d.arena().zero();
+        let (Some(printed), Some(evaluated)) = (&d.linearized, &d.evaluated.linearized) else {
+            panic!("the chain is linearized at its declared equilibrium")
+        };
+        for (kind, entries) in printed.entries.entries.iter() {
+            assert!(
+                entries.len() <= 3 * n,
+                "{kind:?}: {} entries",
+                entries.len()
+            );
+        }
+        let dense = d
+            .linearized()
+            .unwrap_or_else(|| panic!("the dense form is readable"));
+        let evaluated_dense = evaluated.to_dense(zero);
+        let mut expected = Vec::new();
+        for kind in crate::MatrixKind::ALL {
+            let m = &dense.matrices[kind];
+            assert_eq!(m.len(), n, "{kind:?} rows");
+            let nonzero: Vec<(usize, usize)> = (0..n)
+                .flat_map(|i| (0..m[i].len()).map(move |j| (i, j)))
+                .filter(|&(i, j)| m[i][j] != zero)
+                .collect();
+            let listed: Vec<(usize, usize)> = printed.entries.entries[kind]
+                .iter()
+                .filter(|&&(_, _, e)| e != zero)
+                .map(|&(i, j, _)| (i, j))
+                .collect();
+            assert_eq!(nonzero, listed, "{kind:?}");
+            let e = &evaluated_dense.matrices[kind];
+            expected.extend(
+                nonzero
+                    .iter()
+                    .filter(|&&(i, j)| e[i][j] != zero)
+                    .map(|&(i, j)| (kind, i, j)),
+            );
+        }
+        // M diagonal (n entries), C and K tridiagonal (3n − 2 each), G, H and B empty.
+        assert_eq!(expected.len(), n + 2 * (3 * n - 2));
+        let program = crate::symbolic::program::LinearizationProgram::new(&d)
+            .unwrap_or_else(|| panic!("compiled"));
+        assert_eq!(program.entries, expected);
     }
 
     /// Every doubling of a chain at most doubles the derivation's work (with a little
