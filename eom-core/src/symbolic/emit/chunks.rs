@@ -1,10 +1,10 @@
-//! A big tape as a sequence of chunk functions of at most [`CHUNK_OPERATIONS`] operations each,
-//! so that the shape of the generated code stays bounded however big the model is.
+//! A big tape (more than [`CHUNK_OPERATIONS`] operations) as a sequence of chunk functions of
+//! at most [`OPERATIONS_PER_CHUNK`] operations each, so that the shape of the generated code stays bounded however big the model is.
 //!
 //! Every `let` opens a scope: one function with tens of thousands of `let`s nests that many
 //! scopes, which overflows rustc's stack when it writes the debug information of a dev build,
 //! and LLVM's passes over one huge function grow faster than its size. Chunked, a tape of `N`
-//! operations is `⌈N / CHUNK_OPERATIONS⌉` functions marked `#[inline(never)]`, each
+//! operations is `⌈N / OPERATIONS_PER_CHUNK⌉` functions marked `#[inline(never)]`, each
 //!
 //! ```text
 //! #[inline(never)]
@@ -27,8 +27,12 @@
 use std::collections::HashMap;
 use std::fmt::Write;
 
-/// Operations per chunk function, and the size above which a tape is chunked.
+/// The size above which a tape is chunked (a smaller one is emitted as it stands).
 pub const CHUNK_OPERATIONS: usize = 1000;
+
+/// Operations per chunk function of a chunked tape. LLVM's code generation grows faster than a
+/// function's size, so a chunk smaller than [`CHUNK_OPERATIONS`] builds faster.
+pub const OPERATIONS_PER_CHUNK: usize = 250;
 
 /// One statement of a printed tape: `let {prefix}{k}: f64 = {rhs};`.
 struct Statement<'a> {
@@ -99,7 +103,7 @@ pub fn chunked(
     if statements.len() <= CHUNK_OPERATIONS {
         return Ok(None);
     }
-    let chunk_of = |k: usize| k / CHUNK_OPERATIONS;
+    let chunk_of = |k: usize| k / OPERATIONS_PER_CHUNK;
     // The places in `__live` of the values read outside their chunk, and of the roots.
     let mut live: HashMap<usize, usize> = HashMap::new();
     let place = |k: usize, live: &mut HashMap<usize, usize>| {
@@ -131,8 +135,8 @@ pub fn chunked(
     let (symbol_count, live_count) = (symbols.len(), live.len());
     let mut out = String::new();
     let mut calls = String::new();
-    for (c, chunk) in statements.chunks(CHUNK_OPERATIONS).enumerate() {
-        let first = c * CHUNK_OPERATIONS;
+    for (c, chunk) in statements.chunks(OPERATIONS_PER_CHUNK).enumerate() {
+        let first = c * OPERATIONS_PER_CHUNK;
         let _ = writeln!(
             out,
             "#[inline(never)] fn {prefix}_chunk{c}(__y: &[f64; {symbol_count}], \
@@ -192,7 +196,7 @@ pub fn chunked(
 
 #[cfg(test)]
 mod tests {
-    use super::{CHUNK_OPERATIONS, chunked};
+    use super::{CHUNK_OPERATIONS, OPERATIONS_PER_CHUNK, chunked};
 
     /// `__t0 = __q0 + 1`, then each slot the previous one times `__q1`.
     fn running_product(len: usize) -> String {
@@ -221,9 +225,15 @@ mod tests {
         let Ok(Some((text, roots))) = chunked("__t", &code, &roots) else {
             panic!("a tape of {len} operations is chunked");
         };
-        // Two chunks; the last value of the first crosses, and the root is read back.
-        assert_eq!(text.matches("#[inline(never)] fn __t_chunk").count(), 2);
-        let last = CHUNK_OPERATIONS - 1;
+        // The last value of each chunk but the last crosses (places 0, 1, …), and the root is
+        // read back from the place after them.
+        let chunks = len.div_ceil(OPERATIONS_PER_CHUNK);
+        assert!(chunks >= 2);
+        assert_eq!(
+            text.matches("#[inline(never)] fn __t_chunk").count(),
+            chunks
+        );
+        let last = OPERATIONS_PER_CHUNK - 1;
         assert!(text.contains(&format!("__live[0] = __t{last};")), "{text}");
         assert!(
             text.contains(&format!("let __t{last}: f64 = __live[0];")),
@@ -233,7 +243,8 @@ mod tests {
             text.contains("let __t_symbols: [f64; 2] = [__q0, __q1];"),
             "{text}"
         );
-        assert_eq!(roots, ["__t_live[1]", "__q0", "2.0f64"]);
+        let root = format!("__t_live[{}]", chunks - 1);
+        assert_eq!(roots, [root.as_str(), "__q0", "2.0f64"]);
     }
 
     #[test]
