@@ -1,5 +1,6 @@
 //! A big tape (more than [`CHUNK_OPERATIONS`] operations) as a sequence of chunk functions of
-//! at most [`OPERATIONS_PER_CHUNK`] operations each, so that the shape of the generated code stays bounded however big the model is.
+//! at most [`OPERATIONS_PER_CHUNK`] operations each, so that the shape of the generated code
+//! stays bounded however big the model is.
 //!
 //! Every `let` opens a scope: one function with tens of thousands of `let`s nests that many
 //! scopes, which overflows rustc's stack when it writes the debug information of a dev build,
