@@ -24,7 +24,7 @@
 #![allow(clippy::float_cmp)]
 
 use super::node::Func;
-use super::tape::{Op, Operand, Tape};
+use super::tape::{Op, Operand, Tape, add_scaled, scaled};
 use rustc_hash::FxHashMap;
 
 /// The functions by their number in the encoding.
@@ -182,17 +182,6 @@ impl Tape {
     }
 }
 
-/// `c · x` as [`Tape::eval`] computes it: `x`, `−x` or a product.
-fn scaled(c: f64, x: f64) -> f64 {
-    if c == 1.0 {
-        x
-    } else if c == -1.0 {
-        -x
-    } else {
-        c * x
-    }
-}
-
 impl EncodedTape {
     /// The code as bytes, each word little-endian: what the generated code holds.
     pub fn code_bytes(&self) -> Vec<u8> {
@@ -261,16 +250,7 @@ pub fn eval_encoded(code: &[u8], constants: &[u8], roots: &[u8], symbols: &[f64]
                     constant
                 };
                 for p in pairs {
-                    let (c, x) = (constants[p[0] as usize], get(p[1], &values));
-                    if c == 1.0 {
-                        acc += x;
-                    } else if c == -1.0 {
-                        acc -= x;
-                    } else if c < 0.0 {
-                        acc -= (-c) * x;
-                    } else {
-                        acc += c * x;
-                    }
+                    acc = add_scaled(acc, constants[p[0] as usize], get(p[1], &values));
                 }
                 acc
             }

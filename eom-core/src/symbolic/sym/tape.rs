@@ -1034,16 +1034,7 @@ impl Tape {
                         *constant
                     };
                     for &(c, x) in iter {
-                        let x = get(x, scratch);
-                        if c == 1.0 {
-                            acc += x;
-                        } else if c == -1.0 {
-                            acc -= x;
-                        } else if c < 0.0 {
-                            acc -= (-c) * x;
-                        } else {
-                            acc += c * x;
-                        }
+                        acc = add_scaled(acc, c, get(x, scratch));
                     }
                     acc
                 }
@@ -1343,13 +1334,29 @@ pub fn float_tokens(c: f64) -> TokenStream {
 }
 
 /// `c · x` as evaluated by the tape: `x`, `−x` or a product.
-fn scaled(c: f64, x: f64) -> f64 {
+pub(super) fn scaled(c: f64, x: f64) -> f64 {
     if c == 1.0 {
         x
     } else if c == -1.0 {
         -x
     } else {
         c * x
+    }
+}
+
+/// `acc + c · x` as evaluated by the tape: an addition or a subtraction of `x`, of `|c| · x`
+/// when `c < 0`, else of `c · x` (the one rule [`Tape::eval`] and the encoded tapes share,
+/// so that both give the same bits).
+#[inline]
+pub(super) fn add_scaled(acc: f64, c: f64, x: f64) -> f64 {
+    if c == 1.0 {
+        acc + x
+    } else if c == -1.0 {
+        acc - x
+    } else if c < 0.0 {
+        acc - (-c) * x
+    } else {
+        acc + c * x
     }
 }
 
