@@ -385,29 +385,13 @@ impl LinearModel {
         let lists = lists.map(|_, list| column_major_unique(list));
         // The first non-finite entry, in the order of `check_finite` (kind, then column-major).
         for (kind, list) in lists.iter() {
-            if let Some(&(row, col, value)) = list.iter().find(|(_, _, v)| !v.is_finite()) {
-                return Err(Error::NonFinite {
-                    matrix: kind.name(),
-                    row,
-                    col,
-                    value,
-                });
-            }
+            check_finite_entries(kind.name(), list)?;
         }
         for kind in SQUARE_KINDS {
             check_symmetry_of_entries(kind.name(), &lists[kind], f64::from(kind.symmetry()))?;
         }
         let matrices = lists.map(|kind, list| StoredMatrix::from_entries(kind.shape(n, r), list));
-        let mass = &matrices[MatrixKind::Mass];
-        if let Err(failure) =
-            Cholesky::check_entries(n, mass.entries().unwrap_or_default(), || mass.get())
-        {
-            return Err(Error::NotPositiveDefinite {
-                matrix: MatrixKind::Mass.name(),
-                coordinate: coordinates[failure.index].clone(),
-                pivot: failure.pivot,
-            });
-        }
+        check_positive_definite_stored(&matrices[MatrixKind::Mass], &coordinates)?;
         Ok(LinearModel {
             matrices,
             coordinates,
@@ -502,6 +486,37 @@ pub(crate) fn check_symmetry_of_entries(
         });
     }
     Ok(())
+}
+
+/// [`check_finite`] of the matrix with these entries (column-major, each position once):
+/// the first non-finite entry in column-major order, from the entries alone.
+pub(crate) fn check_finite_entries(matrix: &'static str, entries: &[Triplet]) -> Result<(), Error> {
+    match entries.iter().find(|(_, _, v)| !v.is_finite()) {
+        Some(&(row, col, value)) => Err(Error::NonFinite {
+            matrix,
+            row,
+            col,
+            value,
+        }),
+        None => Ok(()),
+    }
+}
+
+/// [`check_positive_definite`] of a stored mass matrix `M = L Lᵀ`, inside its envelope when
+/// it is kept as entries (`coordinates` holds one name per row).
+pub(crate) fn check_positive_definite_stored(
+    mass: &StoredMatrix,
+    coordinates: &[String],
+) -> Result<(), Error> {
+    let n = coordinates.len();
+    match Cholesky::check_entries(n, mass.entries().unwrap_or_default(), || mass.get()) {
+        Ok(_) => Ok(()),
+        Err(failure) => Err(Error::NotPositiveDefinite {
+            matrix: MatrixKind::Mass.name(),
+            coordinate: coordinates[failure.index].clone(),
+            pivot: failure.pivot,
+        }),
+    }
 }
 
 /// The square matrices and the order of their symmetry checks.

@@ -2,8 +2,9 @@
 //! sparse model (finite-element bearings and seals at each speed) needs, without an n × n
 //! matrix per speed to allocate, fill, validate and read back.
 use crate::numeric::LinearModel;
-use crate::numeric::linalg::Cholesky;
-use crate::numeric::linear::check_symmetry_of_entries;
+use crate::numeric::linear::{
+    check_finite_entries, check_positive_definite_stored, check_symmetry_of_entries,
+};
 use crate::numeric::stored_matrix::{StoredMatrix, column_major_unique};
 use crate::{Error, Matrices, MatrixKind};
 
@@ -40,31 +41,13 @@ impl LinearModel {
                 });
             }
             let entries = column_major_unique(entries);
-            // The first non-finite entry in column-major order, as `check_finite` reports it.
-            if let Some(&(row, col, value)) = entries.iter().find(|(_, _, v)| !v.is_finite()) {
-                return Err(Error::NonFinite {
-                    matrix: kind.name(),
-                    row,
-                    col,
-                    value,
-                });
-            }
+            check_finite_entries(kind.name(), &entries)?;
             if kind != MatrixKind::Input {
                 check_symmetry_of_entries(kind.name(), &entries, f64::from(kind.symmetry()))?;
             }
             let stored = StoredMatrix::from_entries(shape, entries);
             if kind == MatrixKind::Mass {
-                let checked =
-                    Cholesky::check_entries(n, stored.entries().unwrap_or_default(), || {
-                        stored.get()
-                    });
-                if let Err(failure) = checked {
-                    return Err(Error::NotPositiveDefinite {
-                        matrix: kind.name(),
-                        coordinate: self.coordinates()[failure.index].clone(),
-                        pivot: failure.pivot,
-                    });
-                }
+                check_positive_definite_stored(&stored, self.coordinates())?;
             }
             replaced[kind] = Some(stored);
         }
