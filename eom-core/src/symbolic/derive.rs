@@ -31,6 +31,53 @@ use std::sync::OnceLock;
 /// A square or rectangular matrix of expressions, row-major.
 pub type ExprMatrix = Vec<Vec<ExprId>>;
 
+/// A matrix of expressions by its nonzero entries: `(row, column, entry)` in row-major order,
+/// each position at most once, every entry other than the arena's zero; the positions absent
+/// are zero. The same matrix as the dense [`ExprMatrix`] (`rows × columns`) without its zeros:
+/// a chain's n × n M(q) holds n entries, and reading it costs n, not n².
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct MatrixEntries {
+    /// The number of rows.
+    pub(crate) rows: usize,
+    /// The number of columns.
+    pub(crate) columns: usize,
+    /// The nonzero entries, row-major.
+    pub(crate) entries: Vec<(usize, usize, ExprId)>,
+}
+
+impl MatrixEntries {
+    /// The entries of the dense `m` (`m.len()` rows of `columns` entries) that are not `zero`.
+    pub(crate) fn of_dense(m: &[Vec<ExprId>], columns: usize, zero: ExprId) -> MatrixEntries {
+        let mut entries = Vec::new();
+        for (i, row) in m.iter().enumerate() {
+            for (j, &e) in row.iter().enumerate() {
+                if e != zero {
+                    entries.push((i, j, e));
+                }
+            }
+        }
+        MatrixEntries {
+            rows: m.len(),
+            columns,
+            entries,
+        }
+    }
+
+    /// The dense matrix, `zero` where no entry is.
+    pub(crate) fn to_dense(&self, zero: ExprId) -> ExprMatrix {
+        let mut m = vec![vec![zero; self.columns]; self.rows];
+        for &(i, j, e) in &self.entries {
+            m[i][j] = e;
+        }
+        m
+    }
+
+    /// The entries' expressions, row-major.
+    pub(crate) fn values(&self) -> impl Iterator<Item = ExprId> + '_ {
+        self.entries.iter().map(|&(_, _, e)| e)
+    }
+}
+
 /// The linearized matrices, symbolic, in the parameters, with the residual force they were
 /// linearized at.
 #[derive(Debug, Clone, PartialEq)]
@@ -181,8 +228,8 @@ pub struct Derivation {
     pub(crate) dissipation: ExprId,
     /// Q (virtual-work coefficients of every force and generalized force).
     pub(crate) generalized_forces: Vec<ExprId>,
-    /// M(q).
-    pub(crate) mass_matrix: ExprMatrix,
+    /// M(q), by its nonzero entries.
+    pub(crate) mass_matrix: MatrixEntries,
     /// f(q, q̇, u, t).
     pub(crate) forcing: Vec<ExprId>,
     /// The equilibrium position q_e, in the parameters (None when it is to be solved for).
@@ -211,8 +258,9 @@ pub struct Derivation {
 /// skipped in the evaluated form too, so both have the same structure.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Evaluated {
-    /// M(q) as differentiated from the compact T.
-    pub(crate) mass_matrix: ExprMatrix,
+    /// M(q) as differentiated from the compact T, by its nonzero entries (the positions of
+    /// the printed M's).
+    pub(crate) mass_matrix: MatrixEntries,
     /// f(q, q̇, u, t) as the sum of its parts `Q − ∂V/∂q − ∂D/∂q̇ + ∂T/∂q − (∂²T/∂q̇∂q) q̇`.
     pub(crate) forcing: Vec<ExprId>,
     /// The linearized matrices at q_e, from the forms above, not expanded, by their entries.
@@ -559,7 +607,7 @@ impl Derivation {
             potential,
             dissipation,
             generalized_forces,
-            mass_matrix: Vec::new(),
+            mass_matrix: MatrixEntries::default(),
             forcing: Vec::new(),
             equilibrium: equilibrium_given,
             equilibrium_guess,
@@ -803,11 +851,21 @@ impl Derivation {
             .collect();
         let (printed_mass, printed_forcing) = simplified.split_at(mass.len());
         let (evaluated_mass, evaluated_forcing) = evaluated.split_at(mass.len());
-        let mut printed = vec![vec![zero; n]; n];
-        let mut evaluated = vec![vec![zero; n]; n];
+        // By their nonzero entries, row-major (`mass` is sorted): the evaluated entry is zero
+        // exactly where the printed one is.
+        let mut printed = MatrixEntries {
+            rows: n,
+            columns: n,
+            entries: Vec::with_capacity(mass.len()),
+        };
+        let mut evaluated = printed.clone();
         for ((&(i, j, _), &p), &e) in mass.iter().zip(printed_mass).zip(evaluated_mass) {
-            printed[i][j] = p;
-            evaluated[i][j] = e;
+            if p != zero {
+                printed.entries.push((i, j, p));
+            }
+            if e != zero {
+                evaluated.entries.push((i, j, e));
+            }
         }
         self.mass_matrix = printed;
         self.forcing = printed_forcing.to_vec();
@@ -853,6 +911,8 @@ impl Derivation {
             .map(|row| kinematics::horner::nested_all(&mut self.arena, row))
             .collect();
         let forcing = kinematics::horner::nested_all(&mut self.arena, &forcing);
+        let n = mass.len();
+        let mass = MatrixEntries::of_dense(&mass, n, self.arena.zero());
         // Kept in its structure, never expanded: the printed and the evaluated forms are one.
         self.evaluated.mass_matrix = mass.clone();
         self.evaluated.forcing = forcing.clone();
@@ -869,6 +929,8 @@ impl Derivation {
     fn evaluate_the_smaller(&mut self, parts: &Structured) {
         let (mass, forcing) = self.structured_equations(parts);
         let zero = self.arena.zero();
+        let n = mass.len();
+        let printed_mass = self.mass_matrix.to_dense(zero);
         let keep_zeros = |printed: &[ExprId], candidate: &[ExprId]| -> Vec<ExprId> {
             printed
                 .iter()
@@ -876,8 +938,7 @@ impl Derivation {
                 .map(|(&p, &c)| if p == zero { zero } else { c })
                 .collect()
         };
-        let mass: ExprMatrix = self
-            .mass_matrix
+        let mass: ExprMatrix = printed_mass
             .iter()
             .zip(&mass)
             .map(|(p, c)| keep_zeros(p, c))
@@ -893,9 +954,7 @@ impl Derivation {
                 .map(|&e| kinematics::horner::nested(a, e))
                 .collect()
         };
-        let printed_mass: ExprMatrix = self
-            .mass_matrix
-            .clone()
+        let printed_mass: ExprMatrix = printed_mass
             .iter()
             .map(|row| nested(&mut self.arena, row))
             .collect();
@@ -905,7 +964,7 @@ impl Derivation {
             .map(|row| kinematics::horner::nested_all(&mut self.arena, row))
             .collect();
         let candidates = [
-            self.evaluated.mass_matrix.clone(),
+            self.evaluated.mass_matrix.to_dense(zero),
             mass,
             printed_mass,
             mass_nested,
@@ -913,7 +972,7 @@ impl Derivation {
         let roots: Vec<Vec<ExprId>> = candidates.iter().map(upper).collect();
         let best = fewest_operations(&self.arena, &roots);
         if let Some(best) = candidates.into_iter().nth(best) {
-            self.evaluated.mass_matrix = best;
+            self.evaluated.mass_matrix = MatrixEntries::of_dense(&best, n, zero);
         }
         let forcing_nested = kinematics::horner::nested_all(&mut self.arena, &forcing);
         let candidates = [
@@ -1134,14 +1193,12 @@ impl Derivation {
         }
         // M's nonzeros and the residual at the operating point, in one substitution (one
         // memo); M's zeros stay zero (and substituting them would create no node).
-        let mass_nonzeros: Vec<(usize, usize)> = (0..n)
-            .flat_map(|i| (0..n).map(move |j| (i, j)))
-            .filter(|&(i, j)| mass_matrix[i][j] != zero)
-            .collect();
-        let mut flat: Vec<ExprId> = mass_nonzeros
+        let mass_nonzeros: Vec<(usize, usize)> = mass_matrix
+            .entries
             .iter()
-            .map(|&(i, j)| mass_matrix[i][j])
+            .map(|&(i, j, _)| (i, j))
             .collect();
+        let mut flat: Vec<ExprId> = mass_matrix.values().collect();
         flat.extend(&f_rest);
         let flat: Vec<ExprId> = a
             .substitute_all(&flat, &at_time)
@@ -1260,8 +1317,8 @@ impl Derivation {
         let entries = self
             .forcing
             .iter()
-            .chain(self.mass_matrix.iter().flatten())
-            .copied();
+            .copied()
+            .chain(self.mass_matrix.values());
         kinematics::any_contains_symbol(&self.arena, entries, time)
     }
 
@@ -1282,9 +1339,7 @@ impl Derivation {
         let present = symbols_in(
             a,
             self.mass_matrix
-                .iter()
-                .flatten()
-                .copied()
+                .values()
                 .filter(|&e| a.symbol_mask(e) & velocity_bits != 0),
         );
         for &v in &self.dq {

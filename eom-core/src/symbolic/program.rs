@@ -190,10 +190,14 @@ impl NonlinearProgram {
 
     fn mass_and_forcing(d: &mut Derivation) -> MassAndForcing {
         let n = d.coordinates.len();
-        let upper: Vec<ExprId> = (0..n)
-            .flat_map(|i| (i..n).map(move |j| (i, j)))
-            .map(|(i, j)| d.evaluated.mass_matrix[i][j])
-            .collect();
+        // Row i of the upper triangle starts at `i·n − i(i − 1)/2` (rows 0 … i − 1 hold
+        // n, n − 1, …, n − i + 1 entries); the entries absent are zero.
+        let mut upper: Vec<ExprId> = vec![d.arena.zero(); n * (n + 1) / 2];
+        for &(i, j, e) in &d.evaluated.mass_matrix.entries {
+            if i <= j {
+                upper[i * n - i * i.saturating_sub(1) / 2 + (j - i)] = e;
+            }
+        }
         // Evaluated, not read: sines and cosines of angle sums become products of each angle's
         // sine and cosine, computed once (a rounding error bounded by the products' size, ≤ 1
         // times the coefficient, as for the sine of the sum).

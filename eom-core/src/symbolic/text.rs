@@ -94,7 +94,16 @@ impl SymbolicText {
         SymbolicText {
             coordinates: d.coordinates.clone(),
             inputs: d.inputs.clone(),
-            mass_matrix: matrix(&d.mass_matrix),
+            mass_matrix: {
+                // From M's nonzero entries: every other position prints as 0.
+                let m = &d.mass_matrix;
+                let zero = printed(a, a.zero());
+                let mut text = vec![vec![zero; m.columns]; m.rows];
+                for &(i, j, e) in &m.entries {
+                    text[i][j] = printed(a, e);
+                }
+                text
+            },
             forcing: vector(&d.forcing),
             equilibrium: d.equilibrium.as_deref().map(vector).unwrap_or_default(),
             linearized: d
