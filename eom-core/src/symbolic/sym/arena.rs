@@ -136,6 +136,11 @@ impl Arena {
         }
     }
 
+    /// The node with these contents when it exists; never creates one.
+    pub(super) fn existing(&self, key: NodeKey<'_>) -> Option<ExprId> {
+        self.find(key.hash(), &key)
+    }
+
     fn find(&self, hash: u64, key: &NodeKey<'_>) -> Option<ExprId> {
         let nodes = &self.nodes;
         self.index

@@ -14,6 +14,7 @@
 //! the result is a fixed point (canonical construction stays idempotent).
 
 use super::arena::Arena;
+use super::index::NodeKey;
 use super::node::{ExprId, Func, Node};
 use super::rational::Rational;
 
@@ -56,6 +57,63 @@ impl Arena {
             Node::Mul { factors, .. } => factors.iter().filter_map(|&f| classify(f)).collect(),
             _ => classify(monomial).into_iter().collect(),
         }
+    }
+
+    /// Whether the product `monomial / Π remove · Π put` can be a node of the arena, found
+    /// without creating any: `false` only when it is not (then no sum holds it as a term, and
+    /// the search for a partner moves on without building the candidate, its rest and its
+    /// factors). `true` when it exists, or when the product is not one this lookup
+    /// canonicalizes (a monomial of one factor or of more than
+    /// [`MAX_FLAT_FACTORS`](super::arena::MAX_FLAT_FACTORS), a factor of `put` missing from the
+    /// arena's lookup or sharing its base with a factor kept): the caller then builds the
+    /// partner as before. `put` holds the keys of the new factors (`sin a`, `sin² a`).
+    fn partner_may_exist(
+        &self,
+        monomial: ExprId,
+        remove: &[ExprId],
+        put: &[(Func, ExprId, u8)],
+    ) -> bool {
+        let Node::Mul { coeff, factors } = self.node(monomial) else {
+            return true;
+        };
+        if !coeff.is_one() || factors.len() > super::arena::MAX_FLAT_FACTORS {
+            return true;
+        }
+        let mut out: smallvec::SmallVec<[ExprId; 16]> = factors
+            .iter()
+            .copied()
+            .filter(|f| !remove.contains(f))
+            .collect();
+        if out.len() + remove.len() != factors.len() {
+            return true;
+        }
+        let base = |f: ExprId| match self.node(f) {
+            Node::Pow(b, x) if self.as_number(*x).is_some() => *b,
+            _ => f,
+        };
+        for &(func, argument, power) in put {
+            // A factor that does not exist yet cannot be a factor of an existing product.
+            let Some(single) = self.existing(NodeKey::Func(func, argument)) else {
+                return false;
+            };
+            let factor = if power == 1 {
+                single
+            } else {
+                let Some(two) = self.existing(NodeKey::Number(Rational::integer(2))) else {
+                    return false;
+                };
+                match self.existing(NodeKey::Pow(single, two)) {
+                    Some(p) => p,
+                    None => return false,
+                }
+            };
+            if out.iter().any(|&f| base(f) == single) {
+                return true;
+            }
+            out.push(factor);
+        }
+        out.sort_unstable();
+        self.existing(NodeKey::Mul(Rational::ONE, &out)).is_some()
     }
 
     /// The monomial without the given factor nodes.
@@ -117,6 +175,9 @@ impl Arena {
                 .iter()
                 .filter(|f| f.power == 2 && f.func == Func::Cos && has_sine(f.argument, 2))
             {
+                if !self.partner_may_exist(monomial, &[f.node], &[(Func::Sin, f.argument, 2)]) {
+                    continue;
+                }
                 let rest = self.without(monomial, &[f.node]);
                 let sin = self.func(Func::Sin, f.argument);
                 let sin2 = self.powi(sin, 2);
@@ -177,6 +238,16 @@ impl Arena {
                         (Func::Sin, Func::Cos) => ((Func::Cos, Func::Sin), Func::Sin),
                         _ => continue,
                     };
+                    if !self.partner_may_exist(
+                        monomial,
+                        &[f.node, g.node],
+                        &[
+                            (partner_funcs.0, f.argument, 1),
+                            (partner_funcs.1, g.argument, 1),
+                        ],
+                    ) {
+                        continue;
+                    }
                     let rest = self.without(monomial, &[f.node, g.node]);
                     let p1 = self.func(partner_funcs.0, f.argument);
                     let p2 = self.func(partner_funcs.1, g.argument);
