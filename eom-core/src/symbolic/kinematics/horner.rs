@@ -60,22 +60,25 @@ fn build(a: &mut Arena, terms: Vec<Term>) -> ExprId {
     if terms.len() < 2 {
         return plain(a, terms);
     }
-    let mut count: FxHashMap<ExprId, usize> = FxHashMap::default();
+    // Each term's distinct factors, all in one list sorted by id: a factor's run length is the
+    // number of terms it occurs in.
+    let mut occurrences: Vec<ExprId> = Vec::with_capacity(terms.iter().map(|t| t.1.len()).sum());
     for (_, factors) in &terms {
-        let mut seen: Vec<ExprId> = Vec::with_capacity(factors.len());
+        let start = occurrences.len();
         for &f in factors {
-            if !seen.contains(&f) {
-                seen.push(f);
-                *count.entry(f).or_insert(0) += 1;
+            if !occurrences[start..].contains(&f) {
+                occurrences.push(f);
             }
         }
     }
+    occurrences.sort_unstable();
     // The most shared factor; on a tie the earliest made (deterministic).
-    let best = count
-        .iter()
-        .filter(|&(_, &k)| k >= 2)
-        .max_by_key(|&(&f, &k)| (k, std::cmp::Reverse(f)))
-        .map(|(&f, _)| f);
+    let best = occurrences
+        .chunk_by(|x, y| x == y)
+        .map(|run| (run.len(), run[0]))
+        .filter(|&(k, _)| k >= 2)
+        .max_by_key(|&(k, f)| (k, std::cmp::Reverse(f)))
+        .map(|(_, f)| f);
     let Some(best) = best else {
         return plain(a, terms);
     };

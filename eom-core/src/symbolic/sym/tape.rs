@@ -47,26 +47,29 @@ pub enum Op {
 }
 
 impl Op {
-    /// The operands it reads.
-    fn operands(&self) -> Vec<Operand> {
+    /// Calls `f` on each operand it reads, in order.
+    fn for_each_operand(&self, mut f: impl FnMut(Operand)) {
         match self {
-            Op::Add(_, terms) => terms.iter().map(|&(_, x)| x).collect(),
-            Op::Mul(_, factors) => factors.clone(),
+            Op::Add(_, terms) => terms.iter().for_each(|&(_, x)| f(x)),
+            Op::Mul(_, factors) => factors.iter().for_each(|&x| f(x)),
             Op::Powi(x, _) | Op::Recip(x) | Op::Sqrt(x) | Op::RecipSqrt(x) | Op::Func(_, x) => {
-                vec![*x]
+                f(*x)
             }
-            Op::Powf(x, y) => vec![*x, *y],
+            Op::Powf(x, y) => {
+                f(*x);
+                f(*y);
+            }
         }
     }
 
     /// The operation and its operands as words, equal exactly when the operations are.
-    fn key(&self) -> Vec<u64> {
+    fn key(&self) -> OpKey {
         let operand = |o: &Operand| match *o {
             Operand::Const(c) => [0, c.to_bits()],
             Operand::Symbol(s) => [1, s as u64],
             Operand::Slot(k) => [2, k as u64],
         };
-        let mut key = Vec::with_capacity(8);
+        let mut key = OpKey::new();
         match self {
             Op::Add(c, terms) => {
                 key.extend([0, c.to_bits()]);
@@ -139,6 +142,9 @@ impl Op {
     }
 }
 
+/// An operation as words ([`Op::key`]): most fit inline, without an allocation.
+type OpKey = smallvec::SmallVec<[u64; 12]>;
+
 /// The compiled form of a set of expressions.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Tape {
@@ -175,7 +181,13 @@ impl Tape {
                 continue;
             }
             reachable.push(e);
-            stack.extend(arena.children(e));
+            match arena.node(e) {
+                Node::Add { terms, .. } => stack.extend(terms.iter().map(|&(t, _)| t)),
+                Node::Mul { factors, .. } => stack.extend(factors.iter().copied()),
+                Node::Pow(b, x) => stack.extend([*b, *x]),
+                Node::Func(_, a) => stack.push(*a),
+                _ => {}
+            }
         }
         reachable.sort_unstable();
         let mut slot_of: FxHashMap<ExprId, Operand> = FxHashMap::default();
@@ -519,13 +531,13 @@ impl Tape {
                 }
                 other => {
                     let in_a_product = matches!(other, Op::Mul(m, _) if *m == 1.0);
-                    for x in other.operands() {
+                    other.for_each_operand(|x| {
                         if let Operand::Slot(k) = x {
                             in_sums[k] = None;
                             sums_only[k] = false;
                             products_only[k] &= in_a_product;
                         }
-                    }
+                    });
                 }
             }
         }
@@ -790,7 +802,7 @@ impl Tape {
         let Tape { ops, roots } = self;
         // Old slot → (new operand, negated).
         let mut map: Vec<(Operand, bool)> = Vec::with_capacity(ops.len());
-        let mut first: FxHashMap<Vec<u64>, usize> = FxHashMap::default();
+        let mut first: FxHashMap<OpKey, usize> = FxHashMap::default();
         let mut out: Vec<Op> = Vec::with_capacity(ops.len());
         let resolve = |o: Operand, map: &[(Operand, bool)]| match o {
             Operand::Slot(k) => map[k],
@@ -900,7 +912,7 @@ impl Tape {
     /// (`cos a · sin b` in two sums that share it). The values are the same bit for bit.
     fn without_repeated_operations(self) -> Tape {
         let Tape { mut ops, roots } = self;
-        let mut first: FxHashMap<Vec<u64>, usize> = FxHashMap::default();
+        let mut first: FxHashMap<OpKey, usize> = FxHashMap::default();
         let mut same_as: Vec<usize> = (0..ops.len()).collect();
         let remap = |o: Operand, same_as: &[usize]| match o {
             Operand::Slot(k) => Operand::Slot(same_as[k]),
@@ -935,9 +947,7 @@ impl Tape {
         }
         for k in (0..ops.len()).rev() {
             if live[k] {
-                for o in ops[k].operands() {
-                    mark(&o, &mut live);
-                }
+                ops[k].for_each_operand(|o| mark(&o, &mut live));
             }
         }
         if live.iter().all(|&l| l) {
@@ -1199,7 +1209,7 @@ fn estimated_operations(arena: &Arena, roots: &[ExprId]) -> usize {
 fn materialized(
     (o, negated): (Operand, bool),
     out: &mut Vec<Op>,
-    first: &mut FxHashMap<Vec<u64>, usize>,
+    first: &mut FxHashMap<OpKey, usize>,
 ) -> Operand {
     if !negated {
         return o;
