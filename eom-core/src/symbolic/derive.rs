@@ -19,6 +19,7 @@ use super::constraints::Constraints;
 use super::front::keys::{Assignment, Equilibrium, Keys, NameRef};
 use super::front::keyword as kw;
 use super::front::{Diagnostic, LowerError, ModelSpec, NodeId, Spot, Tree};
+use crate::symbolic::kinematics::horner::Order;
 use crate::symbolic::kinematics::{self, Contributions};
 use crate::symbolic::lower::{Name, NameKind, Scope, culprit, lower_scalar};
 use crate::symbolic::sym::{Arena, ExprId, Func, Node, Partials, Rational, Substitution, SymbolId};
@@ -847,12 +848,17 @@ impl Derivation {
     /// `M(q)` and `f` of a mechanism kept in its structure, printed and evaluated.
     fn derive_structured(&mut self, parts: &Structured) {
         let (mass, forcing) = self.structured_equations(parts);
-        // Every sum nested (its most shared factors taken out): fewer operations to emit.
+        // Every sum nested (its most shared factors taken out): fewer operations to emit. f
+        // in both orders, the one with fewer operations kept.
         let mass: ExprMatrix = mass
             .iter()
-            .map(|row| kinematics::horner::nested_all(&mut self.arena, row))
+            .map(|row| kinematics::horner::nested_all(&mut self.arena, row, Order::MostShared))
             .collect();
-        let forcing = kinematics::horner::nested_all(&mut self.arena, &forcing);
+        let candidates = [Order::MostShared, Order::SymbolsLast]
+            .map(|order| kinematics::horner::nested_all(&mut self.arena, &forcing, order));
+        let best = fewest_operations(&self.arena, &candidates);
+        let [most_shared, symbols_last] = candidates;
+        let forcing = if best == 0 { most_shared } else { symbols_last };
         // Kept in its structure, never expanded: the printed and the evaluated forms are one.
         self.evaluated.mass_matrix = mass.clone();
         self.evaluated.forcing = forcing.clone();
@@ -864,8 +870,9 @@ impl Derivation {
     /// the form whose compiled code has the fewest arithmetic operations — as differentiated
     /// from the expanded T (the default), in the structured form (Kane's, for nested
     /// rotations), or as printed (expanded, sin² + cos² = 1 applied) and nested
-    /// ([`horner`](kinematics::horner): the monomials' shared factors taken out). On a tie the
-    /// earlier. Entries the printed form shows to be zero stay zero.
+    /// ([`horner`](kinematics::horner): the monomials' shared factors taken out), or the
+    /// structured form nested, each nesting in both [`Order`]s. On a tie the earlier. Entries
+    /// the printed form shows to be zero stay zero.
     fn evaluate_the_smaller(&mut self, parts: &Structured) {
         let (mass, forcing) = self.structured_equations(parts);
         let zero = self.arena.zero();
@@ -888,39 +895,51 @@ impl Derivation {
                 .flat_map(|i| m[i][i..].iter().copied())
                 .collect()
         };
-        let nested = |a: &mut Arena, m: &[ExprId]| -> Vec<ExprId> {
+        let nested = |a: &mut Arena, m: &[ExprId], order: Order| -> Vec<ExprId> {
             m.iter()
-                .map(|&e| kinematics::horner::nested(a, e))
+                .map(|&e| kinematics::horner::nested(a, e, order))
                 .collect()
         };
-        let printed_mass: ExprMatrix = self
-            .mass_matrix
-            .clone()
-            .iter()
-            .map(|row| nested(&mut self.arena, row))
-            .collect();
-        let printed_forcing = nested(&mut self.arena, &self.forcing.clone());
-        let mass_nested: ExprMatrix = mass
-            .iter()
-            .map(|row| kinematics::horner::nested_all(&mut self.arena, row))
-            .collect();
+        let orders = [Order::MostShared, Order::SymbolsLast];
+        let printed = self.mass_matrix.clone();
+        let printed_mass = orders.map(|order| -> ExprMatrix {
+            printed
+                .iter()
+                .map(|row| nested(&mut self.arena, row, order))
+                .collect()
+        });
+        let printed = self.forcing.clone();
+        let printed_forcing = orders.map(|order| nested(&mut self.arena, &printed, order));
+        let mass_nested = orders.map(|order| -> ExprMatrix {
+            mass.iter()
+                .map(|row| kinematics::horner::nested_all(&mut self.arena, row, order))
+                .collect()
+        });
+        let [printed_mass, printed_mass_symbols_last] = printed_mass;
+        let [mass_nested, mass_nested_symbols_last] = mass_nested;
         let candidates = [
             self.evaluated.mass_matrix.clone(),
             mass,
             printed_mass,
             mass_nested,
+            printed_mass_symbols_last,
+            mass_nested_symbols_last,
         ];
         let roots: Vec<Vec<ExprId>> = candidates.iter().map(upper).collect();
         let best = fewest_operations(&self.arena, &roots);
         if let Some(best) = candidates.into_iter().nth(best) {
             self.evaluated.mass_matrix = best;
         }
-        let forcing_nested = kinematics::horner::nested_all(&mut self.arena, &forcing);
+        let [forcing_nested, forcing_nested_symbols_last] =
+            orders.map(|order| kinematics::horner::nested_all(&mut self.arena, &forcing, order));
+        let [printed_forcing, printed_forcing_symbols_last] = printed_forcing;
         let candidates = [
             self.evaluated.forcing.clone(),
             forcing,
             printed_forcing,
             forcing_nested,
+            printed_forcing_symbols_last,
+            forcing_nested_symbols_last,
         ];
         let best = fewest_operations(&self.arena, &candidates);
         if let Some(best) = candidates.into_iter().nth(best) {

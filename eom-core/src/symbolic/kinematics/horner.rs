@@ -1,7 +1,8 @@
-//! A sum of products in a greedy multivariate Horner form: the factor shared by the most terms
-//! is taken out, `x a + x b + c → x (a + b) + c`, and the same is done inside and outside the
+//! A sum of products in a greedy multivariate Horner form: a factor shared by several terms is
+//! taken out, `x a + x b + c → x (a + b) + c`, and the same is done inside and outside the
 //! parentheses, until no factor is shared. An integer power counts as its base repeated
-//! (`x² a + x b → x (x a + b)`).
+//! (`x² a + x b → x (x a + b)`). Which shared factor goes first is the [`Order`]'s choice: the
+//! most shared one, or any factor that is not a symbol before the symbols.
 //!
 //! The expanded, trigonometrically simplified M(q) and f of a small mechanism are sums of many
 //! monomials in the sines and cosines of the angles; evaluated as they stand, each monomial
@@ -15,8 +16,21 @@ use rustc_hash::FxHashMap;
 /// One term: its coefficient and its factors (integer powers as repeated bases).
 type Term = (Rational, Vec<ExprId>);
 
+/// Which shared factor a sum's nesting takes out first.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub(crate) enum Order {
+    /// The factor shared by the most terms; on a tie a factor that is not a symbol (a sine, a
+    /// cosine, a sum) before a symbol, then the earliest made.
+    MostShared,
+    /// Any shared factor that is not a symbol before every symbol, each group in the order of
+    /// [`Order::MostShared`]: the velocities and parameters of f are taken out last, inside
+    /// the groups of the trigonometric factors they multiply, which products of several
+    /// entries share.
+    SymbolsLast,
+}
+
 /// `e` in the nested form (unchanged unless it is a sum of at least two products).
-pub(crate) fn nested(a: &mut Arena, e: ExprId) -> ExprId {
+pub(crate) fn nested(a: &mut Arena, e: ExprId, order: Order) -> ExprId {
     let Node::Add { constant, terms } = a.node(e).clone() else {
         return e;
     };
@@ -29,7 +43,7 @@ pub(crate) fn nested(a: &mut Arena, e: ExprId) -> ExprId {
             None => (c, vec![t]),
         });
     }
-    let body = build(a, split);
+    let body = build(a, split, order);
     let constant = a.number(constant);
     a.add(&[constant, body])
 }
@@ -56,7 +70,7 @@ fn factors_of(a: &Arena, t: ExprId) -> (Rational, Vec<ExprId>) {
 }
 
 /// `Σ c_k Π f_k` of `terms`, nested.
-fn build(a: &mut Arena, terms: Vec<Term>) -> ExprId {
+fn build(a: &mut Arena, terms: Vec<Term>, order: Order) -> ExprId {
     if terms.len() < 2 {
         return plain(a, terms);
     }
@@ -70,11 +84,18 @@ fn build(a: &mut Arena, terms: Vec<Term>) -> ExprId {
             }
         }
     }
-    // The most shared factor; on a tie the earliest made (deterministic).
+    // The first factor in `order`; on a tie the earliest made (deterministic).
+    let not_symbol = |f: ExprId| usize::from(!matches!(a.node(f), Node::Symbol(_)));
     let best = count
         .iter()
         .filter(|&(_, &k)| k >= 2)
-        .max_by_key(|&(&f, &k)| (k, std::cmp::Reverse(f)))
+        .max_by_key(|&(&f, &k)| {
+            let rank = match order {
+                Order::MostShared => (0, k, not_symbol(f)),
+                Order::SymbolsLast => (not_symbol(f), k, 0),
+            };
+            (rank, std::cmp::Reverse(f))
+        })
         .map(|(&f, _)| f);
     let Some(best) = best else {
         return plain(a, terms);
@@ -86,9 +107,9 @@ fn build(a: &mut Arena, terms: Vec<Term>) -> ExprId {
             fs.remove(k);
         }
     }
-    let inner = build(a, with);
+    let inner = build(a, with, order);
     let taken = a.mul2(best, inner);
-    let rest = build(a, without);
+    let rest = build(a, without, order);
     a.add2(taken, rest)
 }
 
@@ -105,15 +126,20 @@ fn plain(a: &mut Arena, terms: Vec<Term>) -> ExprId {
 }
 
 /// Every sum reachable from `roots` in the nested form (children first, each node once).
-pub(crate) fn nested_all(a: &mut Arena, roots: &[ExprId]) -> Vec<ExprId> {
+pub(crate) fn nested_all(a: &mut Arena, roots: &[ExprId], order: Order) -> Vec<ExprId> {
     let mut memo: FxHashMap<ExprId, ExprId> = FxHashMap::default();
     roots
         .iter()
-        .map(|&e| nested_deep(a, e, &mut memo))
+        .map(|&e| nested_deep(a, e, order, &mut memo))
         .collect()
 }
 
-fn nested_deep(a: &mut Arena, e: ExprId, memo: &mut FxHashMap<ExprId, ExprId>) -> ExprId {
+fn nested_deep(
+    a: &mut Arena,
+    e: ExprId,
+    order: Order,
+    memo: &mut FxHashMap<ExprId, ExprId>,
+) -> ExprId {
     if let Some(&d) = memo.get(&e) {
         return d;
     }
@@ -122,27 +148,27 @@ fn nested_deep(a: &mut Arena, e: ExprId, memo: &mut FxHashMap<ExprId, ExprId>) -
             let mut parts = Vec::with_capacity(terms.len() + 1);
             parts.push(a.number(constant));
             for &(t, c) in terms.iter() {
-                let t = nested_deep(a, t, memo);
+                let t = nested_deep(a, t, order, memo);
                 parts.push(a.scale(t, c));
             }
             let sum = a.add(&parts);
-            nested(a, sum)
+            nested(a, sum, order)
         }
         Node::Mul { coeff, factors } => {
             let mut parts = Vec::with_capacity(factors.len() + 1);
             parts.push(a.number(coeff));
             for &f in factors.iter() {
-                parts.push(nested_deep(a, f, memo));
+                parts.push(nested_deep(a, f, order, memo));
             }
             a.mul(&parts)
         }
         Node::Pow(b, x) => {
-            let b = nested_deep(a, b, memo);
-            let x = nested_deep(a, x, memo);
+            let b = nested_deep(a, b, order, memo);
+            let x = nested_deep(a, x, order, memo);
             a.pow(b, x)
         }
         Node::Func(f, x) => {
-            let x = nested_deep(a, x, memo);
+            let x = nested_deep(a, x, order, memo);
             a.func(f, x)
         }
         _ => e,

@@ -1,6 +1,7 @@
 //! Properties of the rotation algebra and of total derivatives, checked numerically against
 //! finite differences (an independent route: no symbolic derivative is involved on that side).
 
+use super::horner::Order;
 use super::value::{self, Rotation};
 use crate::symbolic::lower::Motion;
 use crate::symbolic::sym::{Arena, ExprId, Func, SymbolId, Tape};
@@ -205,9 +206,11 @@ proptest! {
         let sum = s.arena.add(&r.matrix);
         let square = s.arena.powi(sum, 2);
         let expanded = s.arena.expand(square);
-        let nested = super::horner::nested(&mut s.arena, expanded);
-        let values = eval(&s, &[expanded, nested], &q, &v, t);
-        prop_assert!((values[0] - values[1]).abs() < 1e-12 * (1.0 + values[0].abs()), "{values:?}");
+        for order in [Order::MostShared, Order::SymbolsLast] {
+            let nested = super::horner::nested(&mut s.arena, expanded, order);
+            let values = eval(&s, &[expanded, nested], &q, &v, t);
+            prop_assert!((values[0] - values[1]).abs() < 1e-12 * (1.0 + values[0].abs()), "{order:?} {values:?}");
+        }
     }
 }
 
@@ -220,13 +223,51 @@ fn the_nested_form_takes_shared_factors_out() {
     let xy = a.mul2(x, y);
     let xz = a.mul2(x, z);
     let e = a.add(&[xy, xz, w]);
-    let nested = super::horner::nested(&mut a, e);
+    let nested = super::horner::nested(&mut a, e, Order::MostShared);
     assert_eq!(a.to_text(nested), "w + x*(y + z)");
     let x2 = a.powi(x, 2);
     let x2y = a.mul2(x2, y);
     let e = a.add2(x2y, xz);
-    let nested = super::horner::nested(&mut a, e);
+    let nested = super::horner::nested(&mut a, e, Order::MostShared);
     assert_eq!(a.to_text(nested), "x*(x*y + z)");
+}
+
+/// The two orders of the nested form on `x c a + x c b + x d` (c = cos y): the most shared
+/// factor first is x (in three terms), `x (c (a + b) + d)`; the symbols last takes c out first
+/// (in two terms), `c (x (a + b)) + x d`. On a tie between a symbol and another factor (x and
+/// c in `x a + c b + x c`) the other factor goes first: `c (b + x) + x a`.
+#[test]
+fn the_nested_form_takes_factors_out_in_either_order() {
+    let mut a = Arena::new();
+    let [x, y, aa, b, d] = ["x", "y", "a", "b", "d"].map(|n| a.symbol(n));
+    let c = a.func(Func::Cos, y);
+    let xca = a.mul(&[x, c, aa]);
+    let xcb = a.mul(&[x, c, b]);
+    let xd = a.mul2(x, d);
+    let e = a.add(&[xca, xcb, xd]);
+    let ab = a.add2(aa, b);
+    let c_ab = a.mul2(c, ab);
+    let inner = a.add2(c_ab, d);
+    let most_shared = a.mul2(x, inner);
+    assert_eq!(
+        super::horner::nested(&mut a, e, Order::MostShared),
+        most_shared
+    );
+    let x_ab = a.mul2(x, ab);
+    let c_x_ab = a.mul2(c, x_ab);
+    let symbols_last = a.add2(c_x_ab, xd);
+    assert_eq!(
+        super::horner::nested(&mut a, e, Order::SymbolsLast),
+        symbols_last
+    );
+    let xa = a.mul2(x, aa);
+    let cb = a.mul2(c, b);
+    let xc = a.mul2(x, c);
+    let e = a.add(&[xa, cb, xc]);
+    let bx = a.add2(b, x);
+    let c_bx = a.mul2(c, bx);
+    let tie = a.add2(c_bx, xa);
+    assert_eq!(super::horner::nested(&mut a, e, Order::MostShared), tie);
 }
 
 /// Planar rotations compose by adding angles: `rot(a) * rot(b)` is `rot(a + b)`.

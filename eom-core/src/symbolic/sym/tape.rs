@@ -149,7 +149,8 @@ pub struct Tape {
 impl Tape {
     /// Compiles `roots` (in order) from `arena`, then rewrites the tape: repeated operations
     /// once, negations of earlier operations reused, pairs of factors and scalings shared by
-    /// several operations computed once, dead operations dropped.
+    /// several operations computed once, dead operations dropped, and once more the operations
+    /// those rewritings made equal (two sums of the same two shared products) computed once.
     pub fn new(arena: &Arena, roots: &[ExprId]) -> Tape {
         Tape::compiled(arena, roots)
             .without_repeated_operations()
@@ -159,6 +160,7 @@ impl Tape {
             .with_shared_scalings()
             .with_scalings_on_shared_factors()
             .with_scalings_out_of_sums()
+            .without_repeated_operations()
             .without_dead_operations()
     }
 
