@@ -871,8 +871,9 @@ impl Derivation {
     /// from the expanded T (the default), in the structured form (Kane's, for nested
     /// rotations), or as printed (expanded, sin² + cos² = 1 applied) and nested
     /// ([`horner`](kinematics::horner): the monomials' shared factors taken out), or the
-    /// structured form nested, each nesting in both [`Order`]s. On a tie the earlier. Entries
-    /// the printed form shows to be zero stay zero.
+    /// structured form nested — each nesting with the most shared factors first, and the
+    /// printed M and the structured f also with the symbols last ([`Order`]). On a tie the
+    /// earlier. Entries the printed form shows to be zero stay zero.
     fn evaluate_the_smaller(&mut self, parts: &Structured) {
         let (mass, forcing) = self.structured_equations(parts);
         let zero = self.arena.zero();
@@ -900,30 +901,27 @@ impl Derivation {
                 .map(|&e| kinematics::horner::nested(a, e, order))
                 .collect()
         };
+        // (Of the nestings in the second order, the printed M's and Kane's f are the ones that
+        // win on the small mechanisms measured; the other two never did.)
         let orders = [Order::MostShared, Order::SymbolsLast];
         let printed = self.mass_matrix.clone();
-        let printed_mass = orders.map(|order| -> ExprMatrix {
+        let [printed_mass, printed_mass_symbols_last] = orders.map(|order| -> ExprMatrix {
             printed
                 .iter()
                 .map(|row| nested(&mut self.arena, row, order))
                 .collect()
         });
-        let printed = self.forcing.clone();
-        let printed_forcing = orders.map(|order| nested(&mut self.arena, &printed, order));
-        let mass_nested = orders.map(|order| -> ExprMatrix {
-            mass.iter()
-                .map(|row| kinematics::horner::nested_all(&mut self.arena, row, order))
-                .collect()
-        });
-        let [printed_mass, printed_mass_symbols_last] = printed_mass;
-        let [mass_nested, mass_nested_symbols_last] = mass_nested;
+        let printed_forcing = nested(&mut self.arena, &self.forcing.clone(), Order::MostShared);
+        let mass_nested: ExprMatrix = mass
+            .iter()
+            .map(|row| kinematics::horner::nested_all(&mut self.arena, row, Order::MostShared))
+            .collect();
         let candidates = [
             self.evaluated.mass_matrix.clone(),
             mass,
             printed_mass,
             mass_nested,
             printed_mass_symbols_last,
-            mass_nested_symbols_last,
         ];
         let roots: Vec<Vec<ExprId>> = candidates.iter().map(upper).collect();
         let best = fewest_operations(&self.arena, &roots);
@@ -932,13 +930,11 @@ impl Derivation {
         }
         let [forcing_nested, forcing_nested_symbols_last] =
             orders.map(|order| kinematics::horner::nested_all(&mut self.arena, &forcing, order));
-        let [printed_forcing, printed_forcing_symbols_last] = printed_forcing;
         let candidates = [
             self.evaluated.forcing.clone(),
             forcing,
             printed_forcing,
             forcing_nested,
-            printed_forcing_symbols_last,
             forcing_nested_symbols_last,
         ];
         let best = fewest_operations(&self.arena, &candidates);
