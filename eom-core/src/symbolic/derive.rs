@@ -19,6 +19,7 @@ use super::constraints::Constraints;
 use super::front::keys::{Assignment, Equilibrium, Keys, NameRef};
 use super::front::keyword as kw;
 use super::front::{Diagnostic, LowerError, ModelSpec, NodeId, Spot, Tree};
+use crate::symbolic::kinematics::horner::Order;
 use crate::symbolic::kinematics::{self, Contributions};
 use crate::symbolic::lower::{Name, NameKind, Scope, culprit, lower_scalar};
 use crate::symbolic::sym::{Arena, ExprId, Func, Node, Partials, Rational, Substitution, SymbolId};
@@ -905,12 +906,17 @@ impl Derivation {
     /// `M(q)` and `f` of a mechanism kept in its structure, printed and evaluated.
     fn derive_structured(&mut self, parts: &Structured) {
         let (mass, forcing) = self.structured_equations(parts);
-        // Every sum nested (its most shared factors taken out): fewer operations to emit.
+        // Every sum nested (its most shared factors taken out): fewer operations to emit. f
+        // in both orders, the one with fewer operations kept.
         let mass: ExprMatrix = mass
             .iter()
-            .map(|row| kinematics::horner::nested_all(&mut self.arena, row))
+            .map(|row| kinematics::horner::nested_all(&mut self.arena, row, Order::MostShared))
             .collect();
-        let forcing = kinematics::horner::nested_all(&mut self.arena, &forcing);
+        let candidates = [Order::MostShared, Order::SymbolsLast]
+            .map(|order| kinematics::horner::nested_all(&mut self.arena, &forcing, order));
+        let best = fewest_operations(&self.arena, &candidates);
+        let [most_shared, symbols_last] = candidates;
+        let forcing = if best == 0 { most_shared } else { symbols_last };
         let n = mass.len();
         let mass = MatrixEntries::of_dense(&mass, n, self.arena.zero());
         // Kept in its structure, never expanded: the printed and the evaluated forms are one.
@@ -924,7 +930,9 @@ impl Derivation {
     /// the form whose compiled code has the fewest arithmetic operations — as differentiated
     /// from the expanded T (the default), in the structured form (Kane's, for nested
     /// rotations), or as printed (expanded, sin² + cos² = 1 applied) and nested
-    /// ([`horner`](kinematics::horner): the monomials' shared factors taken out). On a tie the
+    /// ([`horner`](kinematics::horner): the monomials' shared factors taken out), or the
+    /// structured form nested — each nesting with the most shared factors first, and the
+    /// printed M and the structured f also with the symbols last ([`Order`]). On a tie the
     /// earlier. Entries the printed form shows to be zero stay zero.
     fn evaluate_the_smaller(&mut self, parts: &Structured) {
         let (mass, forcing) = self.structured_equations(parts);
@@ -949,37 +957,45 @@ impl Derivation {
                 .flat_map(|i| m[i][i..].iter().copied())
                 .collect()
         };
-        let nested = |a: &mut Arena, m: &[ExprId]| -> Vec<ExprId> {
+        let nested = |a: &mut Arena, m: &[ExprId], order: Order| -> Vec<ExprId> {
             m.iter()
-                .map(|&e| kinematics::horner::nested(a, e))
+                .map(|&e| kinematics::horner::nested(a, e, order))
                 .collect()
         };
-        let printed_mass: ExprMatrix = printed_mass
-            .iter()
-            .map(|row| nested(&mut self.arena, row))
-            .collect();
-        let printed_forcing = nested(&mut self.arena, &self.forcing.clone());
+        // (Of the nestings in the second order, the printed M's and Kane's f are the ones that
+        // win on the small mechanisms measured; the other two never did.)
+        let orders = [Order::MostShared, Order::SymbolsLast];
+        let [printed_mass, printed_mass_symbols_last] = orders.map(|order| -> ExprMatrix {
+            printed_mass
+                .iter()
+                .map(|row| nested(&mut self.arena, row, order))
+                .collect()
+        });
+        let printed_forcing = nested(&mut self.arena, &self.forcing.clone(), Order::MostShared);
         let mass_nested: ExprMatrix = mass
             .iter()
-            .map(|row| kinematics::horner::nested_all(&mut self.arena, row))
+            .map(|row| kinematics::horner::nested_all(&mut self.arena, row, Order::MostShared))
             .collect();
         let candidates = [
             self.evaluated.mass_matrix.to_dense(zero),
             mass,
             printed_mass,
             mass_nested,
+            printed_mass_symbols_last,
         ];
         let roots: Vec<Vec<ExprId>> = candidates.iter().map(upper).collect();
         let best = fewest_operations(&self.arena, &roots);
         if let Some(best) = candidates.into_iter().nth(best) {
             self.evaluated.mass_matrix = MatrixEntries::of_dense(&best, n, zero);
         }
-        let forcing_nested = kinematics::horner::nested_all(&mut self.arena, &forcing);
+        let [forcing_nested, forcing_nested_symbols_last] =
+            orders.map(|order| kinematics::horner::nested_all(&mut self.arena, &forcing, order));
         let candidates = [
             self.evaluated.forcing.clone(),
             forcing,
             printed_forcing,
             forcing_nested,
+            forcing_nested_symbols_last,
         ];
         let best = fewest_operations(&self.arena, &candidates);
         if let Some(best) = candidates.into_iter().nth(best) {
