@@ -59,6 +59,9 @@ struct Bodies {
     constraint_items: TokenStream,
     /// Items beside the impl, which its bodies call (`__mass_and_forcing`).
     support: TokenStream,
+    /// Modules at the level of the user's module, beside the `const _` block: the chunk
+    /// functions of `__mass_and_forcing` (see [`chunks::chunked_in`]).
+    modules: TokenStream,
 }
 
 impl Bodies {
@@ -79,6 +82,7 @@ impl Bodies {
             symbolic: body,
             constraint_items: TokenStream::new(),
             support: TokenStream::new(),
+            modules: TokenStream::new(),
         }
     }
 }
@@ -106,10 +110,12 @@ fn impl_block(ty: &Ident, krate: &syn::Path, names: &Names, bodies: Bodies) -> T
         symbolic,
         constraint_items,
         support,
+        modules,
     } = bodies;
     // Errors about the impl itself (a second impl of the trait) point at the struct.
     let header = quote_spanned!(ty.span()=> impl __eom::Lagrangian for #ty);
     quote! {
+        #modules
         const _: () = {
             use #krate::__private as __eom;
             #support
@@ -238,6 +244,45 @@ impl Emitter<'_> {
             .map(|r| r.parse::<TokenStream>().map_err(|e| bug(&e)))
             .collect::<syn::Result<_>>()?;
         Ok((code, roots))
+    }
+
+    /// [`Emitter::tape`] for the hot path's tape: a chunked one has its chunk functions in
+    /// modules named `{base}{g}` (returned first, to place beside the impl), so that rustc
+    /// compiles them as codegen units of their own, in parallel.
+    fn tape_in_modules(
+        &self,
+        tape: &Tape,
+        prefix: &str,
+        base: &str,
+    ) -> syn::Result<(TokenStream, TokenStream, Vec<TokenStream>)> {
+        let vars = &self.vars;
+        let (text, roots) = tape.emit_rust(prefix, &|s| match vars.get(s).copied().flatten() {
+            Some(v) => v.rust_name(),
+            None => "f64::NAN".to_string(),
+        });
+        let bug = |e: &dyn std::fmt::Display| {
+            syn::Error::new(
+                Span::call_site(),
+                format!("eom generated invalid code (a bug in eom): {e}"),
+            )
+        };
+        let chunked = chunks::chunked_in(prefix, &text, &roots, Some(base)).map_err(|e| bug(&e))?;
+        let Some(chunked) = chunked else {
+            let code = text.parse::<TokenStream>().map_err(|e| bug(&e))?;
+            let roots = tape.root_tokens(prefix, &|s| self.symbol_tokens(s));
+            return Ok((TokenStream::new(), code, roots));
+        };
+        let functions = chunked
+            .functions
+            .parse::<TokenStream>()
+            .map_err(|e| bug(&e))?;
+        let code = chunked.body.parse::<TokenStream>().map_err(|e| bug(&e))?;
+        let roots = chunked
+            .roots
+            .iter()
+            .map(|r| r.parse::<TokenStream>().map_err(|e| bug(&e)))
+            .collect::<syn::Result<_>>()?;
+        Ok((functions, code, roots))
     }
 
     /// The statements of a tape of a rarely called method, and its roots: a tape of more than
@@ -533,9 +578,10 @@ impl Emitter<'_> {
     /// into `rhs`. `accelerations`, `mass_matrix_at` and `forcing_at` call it after checking
     /// the inputs, so that its operations are compiled once. A chunked tape stays a call
     /// (`#[inline(never)]`); a small one is inlined into the hot path.
-    fn mass_and_forcing(&self, ty: &Ident, tape: &Tape) -> syn::Result<TokenStream> {
+    fn mass_and_forcing(&self, ty: &Ident, tape: &Tape) -> syn::Result<(TokenStream, TokenStream)> {
         let n = self.d.coordinates.len();
-        let (code, roots) = self.tape(tape, "__t")?;
+        let base = format!("__eom_{}_chunks", syn::ext::IdentExt::unraw(ty));
+        let (modules, code, roots) = self.tape_in_modules(tape, "__t", &base)?;
         let upper = n * (n + 1) / 2;
         let fill = self.symmetric_fill(tape, &roots[..upper], &|i, j| {
             let k = index(i * n + j);
@@ -566,7 +612,7 @@ impl Emitter<'_> {
         } else {
             quote!(#[inline])
         };
-        Ok(quote! {
+        let function = quote! {
             #inline
             #[allow(unused, clippy::all, clippy::pedantic, clippy::nursery)]
             fn __mass_and_forcing(
@@ -582,7 +628,8 @@ impl Emitter<'_> {
                 }
                 #(#rhs)*
             }
-        })
+        };
+        Ok((modules, function))
     }
 
     /// `mass_matrix_at` through `__mass_and_forcing`, at q̇ = 0, u = 0, t = 0 (M(q) reads
@@ -768,7 +815,7 @@ pub fn emit_impl(d: &mut Derivation, ty: &Ident, krate: &syn::Path) -> syn::Resu
     };
     // A constrained model has its own `linearize`, `accelerations` and (when it solves for
     // its equilibrium) `equilibrium`: the unconstrained ones are not compiled at all.
-    let (equilibrium, linearize, accelerations, support) = if constraints.is_some() {
+    let (equilibrium, linearize, accelerations, (modules, support)) = if constraints.is_some() {
         let equilibrium = match e.constrained_equilibrium(&nonlinear.equilibrium)? {
             Some(body) => body,
             None => e.equilibrium(&nonlinear.equilibrium)?,
@@ -777,7 +824,7 @@ pub fn emit_impl(d: &mut Derivation, ty: &Ident, krate: &syn::Path) -> syn::Resu
             equilibrium,
             e.constrained_linearize(),
             e.constrained_accelerations(),
-            TokenStream::new(),
+            (TokenStream::new(), TokenStream::new()),
         )
     } else {
         let linear = LinearizationProgram::new(d);
@@ -816,6 +863,7 @@ pub fn emit_impl(d: &mut Derivation, ty: &Ident, krate: &syn::Path) -> syn::Resu
         symbolic: e.symbolic(),
         constraint_items: e.constraint_items(constraints.as_ref())?,
         support,
+        modules,
     };
     let names = Names {
         coordinates: &d.coordinates,

@@ -35,6 +35,9 @@ pub const CHUNK_OPERATIONS: usize = 1000;
 /// function's size, so a chunk smaller than [`CHUNK_OPERATIONS`] builds faster.
 pub const OPERATIONS_PER_CHUNK: usize = 250;
 
+/// Chunk functions per module when [`chunked_in`] places them in modules of their own.
+pub const CHUNKS_PER_MODULE: usize = 8;
+
 /// One statement of a printed tape: `let {prefix}{k}: f64 = {rhs};`.
 struct Statement<'a> {
     line: &'a str,
@@ -100,6 +103,34 @@ pub fn chunked(
     code: &str,
     roots: &[String],
 ) -> Result<Option<(String, Vec<String>)>, String> {
+    Ok(chunked_in(prefix, code, roots, None)?.map(|c| (c.functions + &c.body, c.roots)))
+}
+
+/// A chunked tape whose chunk functions are items of their own (see [`chunked_in`]).
+pub struct Chunked {
+    /// The chunk functions: nested in the body, or `mod` items to place beside the impl.
+    pub functions: String,
+    /// The statements binding the symbols and calling the chunks in order.
+    pub body: String,
+    /// The roots' new expressions.
+    pub roots: Vec<String>,
+}
+
+/// [`chunked`], with the chunk functions in modules named `{base}{g}` when `modules` is
+/// `Some(base)` (chunks `g·CHUNKS_PER_MODULE …` in module `g`), returned apart from the body
+/// so that they are placed at the level of the user's module. rustc compiles the items of
+/// one module (outside any function) as one codegen unit, and codegen units in parallel: the
+/// chunks of one function body all land in the unit of the user's module, compiled by one
+/// thread, while modules of their own spread them over the cores the build has.
+///
+/// # Errors
+/// Text that is not the tape's statements as printed (a bug of eom).
+pub fn chunked_in(
+    prefix: &str,
+    code: &str,
+    roots: &[String],
+    modules: Option<&str>,
+) -> Result<Option<Chunked>, String> {
     let statements = statements(prefix, code)?;
     if statements.len() <= CHUNK_OPERATIONS {
         return Ok(None);
@@ -134,13 +165,26 @@ pub fn chunked(
         }
     }
     let (symbol_count, live_count) = (symbols.len(), live.len());
+    let mut functions = String::new();
     let mut out = String::new();
     let mut calls = String::new();
+    let visibility = if modules.is_some() { "pub(super) " } else { "" };
     for (c, chunk) in statements.chunks(OPERATIONS_PER_CHUNK).enumerate() {
         let first = c * OPERATIONS_PER_CHUNK;
+        if let Some(base) = modules.filter(|_| c % CHUNKS_PER_MODULE == 0) {
+            if c > 0 {
+                functions.push_str("}\n");
+            }
+            let _ = writeln!(
+                functions,
+                "#[doc(hidden)] #[allow(non_snake_case, unused, clippy::all, clippy::pedantic, \
+                 clippy::nursery)] mod {base}{} {{",
+                c / CHUNKS_PER_MODULE
+            );
+        }
         let _ = writeln!(
             out,
-            "#[inline(never)] fn {prefix}_chunk{c}(__y: &[f64; {symbol_count}], \
+            "#[inline(never)] {visibility}fn {prefix}_chunk{c}(__y: &[f64; {symbol_count}], \
              __live: &mut [f64; {live_count}]) {{"
         );
         let mut read_symbols: Vec<&str> = chunk.iter().flat_map(|s| s.symbols.clone()).collect();
@@ -169,10 +213,19 @@ pub fn chunked(
             }
         }
         out.push_str("}\n");
+        functions.push_str(&out);
+        out.clear();
         let _ = writeln!(
             calls,
-            "{prefix}_chunk{c}(&{prefix}_symbols, &mut {prefix}_live);"
+            "{}{prefix}_chunk{c}(&{prefix}_symbols, &mut {prefix}_live);",
+            modules.map_or(String::new(), |base| format!(
+                "{base}{}::",
+                c / CHUNKS_PER_MODULE
+            ))
         );
+    }
+    if modules.is_some() {
+        functions.push_str("}\n");
     }
     let _ = writeln!(
         out,
@@ -192,7 +245,11 @@ pub fn chunked(
             None => root.clone(),
         })
         .collect();
-    Ok(Some((out, roots)))
+    Ok(Some(Chunked {
+        functions,
+        body: out,
+        roots,
+    }))
 }
 
 #[cfg(test)]
