@@ -24,6 +24,11 @@
 //! (and of [`crate::symbolic::sym::Tape::eval`]), bit for bit. A tape of at most
 //! `CHUNK_OPERATIONS` operations is emitted as it stands, so small models keep the straight-line
 //! code of one function that the optimizer sees whole.
+//!
+//! The hot path's tape (`__mass_and_forcing`) has its chunk functions in modules of their own
+//! beside the impl ([`chunked_in`]): rustc puts the items of one module into one codegen unit,
+//! and optimizes codegen units in parallel, while nested in one function body they would all
+//! be one unit on one thread.
 
 use std::collections::HashMap;
 use std::fmt::Write;
@@ -254,7 +259,7 @@ pub fn chunked_in(
 
 #[cfg(test)]
 mod tests {
-    use super::{CHUNK_OPERATIONS, OPERATIONS_PER_CHUNK, chunked};
+    use super::{CHUNK_OPERATIONS, CHUNKS_PER_MODULE, OPERATIONS_PER_CHUNK, chunked, chunked_in};
 
     /// `__t0 = __q0 + 1`, then each slot the previous one times `__q1`.
     fn running_product(len: usize) -> String {
@@ -303,6 +308,59 @@ mod tests {
         );
         let root = format!("__t_live[{}]", chunks - 1);
         assert_eq!(roots, [root.as_str(), "__q0", "2.0f64"]);
+    }
+
+    #[test]
+    fn chunks_in_modules_are_called_through_their_module() {
+        // Enough chunks for two modules, the second one partly filled.
+        let chunks = CHUNKS_PER_MODULE + 2;
+        let len = (chunks - 1) * OPERATIONS_PER_CHUNK + 1;
+        let code = running_product(len);
+        let roots = vec![format!("__t{}", len - 1)];
+        let Ok(Some(placed)) = chunked_in("__t", &code, &roots, Some("__eom_M_chunks")) else {
+            panic!("a tape of {len} operations is chunked");
+        };
+        let functions = &placed.functions;
+        assert_eq!(
+            functions.matches("mod __eom_M_chunks").count(),
+            2,
+            "{functions}"
+        );
+        assert_eq!(
+            functions.matches("pub(super) fn __t_chunk").count(),
+            chunks,
+            "{functions}"
+        );
+        // The first module ends before the second opens, after its last chunk.
+        let second = functions
+            .find("mod __eom_M_chunks1 {")
+            .unwrap_or_else(|| panic!("{functions}"));
+        let last_of_first = format!("fn __t_chunk{}(", CHUNKS_PER_MODULE - 1);
+        let first_of_second = format!("fn __t_chunk{CHUNKS_PER_MODULE}(");
+        assert!(functions[..second].contains(&last_of_first), "{functions}");
+        assert!(
+            functions[second..].contains(&first_of_second),
+            "{functions}"
+        );
+        // The body calls every chunk once, in order, through its module; no function in it.
+        let body = &placed.body;
+        assert!(!body.contains("fn "), "{body}");
+        for c in 0..chunks {
+            let call = format!(
+                "__eom_M_chunks{}::__t_chunk{c}(&__t_symbols, &mut __t_live);",
+                c / CHUNKS_PER_MODULE
+            );
+            assert_eq!(body.matches(&call).count(), 1, "{call} in {body}");
+        }
+        // The same chunks as without modules, and the same roots.
+        let Ok(Some((nested, nested_roots))) = chunked("__t", &code, &roots) else {
+            panic!("a tape of {len} operations is chunked");
+        };
+        assert_eq!(placed.roots, nested_roots);
+        assert_eq!(
+            nested.matches("#[inline(never)] fn __t_chunk").count(),
+            chunks
+        );
     }
 
     #[test]
