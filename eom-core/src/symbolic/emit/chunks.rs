@@ -24,6 +24,11 @@
 //! (and of [`crate::symbolic::sym::Tape::eval`]), bit for bit. A tape of at most
 //! `CHUNK_OPERATIONS` operations is emitted as it stands, so small models keep the straight-line
 //! code of one function that the optimizer sees whole.
+//!
+//! The hot path's tape (`__mass_and_forcing`) has its chunk functions in modules of their own
+//! beside the impl ([`chunked_in`]): rustc puts the items of one module into one codegen unit,
+//! and optimizes codegen units in parallel, while nested in one function body they would all
+//! be one unit on one thread.
 
 use std::collections::HashMap;
 use std::fmt::Write;
@@ -34,6 +39,9 @@ pub const CHUNK_OPERATIONS: usize = 1000;
 /// Operations per chunk function of a chunked tape. LLVM's code generation grows faster than a
 /// function's size, so a chunk smaller than [`CHUNK_OPERATIONS`] builds faster.
 pub const OPERATIONS_PER_CHUNK: usize = 250;
+
+/// Chunk functions per module when [`chunked_in`] places them in modules of their own.
+pub const CHUNKS_PER_MODULE: usize = 8;
 
 /// One statement of a printed tape: `let {prefix}{k}: f64 = {rhs};`.
 struct Statement<'a> {
@@ -100,6 +108,34 @@ pub fn chunked(
     code: &str,
     roots: &[String],
 ) -> Result<Option<(String, Vec<String>)>, String> {
+    Ok(chunked_in(prefix, code, roots, None)?.map(|c| (c.functions + &c.body, c.roots)))
+}
+
+/// A chunked tape whose chunk functions are items of their own (see [`chunked_in`]).
+pub struct Chunked {
+    /// The chunk functions: nested in the body, or `mod` items to place beside the impl.
+    pub functions: String,
+    /// The statements binding the symbols and calling the chunks in order.
+    pub body: String,
+    /// The roots' new expressions.
+    pub roots: Vec<String>,
+}
+
+/// [`chunked`], with the chunk functions in modules named `{base}{g}` when `modules` is
+/// `Some(base)` (chunks `g·CHUNKS_PER_MODULE …` in module `g`), returned apart from the body
+/// so that they are placed at the level of the user's module. rustc compiles the items of
+/// one module (outside any function) as one codegen unit, and codegen units in parallel: the
+/// chunks of one function body all land in the unit of the user's module, compiled by one
+/// thread, while modules of their own spread them over the cores the build has.
+///
+/// # Errors
+/// Text that is not the tape's statements as printed (a bug of eom).
+pub fn chunked_in(
+    prefix: &str,
+    code: &str,
+    roots: &[String],
+    modules: Option<&str>,
+) -> Result<Option<Chunked>, String> {
     let statements = statements(prefix, code)?;
     if statements.len() <= CHUNK_OPERATIONS {
         return Ok(None);
@@ -134,13 +170,26 @@ pub fn chunked(
         }
     }
     let (symbol_count, live_count) = (symbols.len(), live.len());
+    let mut functions = String::new();
     let mut out = String::new();
     let mut calls = String::new();
+    let visibility = if modules.is_some() { "pub(super) " } else { "" };
     for (c, chunk) in statements.chunks(OPERATIONS_PER_CHUNK).enumerate() {
         let first = c * OPERATIONS_PER_CHUNK;
+        if let Some(base) = modules.filter(|_| c % CHUNKS_PER_MODULE == 0) {
+            if c > 0 {
+                functions.push_str("}\n");
+            }
+            let _ = writeln!(
+                functions,
+                "#[doc(hidden)] #[allow(non_snake_case, unused, clippy::all, clippy::pedantic, \
+                 clippy::nursery)] mod {base}{} {{",
+                c / CHUNKS_PER_MODULE
+            );
+        }
         let _ = writeln!(
             out,
-            "#[inline(never)] fn {prefix}_chunk{c}(__y: &[f64; {symbol_count}], \
+            "#[inline(never)] {visibility}fn {prefix}_chunk{c}(__y: &[f64; {symbol_count}], \
              __live: &mut [f64; {live_count}]) {{"
         );
         let mut read_symbols: Vec<&str> = chunk.iter().flat_map(|s| s.symbols.clone()).collect();
@@ -169,10 +218,19 @@ pub fn chunked(
             }
         }
         out.push_str("}\n");
+        functions.push_str(&out);
+        out.clear();
         let _ = writeln!(
             calls,
-            "{prefix}_chunk{c}(&{prefix}_symbols, &mut {prefix}_live);"
+            "{}{prefix}_chunk{c}(&{prefix}_symbols, &mut {prefix}_live);",
+            modules.map_or(String::new(), |base| format!(
+                "{base}{}::",
+                c / CHUNKS_PER_MODULE
+            ))
         );
+    }
+    if modules.is_some() {
+        functions.push_str("}\n");
     }
     let _ = writeln!(
         out,
@@ -192,12 +250,16 @@ pub fn chunked(
             None => root.clone(),
         })
         .collect();
-    Ok(Some((out, roots)))
+    Ok(Some(Chunked {
+        functions,
+        body: out,
+        roots,
+    }))
 }
 
 #[cfg(test)]
 mod tests {
-    use super::{CHUNK_OPERATIONS, OPERATIONS_PER_CHUNK, chunked};
+    use super::{CHUNK_OPERATIONS, CHUNKS_PER_MODULE, OPERATIONS_PER_CHUNK, chunked, chunked_in};
 
     /// `__t0 = __q0 + 1`, then each slot the previous one times `__q1`.
     fn running_product(len: usize) -> String {
@@ -246,6 +308,59 @@ mod tests {
         );
         let root = format!("__t_live[{}]", chunks - 1);
         assert_eq!(roots, [root.as_str(), "__q0", "2.0f64"]);
+    }
+
+    #[test]
+    fn chunks_in_modules_are_called_through_their_module() {
+        // Enough chunks for two modules, the second one partly filled.
+        let chunks = CHUNKS_PER_MODULE + 2;
+        let len = (chunks - 1) * OPERATIONS_PER_CHUNK + 1;
+        let code = running_product(len);
+        let roots = vec![format!("__t{}", len - 1)];
+        let Ok(Some(placed)) = chunked_in("__t", &code, &roots, Some("__eom_M_chunks")) else {
+            panic!("a tape of {len} operations is chunked");
+        };
+        let functions = &placed.functions;
+        assert_eq!(
+            functions.matches("mod __eom_M_chunks").count(),
+            2,
+            "{functions}"
+        );
+        assert_eq!(
+            functions.matches("pub(super) fn __t_chunk").count(),
+            chunks,
+            "{functions}"
+        );
+        // The first module ends before the second opens, after its last chunk.
+        let second = functions
+            .find("mod __eom_M_chunks1 {")
+            .unwrap_or_else(|| panic!("{functions}"));
+        let last_of_first = format!("fn __t_chunk{}(", CHUNKS_PER_MODULE - 1);
+        let first_of_second = format!("fn __t_chunk{CHUNKS_PER_MODULE}(");
+        assert!(functions[..second].contains(&last_of_first), "{functions}");
+        assert!(
+            functions[second..].contains(&first_of_second),
+            "{functions}"
+        );
+        // The body calls every chunk once, in order, through its module; no function in it.
+        let body = &placed.body;
+        assert!(!body.contains("fn "), "{body}");
+        for c in 0..chunks {
+            let call = format!(
+                "__eom_M_chunks{}::__t_chunk{c}(&__t_symbols, &mut __t_live);",
+                c / CHUNKS_PER_MODULE
+            );
+            assert_eq!(body.matches(&call).count(), 1, "{call} in {body}");
+        }
+        // The same chunks as without modules, and the same roots.
+        let Ok(Some((nested, nested_roots))) = chunked("__t", &code, &roots) else {
+            panic!("a tape of {len} operations is chunked");
+        };
+        assert_eq!(placed.roots, nested_roots);
+        assert_eq!(
+            nested.matches("#[inline(never)] fn __t_chunk").count(),
+            chunks
+        );
     }
 
     #[test]
