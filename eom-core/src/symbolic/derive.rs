@@ -1799,10 +1799,8 @@ mod tests {
     }
 
     /// M(q) is kept by its nonzero entries: a chain's diagonal (n entries, not n²) in the
-    /// printed and the evaluated form; and a coupled M read back through the accelerations'
-    /// tape (its upper triangle, row by row, zeros where no entry is) is the Hessian of T in
-    /// the velocities: T = m/2 (ȧ² + ḃ² + ċ²) + m/4 ȧḃ + m/8 ḃċ gives
-    /// M = [[m, m/4, 0], [m/4, m, m/8], [0, m/8, m]].
+    /// printed and the evaluated form (a coupled M read back through the accelerations' tape
+    /// is tested with the runtime readers).
     #[test]
     fn mass_matrix_is_kept_by_its_nonzero_entries() {
         let n = 40;
@@ -1818,25 +1816,6 @@ mod tests {
                 m.entries.iter().map(|&(i, j, _)| (i, j)).collect();
             assert_eq!(positions, diagonal);
             assert!(m.values().all(|e| e != zero));
-        }
-        let model = crate::bridge::RuntimeModel::new(
-            "coordinates(a, b, c), kinetic = m / 2.0 * (dot(a).powi(2) + dot(b).powi(2) + dot(c).powi(2)) + m / 4.0 * dot(a) * dot(b) + m / 8.0 * dot(b) * dot(c), potential = k / 2.0 * (a.powi(2) + b.powi(2) + c.powi(2))",
-            &["m", "k"],
-        )
-        .unwrap_or_else(|e| panic!("{e}"));
-        let mass = model
-            .nonlinear(&[2.0, 3.0])
-            .and_then(|nl| nl.mass_matrix_at(&[0.1, 0.2, 0.3]))
-            .unwrap_or_else(|e| panic!("{e}"));
-        let expected = [[2.0, 0.5, 0.0], [0.5, 2.0, 0.25], [0.0, 0.25, 2.0]];
-        for (i, row) in expected.iter().enumerate() {
-            for (j, &want) in row.iter().enumerate() {
-                assert!(
-                    (mass[(i, j)] - want).abs() <= 1e-15,
-                    "M[{i}][{j}] = {}, expected {want}",
-                    mass[(i, j)]
-                );
-            }
         }
     }
 
