@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # What `#[eom::lagrangian]` adds to `cargo build` of a crate holding the N-mass chain (N = 50
-# unless `N=400 scripts/macro_build_time.sh`; LIMIT, default 1 s, is the target printed).
+# unless `N=400 scripts/macro_build_time.sh`; LIMIT is the target printed: 1 s up to N = 50,
+# 3 s beyond, the large-model target of a 400-mass chain).
 #
 # Generates two throwaway crates under ${WORK:-/tmp/eom-macro-build-time} (never inside the repo),
 # both depending on eom by path (the repo root, found from this script's location, or $EOM_PATH):
@@ -25,7 +26,7 @@ EOM_PATH="${EOM_PATH:-${EOM:-$REPO}}" # EOM as in the other scripts; e.g. a `git
 WORK="${WORK:-/tmp/eom-macro-build-time}"
 RUNS="${RUNS:-5}"
 N="${N:-50}"
-LIMIT="${LIMIT:-1}"
+if (( N > 50 )); then LIMIT="${LIMIT:-3}"; else LIMIT="${LIMIT:-1}"; fi
 TARGET="${TARGET:-$WORK/target}" # shared by several WORKs: their dependencies are built once
 export CARGO_TARGET_DIR="$TARGET"
 

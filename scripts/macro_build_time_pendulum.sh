@@ -30,7 +30,8 @@ EOM="${EOM:-$REPO}"
 WORK="${WORK:-/tmp/eom-macro-build-time-pendulum}"
 RUNS="${RUNS:-5}"
 LINKS="${LINKS:-8}" # `LINKS=16 scripts/macro_build_time_pendulum.sh`
-LIMIT="${LIMIT:-2}"
+# The target printed: 2 s for the 8-link pendulum, 3 s from 16 links (the large-model target).
+if (( LINKS >= 16 )); then LIMIT="${LIMIT:-3}"; else LIMIT="${LIMIT:-2}"; fi
 TARGET="${TARGET:-$WORK/target}" # shared by several WORKs: their dependencies are built once
 export CARGO_TARGET_DIR="$TARGET"
 
