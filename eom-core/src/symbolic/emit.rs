@@ -222,27 +222,8 @@ impl Emitter<'_> {
     /// A tape of more than [`chunks::CHUNK_OPERATIONS`] operations is emitted as chunk
     /// functions (see [`chunks`]), its roots read from the array they fill.
     fn tape(&self, tape: &Tape, prefix: &str) -> syn::Result<(TokenStream, Vec<TokenStream>)> {
-        let vars = &self.vars;
-        let (text, roots) = tape.emit_rust(prefix, &|s| match vars.get(s).copied().flatten() {
-            Some(v) => v.rust_name(),
-            None => "f64::NAN".to_string(),
-        });
-        let bug = |e: &dyn std::fmt::Display| {
-            syn::Error::new(
-                Span::call_site(),
-                format!("eom generated invalid code (a bug in eom): {e}"),
-            )
-        };
-        let chunked = chunks::chunked(prefix, &text, &roots).map_err(|e| bug(&e))?;
-        let Some((text, roots)) = chunked else {
-            let code = text.parse::<TokenStream>().map_err(|e| bug(&e))?;
-            return Ok((code, tape.root_tokens(prefix, &|s| self.symbol_tokens(s))));
-        };
-        let code = text.parse::<TokenStream>().map_err(|e| bug(&e))?;
-        let roots = roots
-            .iter()
-            .map(|r| r.parse::<TokenStream>().map_err(|e| bug(&e)))
-            .collect::<syn::Result<_>>()?;
+        let (mut code, body, roots) = self.tape_parts(tape, prefix, None)?;
+        code.extend(body);
         Ok((code, roots))
     }
 
@@ -255,6 +236,18 @@ impl Emitter<'_> {
         prefix: &str,
         base: &str,
     ) -> syn::Result<(TokenStream, TokenStream, Vec<TokenStream>)> {
+        self.tape_parts(tape, prefix, Some(base))
+    }
+
+    /// The chunk functions (empty for a tape of at most [`chunks::CHUNK_OPERATIONS`]
+    /// operations; nested items, or modules named `{base}{g}` when `base` is given), the
+    /// statements and the roots of `tape`.
+    fn tape_parts(
+        &self,
+        tape: &Tape,
+        prefix: &str,
+        base: Option<&str>,
+    ) -> syn::Result<(TokenStream, TokenStream, Vec<TokenStream>)> {
         let vars = &self.vars;
         let (text, roots) = tape.emit_rust(prefix, &|s| match vars.get(s).copied().flatten() {
             Some(v) => v.rust_name(),
@@ -266,7 +259,7 @@ impl Emitter<'_> {
                 format!("eom generated invalid code (a bug in eom): {e}"),
             )
         };
-        let chunked = chunks::chunked_in(prefix, &text, &roots, Some(base)).map_err(|e| bug(&e))?;
+        let chunked = chunks::chunked_in(prefix, &text, &roots, base).map_err(|e| bug(&e))?;
         let Some(chunked) = chunked else {
             let code = text.parse::<TokenStream>().map_err(|e| bug(&e))?;
             let roots = tape.root_tokens(prefix, &|s| self.symbol_tokens(s));

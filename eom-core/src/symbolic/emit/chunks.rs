@@ -97,20 +97,6 @@ fn statements<'a>(prefix: &str, code: &'a str) -> Result<Vec<Statement<'a>>, Str
         .collect()
 }
 
-/// The chunked form of a printed tape (`code`, its root expressions `roots`), or `None` when it
-/// has at most [`CHUNK_OPERATIONS`] operations and is emitted as it stands. Returns the code and
-/// the roots' new expressions.
-///
-/// # Errors
-/// Text that is not the tape's statements as printed (a bug of eom).
-pub fn chunked(
-    prefix: &str,
-    code: &str,
-    roots: &[String],
-) -> Result<Option<(String, Vec<String>)>, String> {
-    Ok(chunked_in(prefix, code, roots, None)?.map(|c| (c.functions + &c.body, c.roots)))
-}
-
 /// A chunked tape whose chunk functions are items of their own (see [`chunked_in`]).
 pub struct Chunked {
     /// The chunk functions: nested in the body, or `mod` items to place beside the impl.
@@ -121,9 +107,12 @@ pub struct Chunked {
     pub roots: Vec<String>,
 }
 
-/// [`chunked`], with the chunk functions in modules named `{base}{g}` when `modules` is
-/// `Some(base)` (chunks `g·CHUNKS_PER_MODULE …` in module `g`), returned apart from the body
-/// so that they are placed at the level of the user's module. rustc compiles the items of
+/// The chunked form of a printed tape (`code`, its root expressions `roots`), or `None` when it
+/// has at most [`CHUNK_OPERATIONS`] operations and is emitted as it stands: the chunk
+/// functions, the statements calling them and the roots' new expressions. The functions are
+/// nested items (to place before the statements) when `modules` is `None`, and in modules
+/// named `{base}{g}` when it is `Some(base)` (chunks `g·CHUNKS_PER_MODULE …` in module `g`),
+/// to place at the level of the user's module. rustc compiles the items of
 /// one module (outside any function) as one codegen unit, and codegen units in parallel: the
 /// chunks of one function body all land in the unit of the user's module, compiled by one
 /// thread, while modules of their own spread them over the cores the build has.
@@ -259,7 +248,17 @@ pub fn chunked_in(
 
 #[cfg(test)]
 mod tests {
-    use super::{CHUNK_OPERATIONS, CHUNKS_PER_MODULE, OPERATIONS_PER_CHUNK, chunked, chunked_in};
+    use super::{CHUNK_OPERATIONS, CHUNKS_PER_MODULE, OPERATIONS_PER_CHUNK, chunked_in};
+
+    /// The chunked tape with its functions nested, as the emitter's `tape` emits it:
+    /// functions, then statements, as one text.
+    fn chunked(
+        prefix: &str,
+        code: &str,
+        roots: &[String],
+    ) -> Result<Option<(String, Vec<String>)>, String> {
+        Ok(chunked_in(prefix, code, roots, None)?.map(|c| (c.functions + &c.body, c.roots)))
+    }
 
     /// `__t0 = __q0 + 1`, then each slot the previous one times `__q1`.
     fn running_product(len: usize) -> String {
