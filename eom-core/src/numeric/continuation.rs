@@ -779,6 +779,22 @@ mod tests {
         all.into_iter().take(count).map(|p| p.0).collect()
     }
 
+    /// A chain of the `count` eigenvalues nearest `shift` of `rotor(30, 1.0)`, seeded from the
+    /// partial solver (with its guard set) at the value 1.
+    fn seeded_chain(shift: C64, count: usize) -> Chain {
+        let model = rotor(30, 1.0);
+        let seed = nearest_modes(&model, shift, count + guard(count), None)
+            .unwrap_or_else(|e| panic!("{e}"));
+        Chain::seed(
+            shift,
+            count,
+            1.0,
+            seed.eigenvalues().as_slice(),
+            seed.right_eigenvectors(),
+            false,
+        )
+    }
+
     #[test]
     fn newton_converges_to_the_dense_eigenpair() {
         let model = rotor(40, 3.0);
@@ -811,19 +827,9 @@ mod tests {
     fn a_chain_returns_the_nearest_set_or_nothing() {
         let shift = C64::new(0.0, 0.0);
         let count = 10;
-        let total = count + guard(count);
         let (mut vouched, mut refused) = (0, 0);
         for jump in [0.05, 0.2, 1.0, 4.0, 15.0, 40.0] {
-            let model = rotor(30, 1.0);
-            let seed = nearest_modes(&model, shift, total, None).unwrap_or_else(|e| panic!("{e}"));
-            let mut chain = Chain::seed(
-                shift,
-                count,
-                1.0,
-                seed.eigenvalues().as_slice(),
-                seed.right_eigenvectors(),
-                false,
-            );
+            let mut chain = seeded_chain(shift, count);
             let next = rotor(30, 1.0 + jump);
             let pencil = QuadraticPencil::new(&next, band(&next));
             match chain.advance(&pencil, 1.0 + jump) {
@@ -865,17 +871,7 @@ mod tests {
     fn the_prediction_is_near_the_converged_pairs_and_checks_the_drift_first() {
         let shift = C64::new(0.0, 0.0);
         let count = 10;
-        let total = count + guard(count);
-        let model = rotor(30, 1.0);
-        let seed = nearest_modes(&model, shift, total, None).unwrap_or_else(|e| panic!("{e}"));
-        let mut chain = Chain::seed(
-            shift,
-            count,
-            1.0,
-            seed.eigenvalues().as_slice(),
-            seed.right_eigenvectors(),
-            false,
-        );
+        let mut chain = seeded_chain(shift, count);
         let pencil_at = |spin: f64| {
             let m = rotor(30, spin);
             QuadraticPencil::new(&m, band(&m))
@@ -941,20 +937,11 @@ mod tests {
     fn subdivided_steps_end_on_the_nearest_set() {
         let shift = C64::new(0.0, 0.0);
         let count = 10;
-        let total = count + guard(count);
         let mut vouched = 0;
         for jump in [0.05, 0.2, 0.5, 1.0, 2.0, 4.0, 8.0, 15.0, 40.0] {
             let model = rotor(30, 1.0);
             let previous = QuadraticPencil::new(&model, band(&model));
-            let seed = nearest_modes(&model, shift, total, None).unwrap_or_else(|e| panic!("{e}"));
-            let chain = Chain::seed(
-                shift,
-                count,
-                1.0,
-                seed.eigenvalues().as_slice(),
-                seed.right_eigenvectors(),
-                false,
-            );
+            let chain = seeded_chain(shift, count);
             let next = rotor(30, 1.0 + jump);
             let pencil = QuadraticPencil::new(&next, band(&next));
             let one_step = chain.clone().advance(&pencil, 1.0 + jump).is_some();
