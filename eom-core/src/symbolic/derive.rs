@@ -248,6 +248,10 @@ pub struct Derivation {
     /// The first linearized matrix entry at q_e that depends on time even after simplification
     /// (prescribed motion that does not drop out), and its text: `linearize` is then an error.
     pub(crate) time_dependence: Option<(String, String)>,
+    /// A small mechanism's Kane parts, kept until the evaluated M(q) and f are first read
+    /// (see [`Derivation::choose_evaluated_forms`]): deriving and linearizing do not need
+    /// the choice of the form with the fewest operations, only the nonlinear functions do.
+    pub(crate) forms_to_choose: Option<Box<Structured>>,
 }
 
 /// What the tapes evaluate: M(q), f and the linearization at q_e as the derivation produced them
@@ -617,6 +621,7 @@ impl Derivation {
             mechanism: has_mechanism,
             constraints,
             time_dependence: None,
+            forms_to_choose: None,
         };
         d.p = d.parameters.iter().map(|p| d.arena.symbol(p)).collect();
         let has_inertia = Contributions::has_inertia(keys);
@@ -626,7 +631,7 @@ impl Derivation {
         } else {
             d.derive_equations();
             if has_inertia {
-                d.evaluate_the_smaller(&structured_parts);
+                d.forms_to_choose = Some(Box::new(structured_parts));
             }
         }
         // M = ∂²T/∂q̇∂q̇ must not depend on the velocities; the error points at the term of the
@@ -926,6 +931,17 @@ impl Derivation {
         self.forcing = forcing;
     }
 
+    /// The evaluated M(q) and f of a small mechanism chosen (see
+    /// [`Derivation::evaluate_the_smaller`]), once, before they are first read for the
+    /// nonlinear functions. The linearization at the declared equilibrium is taken before,
+    /// from the forms as differentiated, by the macro and the runtime alike (the same
+    /// numbers from both).
+    pub(crate) fn choose_evaluated_forms(&mut self) {
+        if let Some(parts) = self.forms_to_choose.take() {
+            self.evaluate_the_smaller(&parts);
+        }
+    }
+
     /// A mechanism small enough to be printed expanded: each of M(q) and f is evaluated in
     /// the form whose compiled code has the fewest arithmetic operations — as differentiated
     /// from the expanded T (the default), in the structured form (Kane's, for nested
@@ -1037,6 +1053,7 @@ impl Derivation {
     /// parameters, from the evaluated forms (not expanded: they are evaluated, not read). The
     /// residual is `f(q, 0, u, 0)`.
     pub fn linearize_at_operating_point(&mut self) -> LinearizedMatrices {
+        self.choose_evaluated_forms();
         let q = self.q.clone();
         self.linearize_with(&q, true, Form::Evaluated)
     }
@@ -1423,7 +1440,8 @@ impl Derivation {
 /// What the structured route derives from besides the derivation's V and D: the hand-written
 /// T, Q without the prescribed-motion term `−∂²T/∂q̇∂t` (the bodies' accelerations carry it)
 /// and the particles' and bodies' parts.
-struct Structured {
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Structured {
     kinetic: ExprId,
     /// V, without gravity's terms when `gravity` is given.
     potential: ExprId,

@@ -189,6 +189,7 @@ impl NonlinearProgram {
     }
 
     fn mass_and_forcing(d: &mut Derivation) -> MassAndForcing {
+        d.choose_evaluated_forms();
         let n = d.coordinates.len();
         // Row i of the upper triangle starts at `i·n − i(i − 1)/2` (rows 0 … i − 1 hold
         // n, n − 1, …, n − i + 1 entries); the entries absent are zero.

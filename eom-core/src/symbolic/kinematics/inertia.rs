@@ -26,7 +26,7 @@ pub(crate) struct Mass {
 
 /// What one particle or body contributes to T, kept in its parts for the equations of motion
 /// in the structured form (see [`equations::inertial`](super::equations::inertial)).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub(crate) enum Inertial {
     /// `½ m |ċ|²`: the mass m and the position c(q, t).
     Translation {
