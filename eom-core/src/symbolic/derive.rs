@@ -1264,7 +1264,7 @@ impl Derivation {
                 }
             }
         }
-        let residual_scale = residual.iter().map(|&e| magnitude(a, e)).collect();
+        let residual_scale = magnitudes(a, &residual);
         LinearizedEntries {
             dof: n,
             inputs: r,
@@ -1302,7 +1302,7 @@ impl Derivation {
             entries[kind].push((i, j, e));
         }
         let residual: Vec<ExprId> = simplified[at.len()..].to_vec();
-        let residual_scale = residual.iter().map(|&e| magnitude(a, e)).collect();
+        let residual_scale = magnitudes(a, &residual);
         LinearizedEntries {
             dof: l.dof,
             inputs: l.inputs,
@@ -1693,12 +1693,32 @@ fn symbols_within(a: &Arena, root: ExprId, budget: usize) -> Option<FxHashSet<Sy
 
 /// A bound on the size of the terms of `e`: sums of absolute values, |sin|, |cos|, |tanh| ≤ 1.
 pub(crate) fn magnitude(a: &mut Arena, e: ExprId) -> ExprId {
-    match a.node(e).clone() {
+    magnitude_memo(a, e, &mut FxHashMap::default())
+}
+
+/// [`magnitude`] of each root, the bound of a subexpression shared by several (or within one:
+/// nested forms share much) found once.
+fn magnitudes(a: &mut Arena, roots: &[ExprId]) -> Vec<ExprId> {
+    let mut memo = FxHashMap::default();
+    roots
+        .iter()
+        .map(|&e| magnitude_memo(a, e, &mut memo))
+        .collect()
+}
+
+/// [`magnitude`] with the bounds found so far: the same walk in the same order (so the same
+/// nodes, created in the same order), each shared node visited once instead of once per path
+/// to it.
+fn magnitude_memo(a: &mut Arena, e: ExprId, memo: &mut FxHashMap<ExprId, ExprId>) -> ExprId {
+    if let Some(&m) = memo.get(&e) {
+        return m;
+    }
+    let m = match a.node(e).clone() {
         Node::Number(r) => a.number(r.abs()),
         Node::Add { constant, terms } => {
             let mut parts = vec![a.number(constant.abs())];
             for (t, k) in terms.iter() {
-                let m = magnitude(a, *t);
+                let m = magnitude_memo(a, *t, memo);
                 parts.push(a.scale(m, k.abs()));
             }
             a.add(&parts)
@@ -1706,17 +1726,19 @@ pub(crate) fn magnitude(a: &mut Arena, e: ExprId) -> ExprId {
         Node::Mul { coeff, factors } => {
             let mut parts = vec![a.number(coeff.abs())];
             for f in factors.iter() {
-                parts.push(magnitude(a, *f));
+                parts.push(magnitude_memo(a, *f, memo));
             }
             a.mul(&parts)
         }
         Node::Func(Func::Sin | Func::Cos | Func::Tanh, _) => a.one(),
         Node::Pow(b, x) if a.as_number(x).is_some_and(|r| !r.is_negative()) => {
-            let m = magnitude(a, b);
+            let m = magnitude_memo(a, b, memo);
             a.pow(m, x)
         }
         _ => a.func(Func::Abs, e),
-    }
+    };
+    memo.insert(e, m);
+    m
 }
 
 #[cfg(test)]
