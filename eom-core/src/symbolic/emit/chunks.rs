@@ -9,19 +9,26 @@
 //!
 //! ```text
 //! #[inline(never)]
-//! fn __t_chunk{c}(__y: &[f64; S], __live: &mut [f64; L]) {
+//! fn __t_chunk{c}(__y: &[f64; S], __live: &mut __t_Live) {
 //!     let __q0: f64 = __y[0];          // the symbols the chunk reads
-//!     let __t12: f64 = __live[3];      // the values of earlier chunks it reads
+//!     let __t12: f64 = __live.s3;      // the values of earlier chunks it reads
 //!     let __t1000: f64 = …;            // its operations, as the tape prints them
-//!     __live[5] = __t1000;             // its values read later (or a root)
+//!     __live.s5 = __t1000;             // its values read later (or a root)
 //! }
 //! ```
 //!
 //! called in order from the method's body, which binds `__t_symbols` (the symbols the tape
 //! reads) and `__t_live` (every value that crosses a chunk boundary or is a root), and reads the
 //! roots from `__t_live`. The operations are the tape's own text, unchanged and in order, and a
-//! value stored in an `f64` array reads back exactly: the numbers are those of the unchunked code
-//! (and of [`crate::symbolic::sym::Tape::eval`]), bit for bit. A tape of at most
+//! value stored in an `f64` reads back exactly: the numbers are those of the unchunked code
+//! (and of [`crate::symbolic::sym::Tape::eval`]), bit for bit.
+//!
+//! The values that cross are the named fields `s0, s1, …` of a struct of their own
+//! (`{prefix}_Live`, declared beside the chunks), not the places of an `f64` array: rustc
+//! type-checks an index into an array through the `Index` trait, once per access, and a tape of
+//! 12 000 operations makes as many accesses as operations — half of the type checking of the
+//! 10-link spatial chain's crate, about 1 s of its release build, which field accesses do not
+//! cost. A tape of at most
 //! `CHUNK_OPERATIONS` operations is emitted as it stands, so small models keep the straight-line
 //! code of one function that the optimizer sees whole.
 //!
@@ -163,6 +170,22 @@ pub fn chunked_in(
     let mut out = String::new();
     let mut calls = String::new();
     let visibility = if modules.is_some() { "pub(super) " } else { "" };
+    // The struct of the crossing values, declared beside the chunks (in the user's module, where
+    // the chunks' modules reach it as `super::…`, or in the method's body with them).
+    let live_type = format!("{prefix}_Live");
+    let live_path = if modules.is_some() {
+        format!("super::{live_type}")
+    } else {
+        live_type.clone()
+    };
+    let _ = write!(
+        functions,
+        "#[doc(hidden)] #[allow(non_camel_case_types)] struct {live_type} {{"
+    );
+    for k in 0..live_count {
+        let _ = write!(functions, " s{k}: f64,");
+    }
+    functions.push_str(" }\n");
     for (c, chunk) in statements.chunks(OPERATIONS_PER_CHUNK).enumerate() {
         let first = c * OPERATIONS_PER_CHUNK;
         if let Some(base) = modules.filter(|_| c % CHUNKS_PER_MODULE == 0) {
@@ -179,7 +202,7 @@ pub fn chunked_in(
         let _ = writeln!(
             out,
             "#[inline(never)] {visibility}fn {prefix}_chunk{c}(__y: &[f64; {symbol_count}], \
-             __live: &mut [f64; {live_count}]) {{"
+             __live: &mut {live_path}) {{"
         );
         let mut read_symbols: Vec<&str> = chunk.iter().flat_map(|s| s.symbols.clone()).collect();
         read_symbols.sort_by_key(|name| symbol_place[name]);
@@ -195,7 +218,7 @@ pub fn chunked_in(
         read_slots.sort_unstable();
         read_slots.dedup();
         for j in read_slots {
-            let _ = writeln!(out, "let {prefix}{j}: f64 = __live[{}];", live[&j]);
+            let _ = writeln!(out, "let {prefix}{j}: f64 = __live.s{};", live[&j]);
         }
         for s in chunk {
             out.push_str(s.line);
@@ -203,7 +226,7 @@ pub fn chunked_in(
         }
         for k in first..first + chunk.len() {
             if let Some(at) = live.get(&k) {
-                let _ = writeln!(out, "__live[{at}] = {prefix}{k};");
+                let _ = writeln!(out, "__live.s{at} = {prefix}{k};");
             }
         }
         out.push_str("}\n");
@@ -226,16 +249,17 @@ pub fn chunked_in(
         "let {prefix}_symbols: [f64; {symbol_count}] = [{}];",
         symbols.join(", ")
     );
-    let _ = writeln!(
-        out,
-        "let mut {prefix}_live: [f64; {live_count}] = [0.0f64; {live_count}];"
-    );
+    let _ = write!(out, "let mut {prefix}_live = {live_type} {{");
+    for k in 0..live_count {
+        let _ = write!(out, " s{k}: 0.0f64,");
+    }
+    out.push_str(" };\n");
     out.push_str(&calls);
     let roots = roots
         .iter()
         .zip(&root_slots)
         .map(|(root, k)| match k {
-            Some(k) => format!("{prefix}_live[{}]", live[k]),
+            Some(k) => format!("{prefix}_live.s{}", live[k]),
             None => root.clone(),
         })
         .collect();
@@ -296,16 +320,16 @@ mod tests {
             chunks
         );
         let last = OPERATIONS_PER_CHUNK - 1;
-        assert!(text.contains(&format!("__live[0] = __t{last};")), "{text}");
+        assert!(text.contains(&format!("__live.s0 = __t{last};")), "{text}");
         assert!(
-            text.contains(&format!("let __t{last}: f64 = __live[0];")),
+            text.contains(&format!("let __t{last}: f64 = __live.s0;")),
             "{text}"
         );
         assert!(
             text.contains("let __t_symbols: [f64; 2] = [__q0, __q1];"),
             "{text}"
         );
-        let root = format!("__t_live[{}]", chunks - 1);
+        let root = format!("__t_live.s{}", chunks - 1);
         assert_eq!(roots, [root.as_str(), "__q0", "2.0f64"]);
     }
 
