@@ -9,8 +9,8 @@
 //!
 //! ```text
 //! #[inline(never)]
-//! fn __t_chunk{c}(__y: &[f64; S], __live: &mut __t_Live) {
-//!     let __q0: f64 = __y[0];          // the symbols the chunk reads
+//! fn __t_chunk{c}(__y: &__t_Symbols, __live: &mut __t_Live) {
+//!     let __q0: f64 = __y.s0;          // the symbols the chunk reads
 //!     let __t12: f64 = __live.s3;      // the values of earlier chunks it reads
 //!     let __t1000: f64 = …;            // its operations, as the tape prints them
 //!     __live.s5 = __t1000;             // its values read later (or a root)
@@ -23,8 +23,9 @@
 //! value stored in an `f64` reads back exactly: the numbers are those of the unchunked code
 //! (and of [`crate::symbolic::sym::Tape::eval`]), bit for bit.
 //!
-//! The values that cross are the named fields `s0, s1, …` of a struct of their own
-//! (`{prefix}_Live`, declared beside the chunks), not the places of an `f64` array: rustc
+//! The values that cross, and the symbols, are the named fields `s0, s1, …` of structs of their
+//! own (`{prefix}_Live`, `{prefix}_Symbols`, declared beside the chunks), not the places of
+//! `f64` arrays: rustc
 //! type-checks an index into an array through the `Index` trait, once per access, and a tape of
 //! 12 000 operations makes as many accesses as operations — half of the type checking of the
 //! 10-link spatial chain's crate, about 1 s of its release build, which field accesses do not
@@ -172,20 +173,25 @@ pub fn chunked_in(
     let visibility = if modules.is_some() { "pub(super) " } else { "" };
     // The struct of the crossing values, declared beside the chunks (in the user's module, where
     // the chunks' modules reach it as `super::…`, or in the method's body with them).
-    let live_type = format!("{prefix}_Live");
-    let live_path = if modules.is_some() {
-        format!("super::{live_type}")
-    } else {
-        live_type.clone()
+    let (live_type, symbols_type) = (format!("{prefix}_Live"), format!("{prefix}_Symbols"));
+    let path = |name: &str| {
+        if modules.is_some() {
+            format!("super::{name}")
+        } else {
+            name.to_string()
+        }
     };
-    let _ = write!(
-        functions,
-        "#[doc(hidden)] #[allow(non_camel_case_types)] struct {live_type} {{"
-    );
-    for k in 0..live_count {
-        let _ = write!(functions, " s{k}: f64,");
+    let (live_path, symbols_path) = (path(&live_type), path(&symbols_type));
+    for (name, count) in [(&live_type, live_count), (&symbols_type, symbol_count)] {
+        let _ = write!(
+            functions,
+            "#[doc(hidden)] #[allow(non_camel_case_types)] struct {name} {{"
+        );
+        for k in 0..count {
+            let _ = write!(functions, " s{k}: f64,");
+        }
+        functions.push_str(" }\n");
     }
-    functions.push_str(" }\n");
     for (c, chunk) in statements.chunks(OPERATIONS_PER_CHUNK).enumerate() {
         let first = c * OPERATIONS_PER_CHUNK;
         if let Some(base) = modules.filter(|_| c % CHUNKS_PER_MODULE == 0) {
@@ -201,14 +207,14 @@ pub fn chunked_in(
         }
         let _ = writeln!(
             out,
-            "#[inline(never)] {visibility}fn {prefix}_chunk{c}(__y: &[f64; {symbol_count}], \
+            "#[inline(never)] {visibility}fn {prefix}_chunk{c}(__y: &{symbols_path}, \
              __live: &mut {live_path}) {{"
         );
         let mut read_symbols: Vec<&str> = chunk.iter().flat_map(|s| s.symbols.clone()).collect();
         read_symbols.sort_by_key(|name| symbol_place[name]);
         read_symbols.dedup();
         for name in read_symbols {
-            let _ = writeln!(out, "let {name}: f64 = __y[{}];", symbol_place[name]);
+            let _ = writeln!(out, "let {name}: f64 = __y.s{};", symbol_place[name]);
         }
         let mut read_slots: Vec<usize> = chunk
             .iter()
@@ -244,11 +250,11 @@ pub fn chunked_in(
     if modules.is_some() {
         functions.push_str("}\n");
     }
-    let _ = writeln!(
-        out,
-        "let {prefix}_symbols: [f64; {symbol_count}] = [{}];",
-        symbols.join(", ")
-    );
+    let _ = write!(out, "let {prefix}_symbols = {symbols_type} {{");
+    for (k, name) in symbols.iter().enumerate() {
+        let _ = write!(out, " s{k}: {name},");
+    }
+    out.push_str(" };\n");
     let _ = write!(out, "let mut {prefix}_live = {live_type} {{");
     for k in 0..live_count {
         let _ = write!(out, " s{k}: 0.0f64,");
@@ -326,7 +332,7 @@ mod tests {
             "{text}"
         );
         assert!(
-            text.contains("let __t_symbols: [f64; 2] = [__q0, __q1];"),
+            text.contains("let __t_symbols = __t_Symbols { s0: __q0, s1: __q1, };"),
             "{text}"
         );
         let root = format!("__t_live.s{}", chunks - 1);
