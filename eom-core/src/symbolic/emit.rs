@@ -285,9 +285,25 @@ impl Emitter<'_> {
     /// [`Tape::eval`], bit for bit, for a fraction of the compile time of straight-line code;
     /// a smaller one as [`Emitter::tape`] emits it.
     fn data_tape(&self, tape: &Tape, prefix: &str) -> syn::Result<(TokenStream, Vec<TokenStream>)> {
+        let Some((code, out, count)) = self.encoded_tape(tape, prefix) else {
+            return self.tape(tape, prefix);
+        };
+        let roots = (0..count)
+            .map(|k| {
+                let k = index(k);
+                quote!(#out[#k])
+            })
+            .collect();
+        Ok((code, roots))
+    }
+
+    /// The statements of [`Emitter::data_tape`] for a tape it encodes as data, the name of the
+    /// vector they fill with the roots in order, and the roots' count; `None` for a tape
+    /// emitted as code.
+    fn encoded_tape(&self, tape: &Tape, prefix: &str) -> Option<(TokenStream, Ident, usize)> {
         let encoded = match tape.encode() {
             Some(encoded) if tape.len() > CHUNK_OPERATIONS => encoded,
-            _ => return self.tape(tape, prefix),
+            _ => return None,
         };
         let code = Literal::byte_string(&encoded.code_bytes());
         let constants = Literal::byte_string(&encoded.constant_bytes());
@@ -295,18 +311,13 @@ impl Emitter<'_> {
         let symbols = encoded.symbols.iter().map(|&s| self.symbol_tokens(s));
         let out = format_ident!("{}_out", prefix);
         let count = index(encoded.roots.len());
-        let roots = (0..encoded.roots.len())
-            .map(|k| {
-                let k = index(k);
-                quote!(#out[#k])
-            })
-            .collect();
-        Ok((
+        Some((
             quote! {
                 let mut #out: ::std::vec::Vec<f64> = ::std::vec![0.0f64; #count];
                 __eom::eval_encoded(#code, #constants, #root_words, &[#(#symbols),*], &mut #out);
             },
-            roots,
+            out,
+            encoded.roots.len(),
         ))
     }
 
@@ -409,19 +420,31 @@ impl Emitter<'_> {
         out
     }
 
-    /// The entry table of `program` as a `const` and its root values as one array: what
-    /// `__private::linearize_at_equilibrium` and `__private::assemble_operating_point` take.
-    fn linear_values(&self, program: &LinearizationProgram, roots: &[TokenStream]) -> TokenStream {
+    /// The tape of `program`, then its entry table as a `const` and its root values as one
+    /// slice `__values`: what `__private::linearize_at_equilibrium` and
+    /// `__private::assemble_operating_point` take. A tape encoded as data fills a vector with
+    /// its roots in order, which is `__values` as it stands (copying it into an array of
+    /// thousands of indexed reads cost the 400-mass chain's build about 0.4 s of type checking
+    /// and code generation).
+    fn linear_values(&self, program: &LinearizationProgram) -> syn::Result<TokenStream> {
         let entries = program.entries.iter().map(|(kind, i, j)| {
             let kind = ident(&format!("{kind:?}"));
             let (i, j) = (index(*i), index(*j));
             quote!((__eom::MatrixKind::#kind, #i, #j))
         });
-        let count = index(roots.len());
-        quote! {
+        let (code, values) = match self.encoded_tape(&program.tape, "__t") {
+            Some((code, out, _)) => (code, quote!(let __values: ::std::vec::Vec<f64> = #out;)),
+            None => {
+                let (code, roots) = self.tape(&program.tape, "__t")?;
+                let count = index(roots.len());
+                (code, quote!(let __values: [f64; #count] = [#(#roots),*];))
+            }
+        };
+        Ok(quote! {
+            #code
             const __ENTRIES: &[(__eom::MatrixKind, usize, usize)] = &[#(#entries),*];
-            let __values: [f64; #count] = [#(#roots),*];
-        }
+            #values
+        })
     }
 
     fn parameter_values(&self) -> TokenStream {
@@ -478,11 +501,9 @@ impl Emitter<'_> {
             });
         }
         let read = self.read_inputs(PARAMETERS_ONLY);
-        let (code, roots) = self.data_tape(&program.tape, "__t")?;
-        let values = self.linear_values(program, &roots);
+        let values = self.linear_values(program)?;
         Ok(quote! {
             #read
-            #code
             #values
             __eom::linearize_at_equilibrium(__ENTRIES, &__values, Self::COORDINATES, Self::INPUTS)
         })
@@ -494,11 +515,9 @@ impl Emitter<'_> {
             u: true,
             ..PARAMETERS_ONLY
         });
-        let (code, roots) = self.data_tape(&program.tape, "__t")?;
-        let values = self.linear_values(program, &roots);
+        let values = self.linear_values(program)?;
         Ok(quote! {
             #read
-            #code
             #values
             __eom::assemble_operating_point(
                 __ENTRIES, &__values, Self::COORDINATES, Self::INPUTS, q, u,
