@@ -25,13 +25,13 @@
 //!
 //! The values that cross, and the symbols, are the named fields `s0, s1, …` of structs of their
 //! own (`{prefix}_Live`, `{prefix}_Symbols`, declared beside the chunks), not the places of
-//! `f64` arrays: rustc
-//! type-checks an index into an array through the `Index` trait, once per access, and a tape of
-//! 12 000 operations makes as many accesses as operations — half of the type checking of the
-//! 10-link spatial chain's crate, about 1 s of its release build, which field accesses do not
-//! cost. A tape of at most
-//! `CHUNK_OPERATIONS` operations is emitted as it stands, so small models keep the straight-line
-//! code of one function that the optimizer sees whole.
+//! `f64` arrays: rustc type-checks an index into an array through the `Index` trait, once per
+//! access, and a tape of 12 000 operations makes as many accesses as operations — half of the
+//! type checking of the 10-link spatial chain's crate, about 1 s of its release build, which
+//! field accesses do not cost.
+//!
+//! A tape of at most `CHUNK_OPERATIONS` operations is emitted as it stands, so small models
+//! keep the straight-line code of one function that the optimizer sees whole.
 //!
 //! The hot path's tape (`__mass_and_forcing`) has its chunk functions in modules of their own
 //! beside the impl ([`chunked_in`]): rustc puts the items of one module into one codegen unit,
@@ -171,8 +171,9 @@ pub fn chunked_in(
     let mut out = String::new();
     let mut calls = String::new();
     let visibility = if modules.is_some() { "pub(super) " } else { "" };
-    // The struct of the crossing values, declared beside the chunks (in the user's module, where
-    // the chunks' modules reach it as `super::…`, or in the method's body with them).
+    // The structs of the crossing values and of the symbols, declared beside the chunks (in the
+    // user's module, where the chunks' modules reach them as `super::…`, or in the method's
+    // body with them).
     let (live_type, symbols_type) = (format!("{prefix}_Live"), format!("{prefix}_Symbols"));
     let path = |name: &str| {
         if modules.is_some() {
@@ -185,7 +186,8 @@ pub fn chunked_in(
     for (name, count) in [(&live_type, live_count), (&symbols_type, symbol_count)] {
         let _ = write!(
             functions,
-            "#[doc(hidden)] #[allow(non_camel_case_types)] struct {name} {{"
+            "#[doc(hidden)] #[allow(non_camel_case_types, clippy::all, clippy::pedantic, \
+             clippy::nursery)] struct {name} {{"
         );
         for k in 0..count {
             let _ = write!(functions, " s{k}: f64,");
