@@ -11,7 +11,7 @@
 //! The constraints are named `φ1`, `φ2`, … in the order of `constraints(...)`: the names of
 //! errors and of the multipliers λ1, λ2, ….
 
-use super::derive::{Derivation, magnitude};
+use super::derive::{Derivation, magnitudes};
 use super::front::keys::{Keys, NameRef};
 use super::front::{Diagnostic, Spot, Tree};
 use super::lower::{Defines, Name, Scope, lower_scalar};
@@ -184,9 +184,7 @@ impl ConstraintProgram {
         let dq = d.dq.clone();
         let a = &mut d.arena;
         let mut values = phi.clone();
-        for &f in &phi {
-            values.push(magnitude(a, f));
-        }
+        values.extend(magnitudes(a, &phi));
         let mut jacobian = Vec::with_capacity(m * n);
         for &f in &phi {
             for &q in &qs {

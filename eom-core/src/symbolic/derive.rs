@@ -1691,14 +1691,10 @@ fn symbols_within(a: &Arena, root: ExprId, budget: usize) -> Option<FxHashSet<Sy
     Some(symbols)
 }
 
-/// A bound on the size of the terms of `e`: sums of absolute values, |sin|, |cos|, |tanh| ≤ 1.
-pub(crate) fn magnitude(a: &mut Arena, e: ExprId) -> ExprId {
-    magnitude_memo(a, e, &mut FxHashMap::default())
-}
-
-/// [`magnitude`] of each root, the bound of a subexpression shared by several (or within one:
-/// nested forms share much) found once.
-fn magnitudes(a: &mut Arena, roots: &[ExprId]) -> Vec<ExprId> {
+/// A bound on the size of the terms of each root: sums of absolute values, |sin|, |cos|,
+/// |tanh| ≤ 1; the bound of a subexpression shared by several roots (or within one: nested
+/// forms share much) found once.
+pub(crate) fn magnitudes(a: &mut Arena, roots: &[ExprId]) -> Vec<ExprId> {
     let mut memo = FxHashMap::default();
     roots
         .iter()
@@ -1706,9 +1702,9 @@ fn magnitudes(a: &mut Arena, roots: &[ExprId]) -> Vec<ExprId> {
         .collect()
 }
 
-/// [`magnitude`] with the bounds found so far: the same walk in the same order (so the same
-/// nodes, created in the same order), each shared node visited once instead of once per path
-/// to it.
+/// The bound of [`magnitudes`] for `e`, with the bounds found so far: the same walk in the
+/// same order as without them (so the same nodes, created in the same order), each shared node
+/// visited once instead of once per path to it.
 fn magnitude_memo(a: &mut Arena, e: ExprId, memo: &mut FxHashMap<ExprId, ExprId>) -> ExprId {
     if let Some(&m) = memo.get(&e) {
         return m;
